@@ -1,0 +1,260 @@
+//! The blocking event loop every service runs.
+
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+
+use super::{Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber};
+
+/// How often every node tells the orchestrator it is alive.
+pub const HEARTBEAT_PERIOD: Duration = Duration::from_millis(250);
+
+/// Something whose arrivals wake the loop.
+pub trait WakeSource {
+    fn wake_listener(&self) -> Option<&Listener<ipc::Service>>;
+}
+
+/// A latched publisher that delivers its history when a new subscriber asks.
+pub trait ServesHistory {
+    fn connect_listener(&self) -> Option<&Listener<ipc::Service>>;
+    fn serve(&self) -> Result<(), BusError>;
+}
+
+impl<T: Message> WakeSource for Subscriber<T> {
+    fn wake_listener(&self) -> Option<&Listener<ipc::Service>> {
+        self.listener()
+    }
+}
+
+impl WakeSource for MapSubscriber {
+    fn wake_listener(&self) -> Option<&Listener<ipc::Service>> {
+        Some(self.listener())
+    }
+}
+
+impl<T: Message> ServesHistory for Publisher<T> {
+    fn connect_listener(&self) -> Option<&Listener<ipc::Service>> {
+        Publisher::connect_listener(self)
+    }
+    fn serve(&self) -> Result<(), BusError> {
+        Publisher::serve(self)
+    }
+}
+
+impl ServesHistory for MapPublisher {
+    fn connect_listener(&self) -> Option<&Listener<ipc::Service>> {
+        Some(MapPublisher::connect_listener(self))
+    }
+    fn serve(&self) -> Result<(), BusError> {
+        MapPublisher::serve(self)
+    }
+}
+
+/// Why the loop called back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WakeReason {
+    /// Once, before the first wait: the place to send initial messages.
+    Started,
+    /// At least one watched subscriber has new messages (poll them all).
+    Messages,
+    /// The period set with [`EventLoop::tick_every`] elapsed.
+    Tick,
+    /// The deadline set with [`Wake::set_deadline`] passed.
+    Deadline,
+}
+
+/// What the callback sees on each wake-up.
+#[derive(Debug)]
+pub struct Wake {
+    pub reason: WakeReason,
+    deadline: Option<Instant>,
+}
+
+impl Wake {
+    /// Asks for a [`WakeReason::Deadline`] call at `at` (replacing any earlier deadline),
+    /// unless cleared first. Messages arriving before it do not cancel it.
+    pub fn set_deadline(&mut self, at: Instant) {
+        self.deadline = Some(at);
+    }
+
+    pub fn clear_deadline(&mut self) {
+        self.deadline = None;
+    }
+}
+
+/// Whether the loop goes on after a callback.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    Continue,
+    Stop,
+}
+
+/// Why the loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    /// SIGINT or SIGTERM.
+    Signal,
+    /// The callback returned [`Flow::Stop`].
+    Stopped,
+}
+
+/// A blocking loop over a WaitSet: wakes on messages, ticks and deadlines, sends heartbeats,
+/// serves latched topics and notices termination signals.
+pub struct EventLoop<'a> {
+    bus: &'a Bus,
+    sources: Vec<&'a Listener<ipc::Service>>,
+    latched: Vec<&'a dyn ServesHistory>,
+    tick: Option<Duration>,
+}
+
+impl<'a> EventLoop<'a> {
+    pub(super) fn new(bus: &'a Bus) -> Self {
+        EventLoop {
+            bus,
+            sources: Vec::new(),
+            latched: Vec::new(),
+            tick: None,
+        }
+    }
+
+    /// Wakes the loop when `source` receives a message. Polled topics (heartbeats) have no
+    /// wake-ups and are ignored here.
+    pub fn wake_on(mut self, source: &'a dyn WakeSource) -> Self {
+        if let Some(listener) = source.wake_listener() {
+            self.sources.push(listener);
+        }
+        self
+    }
+
+    /// Serves late subscribers of a latched publisher from this loop.
+    pub fn serve(mut self, publisher: &'a dyn ServesHistory) -> Self {
+        if publisher.connect_listener().is_some() {
+            self.latched.push(publisher);
+        }
+        self
+    }
+
+    /// Calls back with [`WakeReason::Tick`] every `period`.
+    pub fn tick_every(mut self, period: Duration) -> Self {
+        self.tick = Some(period);
+        self
+    }
+
+    /// Runs until a termination signal or until the callback returns [`Flow::Stop`].
+    pub fn run(self, mut on_wake: impl FnMut(&mut Wake) -> Flow) -> Result<Exit, BusError> {
+        let waitset = WaitSetBuilder::new()
+            .create::<ipc::Service>()
+            .map_err(|e| BusError::new("waitset", self.bus.node_id(), e))?;
+        let attach = |l: &'a Listener<ipc::Service>| {
+            waitset
+                .attach_notification(l)
+                .map_err(|e| BusError::new("waitset attach", self.bus.node_id(), e))
+        };
+        let source_guards = self
+            .sources
+            .iter()
+            .map(|l| attach(l))
+            .collect::<Result<Vec<_>, _>>()?;
+        let latched_guards = self
+            .latched
+            .iter()
+            .map(|p| attach(p.connect_listener().expect("filtered in serve()")))
+            .collect::<Result<Vec<_>, _>>()?;
+        // The WaitSet refuses to wait with nothing attached; the heartbeat interval is always
+        // there, and it also bounds how late a termination signal is noticed.
+        let _heartbeat_guard = waitset
+            .attach_interval(HEARTBEAT_PERIOD)
+            .map_err(|e| BusError::new("waitset attach", self.bus.node_id(), e))?;
+
+        let mut wake = Wake {
+            reason: WakeReason::Started,
+            deadline: None,
+        };
+        self.bus.send_heartbeat()?;
+        let mut next_heartbeat = Instant::now() + HEARTBEAT_PERIOD;
+        let mut next_tick = self.tick.map(|p| Instant::now() + p);
+        if on_wake(&mut wake) == Flow::Stop {
+            return Ok(Exit::Stopped);
+        }
+
+        loop {
+            let now = Instant::now();
+            let wake_at = [Some(next_heartbeat), next_tick, wake.deadline]
+                .into_iter()
+                .flatten()
+                .min()
+                .expect("the heartbeat is always scheduled");
+            let timeout = wake_at.saturating_duration_since(now);
+
+            let mut messages = false;
+            let mut history_asked = false;
+            let mut failure = None;
+            let result = waitset
+                .wait_and_process_once_with_timeout(
+                    |id| {
+                        for (guard, listener) in source_guards.iter().zip(&self.sources) {
+                            if id.has_event_from(guard) {
+                                messages = true;
+                                if let Err(e) = listener.try_wait(|_| {}) {
+                                    failure = Some(BusError::new("listener", "wake-up", e));
+                                }
+                            }
+                        }
+                        if latched_guards.iter().any(|g| id.has_event_from(g)) {
+                            history_asked = true;
+                        }
+                        CallbackProgression::Continue
+                    },
+                    timeout,
+                )
+                .map_err(|e| BusError::new("waitset wait", self.bus.node_id(), e))?;
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            if matches!(
+                result,
+                WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
+            ) {
+                return Ok(Exit::Signal);
+            }
+            if history_asked {
+                for publisher in &self.latched {
+                    publisher.serve()?;
+                }
+            }
+
+            let now = Instant::now();
+            if now >= next_heartbeat {
+                self.bus.send_heartbeat()?;
+                next_heartbeat = now + HEARTBEAT_PERIOD;
+            }
+            let mut due = Vec::with_capacity(3);
+            if messages {
+                due.push(WakeReason::Messages);
+            }
+            if let (Some(at), Some(period)) = (next_tick, self.tick)
+                && now >= at
+            {
+                due.push(WakeReason::Tick);
+                // Skip missed ticks rather than bursting to catch up.
+                let mut next = at + period;
+                while next <= now {
+                    next += period;
+                }
+                next_tick = Some(next);
+            }
+            if wake.deadline.is_some_and(|at| now >= at) {
+                wake.deadline = None;
+                due.push(WakeReason::Deadline);
+            }
+            for reason in due {
+                wake.reason = reason;
+                if on_wake(&mut wake) == Flow::Stop {
+                    return Ok(Exit::Stopped);
+                }
+            }
+        }
+    }
+}

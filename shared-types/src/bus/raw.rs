@@ -1,0 +1,179 @@
+//! Type-erased access to every topic of the table, by name: what the recorder and the
+//! replayer need to move exact message bytes without knowing the types.
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::prelude::*;
+
+use super::event_loop::{ServesHistory, WakeSource};
+use super::{Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber};
+use crate::layout::{PlainBytes, Scalar, TypeLayout};
+use crate::messages::*;
+use crate::topics::{self, Topic};
+
+/// Receives the exact bytes of a topic's messages.
+pub trait RawSubscriber: WakeSource {
+    /// Calls `sink` with the bytes of every queued message, oldest first; returns the count.
+    fn drain(&self, sink: &mut dyn FnMut(&[u8])) -> Result<usize, BusError>;
+}
+
+/// Sends exact message bytes on a topic.
+pub trait RawPublisher: ServesHistory {
+    fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError>;
+}
+
+type OpenSubscriber =
+    fn(&Bus, &'static str, topics::Qos) -> Result<Box<dyn RawSubscriber>, BusError>;
+type OpenPublisher = fn(&Bus, &'static str, topics::Qos) -> Result<Box<dyn RawPublisher>, BusError>;
+
+/// One topic of the table, with its type erased.
+pub struct AnyTopic {
+    pub name: &'static str,
+    pub layout: fn() -> TypeLayout,
+    qos: topics::Qos,
+    subscribe: OpenSubscriber,
+    publish: OpenPublisher,
+}
+
+impl AnyTopic {
+    pub fn subscribe(&self, bus: &Bus) -> Result<Box<dyn RawSubscriber>, BusError> {
+        (self.subscribe)(bus, self.name, self.qos)
+    }
+
+    pub fn publish(&self, bus: &Bus) -> Result<Box<dyn RawPublisher>, BusError> {
+        (self.publish)(bus, self.name, self.qos)
+    }
+}
+
+impl<T: Message> RawSubscriber for Subscriber<T> {
+    fn drain(&self, sink: &mut dyn FnMut(&[u8])) -> Result<usize, BusError> {
+        let mut count = 0;
+        while let Some(sample) = self.receive()? {
+            sink(sample.payload().as_bytes());
+            count += 1;
+        }
+        Ok(count)
+    }
+}
+
+impl<T: Message> RawPublisher for Publisher<T> {
+    fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError> {
+        Publisher::send_bytes(self, bytes)
+    }
+}
+
+impl RawSubscriber for MapSubscriber {
+    fn drain(&self, sink: &mut dyn FnMut(&[u8])) -> Result<usize, BusError> {
+        match self.receive()? {
+            Some(map) => {
+                let mut bytes = Vec::with_capacity(size_of::<SdfHeader>() + map.values().len() * 4);
+                bytes.extend_from_slice(map.header().as_bytes());
+                for v in map.values() {
+                    bytes.extend_from_slice(&v.to_le_bytes());
+                }
+                sink(&bytes);
+                Ok(1)
+            }
+            None => Ok(0),
+        }
+    }
+}
+
+impl RawPublisher for MapPublisher {
+    fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError> {
+        let header_len = size_of::<SdfHeader>();
+        let header = bytes
+            .get(..header_len)
+            .and_then(SdfHeader::from_bytes)
+            .ok_or_else(|| BusError::new("message size", topics::MAP_SDF.name, bytes.len()))?;
+        let values = &bytes[header_len..];
+        if values.len() != header.voxel_count() * 4 {
+            return Err(BusError::new(
+                "message size",
+                topics::MAP_SDF.name,
+                format!("{} voxel bytes for dims {:?}", values.len(), header.dims),
+            ));
+        }
+        self.send_exact(&header, |grid| {
+            for (v, b) in grid.iter_mut().zip(values.chunks_exact(4)) {
+                *v = f32::from_le_bytes(b.try_into().expect("chunks of 4"));
+            }
+        })
+    }
+}
+
+fn fixed<T: Message + HasLayout>(topic: &Topic<T>) -> AnyTopic {
+    AnyTopic {
+        name: topic.name,
+        layout: T::type_layout,
+        qos: topic.qos,
+        subscribe: |bus, name, qos| Ok(Box::new(bus.subscriber(&Topic::<T>::new(name, qos))?)),
+        publish: |bus, name, qos| Ok(Box::new(bus.publisher(&Topic::<T>::new(name, qos))?)),
+    }
+}
+
+/// Gives the generated `layout()` of a message type a trait path.
+pub trait HasLayout {
+    fn type_layout() -> TypeLayout;
+}
+
+macro_rules! has_layout {
+    ($($t:ty),*) => { $(impl HasLayout for $t { fn type_layout() -> TypeLayout { <$t>::layout() } })* };
+}
+has_layout!(
+    RovState,
+    TetherPath,
+    WaypointList,
+    PlannerReference,
+    RecoveryPath,
+    Wrench,
+    Coverage,
+    MissionStatus,
+    NodeHeartbeat,
+    GraphCommand,
+    GraphEvent
+);
+
+/// The layout of the map topic: the header, then the `f32` grid.
+pub fn map_layout() -> TypeLayout {
+    TypeLayout {
+        type_name: "react::SdfMap".to_string(),
+        trailing: Some(Scalar::F32),
+        ..SdfHeader::layout()
+    }
+}
+
+/// Every topic of the table, in a stable order.
+pub fn all_topics() -> Vec<AnyTopic> {
+    vec![
+        fixed(&topics::ROV_STATE),
+        fixed(&topics::TETHER_PATH),
+        fixed(&topics::MISSION_WAYPOINTS),
+        fixed(&topics::MISSION_STATUS),
+        fixed(&topics::PLANNER_REFERENCE),
+        fixed(&topics::PLANNER_RECOVERY_PATH),
+        fixed(&topics::CONTROL_WRENCH),
+        fixed(&topics::SIM_COVERAGE),
+        fixed(&topics::SIM_TETHER_TRUTH),
+        fixed(&topics::GRAPH_HEARTBEAT),
+        fixed(&topics::GRAPH_COMMAND),
+        fixed(&topics::GRAPH_EVENTS),
+        AnyTopic {
+            name: topics::MAP_SDF.name,
+            layout: map_layout,
+            qos: topics::Qos::LATCHED,
+            subscribe: |bus, _, _| Ok(Box::new(bus.map_subscriber()?)),
+            publish: |bus, _, _| Ok(Box::new(bus.map_publisher(1)?)),
+        },
+    ]
+}
+
+/// The topic of the table called `name`.
+pub fn find_topic(name: &str) -> Option<AnyTopic> {
+    all_topics().into_iter().find(|t| t.name == name)
+}
+
+impl WakeSource for Box<dyn RawSubscriber> {
+    fn wake_listener(&self) -> Option<&Listener<ipc::Service>> {
+        (**self).wake_listener()
+    }
+}

@@ -1,0 +1,93 @@
+use iceoryx2::prelude::*;
+
+use super::publisher::open_pubsub;
+use super::{BusError, Message, connect_event_name, data_event_name, open_event};
+use crate::namespace::Namespace;
+use crate::topics::Topic;
+
+type Port<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
+
+/// A received message, read in place in shared memory.
+pub type Sample<T> = iceoryx2::sample::Sample<ipc::Service, T, ()>;
+
+/// A typed subscriber.
+pub struct Subscriber<T: Message> {
+    port: Port<T>,
+    /// Wakes the event loop when a publisher sent; `None` on polled topics.
+    listener: Option<iceoryx2::port::listener::Listener<ipc::Service>>,
+    topic: &'static str,
+}
+
+pub(super) fn create<T: Message>(
+    node: &Node<ipc::Service>,
+    namespace: &Namespace,
+    topic: &Topic<T>,
+) -> Result<Subscriber<T>, BusError> {
+    let service = open_pubsub(node, namespace, topic)?;
+    let port = service
+        .subscriber_builder()
+        .create()
+        .map_err(|e| BusError::new("subscriber", topic.name, e))?;
+    let listener = if topic.qos.notify {
+        let events = open_event(node, &data_event_name(namespace, topic.name)?)?;
+        Some(
+            events
+                .listener_builder()
+                .create()
+                .map_err(|e| BusError::new("listener", topic.name, e))?,
+        )
+    } else {
+        None
+    };
+    if topic.qos.history > 0 {
+        request_history(node, namespace, topic.name)?;
+    }
+    Ok(Subscriber {
+        port,
+        listener,
+        topic: topic.name,
+    })
+}
+
+/// Asks the publishers of a latched topic to deliver their history to new subscribers.
+pub(super) fn request_history(
+    node: &Node<ipc::Service>,
+    namespace: &Namespace,
+    topic: &str,
+) -> Result<(), BusError> {
+    let events = open_event(node, &connect_event_name(namespace, topic)?)?;
+    let notifier = events
+        .notifier_builder()
+        .create()
+        .map_err(|e| BusError::new("notifier", topic, e))?;
+    notifier
+        .notify()
+        .map_err(|e| BusError::new("notify", topic, e))?;
+    Ok(())
+}
+
+impl<T: Message> Subscriber<T> {
+    /// The next queued message, oldest first.
+    pub fn receive(&self) -> Result<Option<Sample<T>>, BusError> {
+        self.port
+            .receive()
+            .map_err(|e| BusError::new("receive", self.topic, e))
+    }
+
+    /// Drains the queue and returns a copy of the newest message, if any arrived.
+    pub fn latest(&self) -> Result<Option<T>, BusError> {
+        let mut newest = None;
+        while let Some(sample) = self.receive()? {
+            newest = Some(*sample.payload());
+        }
+        Ok(newest)
+    }
+
+    pub fn topic(&self) -> &'static str {
+        self.topic
+    }
+
+    pub(super) fn listener(&self) -> Option<&iceoryx2::port::listener::Listener<ipc::Service>> {
+        self.listener.as_ref()
+    }
+}

@@ -1,0 +1,17 @@
+//! Shared types of the REACT service graph: the fixed-layout messages, the topic table, the
+//! run namespace and the typed iceoryx2 bus every process uses.
+//!
+//! See `ARCHITECTURE.md` at the repository root for how the pieces fit together.
+
+pub mod bus;
+pub mod layout;
+pub mod messages;
+pub mod namespace;
+pub mod stamp;
+pub mod topics;
+
+pub use bus::{Bus, BusError, EventLoop, Exit, Flow, Wake, WakeReason};
+pub use layout::{PlainBytes, TypeLayout};
+pub use messages::*;
+pub use namespace::Namespace;
+pub use stamp::{Stamp, Stamped, monotonic_ns};
