@@ -7,11 +7,12 @@ pub mod bus;
 pub mod layout;
 pub mod messages;
 pub mod namespace;
+pub mod service;
 pub mod stamp;
 pub mod topics;
 
 pub use bus::{Bus, BusError, EventLoop, Exit, Flow, Wake, WakeReason};
 pub use layout::{PlainBytes, TypeLayout};
 pub use messages::*;
-pub use namespace::Namespace;
+pub use namespace::{ClockMode, Namespace};
 pub use stamp::{Stamp, Stamped, monotonic_ns};

@@ -6,8 +6,9 @@
 //! foreign-language peer does not compile. Variable-length data lives in fixed-capacity arrays
 //! with an explicit count; the capacities are the `MAX_*` constants below.
 //!
-//! Positions are in metres in the world frame: x east, y north, z up (depth is negative z
-//! below the surface unless a scene says otherwise). Angles are radians; yaw is about +z.
+//! Positions are in metres in the world frame, north-east-down as in Fossen's marine-craft
+//! models: x north, y east, z down, so z is depth below the surface. Angles are radians; yaw
+//! is about +z (clockwise seen from above), zero facing north.
 
 use iceoryx2::prelude::ZeroCopySend;
 

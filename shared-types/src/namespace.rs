@@ -158,3 +158,40 @@ fn remove_matching(dir: &std::path::Path, prefix: &str, recurse: bool) -> std::i
     }
     Ok(found.len())
 }
+
+/// Environment variable carrying the graph's clock mode (`lockstep` or `realtime`).
+pub const CLOCK_ENV: &str = "REACT_CLOCK";
+/// Environment variable carrying the graph's seed.
+pub const SEED_ENV: &str = "REACT_SEED";
+
+/// How the mission clock advances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ClockMode {
+    /// The sim steps only when the command for the current tick arrived: deterministic and
+    /// as fast as the graph computes.
+    #[default]
+    Lockstep,
+    /// The sim steps on the wall clock with whatever command arrived last.
+    Realtime,
+}
+
+impl ClockMode {
+    /// The clock mode from the environment, lockstep when unset.
+    pub fn from_env() -> Result<Self, String> {
+        match std::env::var(CLOCK_ENV).as_deref() {
+            Err(_) | Ok("lockstep") => Ok(ClockMode::Lockstep),
+            Ok("realtime") => Ok(ClockMode::Realtime),
+            Ok(other) => Err(format!(
+                "{CLOCK_ENV}='{other}': expected 'lockstep' or 'realtime'"
+            )),
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ClockMode::Lockstep => "lockstep",
+            ClockMode::Realtime => "realtime",
+        }
+    }
+}

@@ -45,11 +45,11 @@ fn a_late_subscriber_of_a_latched_topic_gets_the_plan_from_an_idle_publisher() {
             .serve(&waypoints)
             .tick_every(Duration::from_millis(20))
             .run(|_| {
-                if done_rx.try_recv().is_ok() {
+                Ok(if done_rx.try_recv().is_ok() {
                     Flow::Stop
                 } else {
                     Flow::Continue
-                }
+                })
             })
             .unwrap()
     });
@@ -63,16 +63,16 @@ fn a_late_subscriber_of_a_latched_topic_gets_the_plan_from_an_idle_publisher() {
     bus.event_loop()
         .wake_on(&waypoints)
         .run(|wake| {
-            if let Some(plan) = waypoints.receive().unwrap() {
+            if let Some(plan) = waypoints.receive()? {
                 received = Some((plan.count, plan.waypoints[2].position));
-                return Flow::Stop;
+                return Ok(Flow::Stop);
             }
             if wake.reason == WakeReason::Started {
                 wake.set_deadline(started + Duration::from_secs(5));
             } else if wake.reason == WakeReason::Deadline {
-                return Flow::Stop;
+                return Ok(Flow::Stop);
             }
-            Flow::Continue
+            Ok(Flow::Continue)
         })
         .unwrap();
     done_tx.send(()).unwrap();

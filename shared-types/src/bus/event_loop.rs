@@ -52,6 +52,9 @@ impl ServesHistory for MapPublisher {
     }
 }
 
+/// What a callback may fail with; the loop ends and hands it back.
+pub type LoopError = Box<dyn std::error::Error>;
+
 /// Why the loop called back.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WakeReason {
@@ -142,8 +145,12 @@ impl<'a> EventLoop<'a> {
         self
     }
 
-    /// Runs until a termination signal or until the callback returns [`Flow::Stop`].
-    pub fn run(self, mut on_wake: impl FnMut(&mut Wake) -> Flow) -> Result<Exit, BusError> {
+    /// Runs until a termination signal, until the callback returns [`Flow::Stop`], or until
+    /// it fails (the error is returned).
+    pub fn run(
+        self,
+        mut on_wake: impl FnMut(&mut Wake) -> Result<Flow, LoopError>,
+    ) -> Result<Exit, LoopError> {
         let waitset = WaitSetBuilder::new()
             .create::<ipc::Service>()
             .map_err(|e| BusError::new("waitset", self.bus.node_id(), e))?;
@@ -175,7 +182,7 @@ impl<'a> EventLoop<'a> {
         self.bus.send_heartbeat()?;
         let mut next_heartbeat = Instant::now() + HEARTBEAT_PERIOD;
         let mut next_tick = self.tick.map(|p| Instant::now() + p);
-        if on_wake(&mut wake) == Flow::Stop {
+        if on_wake(&mut wake)? == Flow::Stop {
             return Ok(Exit::Stopped);
         }
 
@@ -211,7 +218,7 @@ impl<'a> EventLoop<'a> {
                 )
                 .map_err(|e| BusError::new("waitset wait", self.bus.node_id(), e))?;
             if let Some(e) = failure {
-                return Err(e);
+                return Err(e.into());
             }
             if matches!(
                 result,
@@ -251,7 +258,7 @@ impl<'a> EventLoop<'a> {
             }
             for reason in due {
                 wake.reason = reason;
-                if on_wake(&mut wake) == Flow::Stop {
+                if on_wake(&mut wake)? == Flow::Stop {
                     return Ok(Exit::Stopped);
                 }
             }

@@ -19,7 +19,7 @@ use std::cell::Cell;
 use iceoryx2::prelude::*;
 
 pub use error::BusError;
-pub use event_loop::{EventLoop, Exit, Flow, Wake, WakeReason};
+pub use event_loop::{EventLoop, Exit, Flow, LoopError, Wake, WakeReason};
 pub use map::{MapPublisher, MapSubscriber, MapView};
 pub use publisher::Publisher;
 pub use subscriber::Subscriber;

@@ -1,0 +1,3 @@
+//! Controllers that turn the planner's reference into body-frame forces. No IPC here.
+
+pub mod pd;

@@ -1,0 +1,149 @@
+//! Dense signed distance grids and their queries.
+
+use nalgebra::Vector3;
+use shared_types::SdfHeader;
+
+/// Axis-aligned box (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl Bounds {
+    /// The box grown by `margin` on every side.
+    pub fn expanded(&self, margin: f64) -> Bounds {
+        Bounds {
+            min: self.min.map(|v| v - margin),
+            max: self.max.map(|v| v + margin),
+        }
+    }
+}
+
+/// An owned grid, as built offline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SdfGrid {
+    pub origin: [f64; 3],
+    pub voxel_size: f64,
+    pub dims: [u32; 3],
+    /// x fastest, then y, then z.
+    pub values: Vec<f32>,
+}
+
+impl SdfGrid {
+    /// Samples `distance` at every voxel centre of a grid covering `bounds`.
+    pub fn sample(bounds: &Bounds, voxel_size: f64, distance: impl Fn([f64; 3]) -> f64) -> SdfGrid {
+        let dims = [0, 1, 2]
+            .map(|a| (((bounds.max[a] - bounds.min[a]) / voxel_size).ceil() as u32).max(1) + 1);
+        let origin = bounds.min;
+        let mut values = Vec::with_capacity(dims.iter().map(|&d| d as usize).product());
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let p = [
+                        origin[0] + i as f64 * voxel_size,
+                        origin[1] + j as f64 * voxel_size,
+                        origin[2] + k as f64 * voxel_size,
+                    ];
+                    values.push(distance(p) as f32);
+                }
+            }
+        }
+        SdfGrid {
+            origin,
+            voxel_size,
+            dims,
+            values,
+        }
+    }
+
+    /// The header that describes this grid on `map/sdf`.
+    pub fn header(&self) -> SdfHeader {
+        SdfHeader {
+            origin: self.origin,
+            voxel_size: self.voxel_size,
+            dims: self.dims,
+            ..SdfHeader::zeroed()
+        }
+    }
+
+    pub fn view(&self) -> SdfRef<'_> {
+        SdfRef {
+            origin: self.origin,
+            voxel_size: self.voxel_size,
+            dims: self.dims,
+            values: &self.values,
+        }
+    }
+}
+
+/// A grid borrowed from wherever it lies: an [`SdfGrid`] or a received `map/sdf` sample.
+#[derive(Debug, Clone, Copy)]
+pub struct SdfRef<'a> {
+    origin: [f64; 3],
+    voxel_size: f64,
+    dims: [u32; 3],
+    values: &'a [f32],
+}
+
+impl<'a> SdfRef<'a> {
+    /// Wraps a received map, checking that the slice holds exactly the header's voxels.
+    pub fn new(header: &SdfHeader, values: &'a [f32]) -> Result<Self, String> {
+        if header.voxel_count() != values.len() {
+            return Err(format!(
+                "map/sdf: dims {:?} need {} voxels, the slice has {}",
+                header.dims,
+                header.voxel_count(),
+                values.len()
+            ));
+        }
+        if !(header.voxel_size > 0.0 && header.voxel_size.is_finite()) {
+            return Err(format!(
+                "map/sdf: voxel size {} is not positive",
+                header.voxel_size
+            ));
+        }
+        Ok(SdfRef {
+            origin: header.origin,
+            voxel_size: header.voxel_size,
+            dims: header.dims,
+            values,
+        })
+    }
+
+    pub fn values(&self) -> &'a [f32] {
+        self.values
+    }
+
+    fn at(&self, i: usize, j: usize, k: usize) -> f64 {
+        let [nx, ny, _] = self.dims.map(|d| d as usize);
+        self.values[i + nx * (j + ny * k)] as f64
+    }
+
+    /// Trilinear distance at `p` (m); points outside the grid are clamped to its border.
+    pub fn distance(&self, p: Vector3<f64>) -> f64 {
+        let mut base = [0usize; 3];
+        let mut frac = [0.0; 3];
+        for a in 0..3 {
+            let n = self.dims[a] as usize;
+            let g = ((p[a] - self.origin[a]) / self.voxel_size).clamp(0.0, (n - 1) as f64);
+            let i = (g.floor() as usize).min(n.saturating_sub(2));
+            base[a] = i;
+            frac[a] = if n > 1 { g - i as f64 } else { 0.0 };
+        }
+        let step = |a: usize| usize::from(self.dims[a] > 1);
+        let [i, j, k] = base;
+        let [fx, fy, fz] = frac;
+        let (di, dj, dk) = (step(0), step(1), step(2));
+        let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
+        let c00 = lerp(self.at(i, j, k), self.at(i + di, j, k), fx);
+        let c10 = lerp(self.at(i, j + dj, k), self.at(i + di, j + dj, k), fx);
+        let c01 = lerp(self.at(i, j, k + dk), self.at(i + di, j, k + dk), fx);
+        let c11 = lerp(
+            self.at(i, j + dj, k + dk),
+            self.at(i + di, j + dj, k + dk),
+            fx,
+        );
+        lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz)
+    }
+}

@@ -1,0 +1,3 @@
+//! Planning for the REACT graph. No IPC here.
+
+pub mod follower;

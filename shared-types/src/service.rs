@@ -1,0 +1,45 @@
+//! What every service binary's `main` shares: logging set-up and one-line fatal errors.
+
+use std::process::ExitCode;
+
+/// Runs a service's body: logs go to stderr (filter with `RUST_LOG`), and an error ends the
+/// process with one line naming the service and a non-zero exit code.
+pub fn run_main(
+    name: &str,
+    body: impl FnOnce() -> Result<(), Box<dyn std::error::Error>>,
+) -> ExitCode {
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .try_init();
+    match body() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{name}: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Parses `x,y,z` into three finite numbers; for command-line options.
+pub fn parse_vec3(text: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!("'{text}': expected x,y,z"));
+    }
+    let mut out = [0.0; 3];
+    for (slot, part) in out.iter_mut().zip(&parts) {
+        let value: f64 = part
+            .parse()
+            .map_err(|_| format!("'{text}': '{part}' is not a number"))?;
+        if !value.is_finite() {
+            return Err(format!("'{text}': '{part}' is not finite"));
+        }
+        *slot = value;
+    }
+    Ok(out)
+}

@@ -1,0 +1,3 @@
+//! The simulated world of the REACT graph: vehicle dynamics (no IPC here).
+
+pub mod dynamics;
