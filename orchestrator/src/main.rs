@@ -1,1 +1,237 @@
-fn main() {}
+//! `react`: runs, supervises, records, inspects and replays REACT service graphs.
+
+mod bench;
+mod cleanup;
+mod graph;
+mod inspect;
+mod mcap_read;
+mod recorder;
+mod replay;
+mod supervisor;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::{Parser, Subcommand};
+use shared_types::Namespace;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "react",
+    version,
+    about = "Entanglement-aware coverage planning for tethered ROVs: run, record and replay the service graph"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Launch a graph, supervise it and record it until the mission is done.
+    Run {
+        /// The graph file (TOML).
+        graph: PathBuf,
+        /// Stop after this many seconds of mission.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Record to this file instead of the graph's [record] path.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Do not record.
+        #[arg(long, conflicts_with = "record")]
+        no_record: bool,
+        /// Run id (namespace) to use instead of a fresh one.
+        #[arg(long)]
+        run_id: Option<String>,
+        /// Print the run's summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Record the topics of a running namespace to MCAP until SIGINT/SIGTERM.
+    Record {
+        #[arg(long)]
+        namespace: String,
+        #[arg(long, short)]
+        output: PathBuf,
+        /// Topic pattern to record (repeatable; `*` matches anything).
+        #[arg(long = "topic", default_value = "*")]
+        topics: Vec<String>,
+        /// Graph file to store in the recording's metadata.
+        #[arg(long)]
+        graph: Option<PathBuf>,
+    },
+    /// Show the topics, counts, rates and time range of a recording.
+    Inspect {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Publish a recording back onto the bus, byte for byte.
+    Replay {
+        file: PathBuf,
+        /// Namespace (run id) to publish into.
+        #[arg(long)]
+        namespace: String,
+        /// Topic pattern to replay (repeatable).
+        #[arg(long = "topic", default_value = "*")]
+        topics: Vec<String>,
+        /// Playback speed; 0 is as fast as possible.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Milliseconds to wait for subscribers before and after playing.
+        #[arg(long, default_value_t = 500)]
+        linger_ms: u64,
+    },
+    /// Remove what runs that died left in /dev/shm and /tmp/iceoryx2.
+    Clean,
+    /// Measure the bus: per-hop latency against plain iceoryx2, and idle CPU.
+    Bench {
+        #[command(subcommand)]
+        what: bench::BenchCommand,
+    },
+}
+
+fn main() -> ExitCode {
+    shared_types::service::init_logging();
+    let _span = tracing::info_span!("react").entered();
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("react: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode, String> {
+    match cli.command {
+        Command::Run {
+            graph,
+            duration,
+            record,
+            no_record,
+            run_id,
+            json,
+        } => {
+            let exe = std::env::current_exe()
+                .map_err(|e| format!("cannot find the react executable: {e}"))?;
+            let sibling_dir = exe.parent().map(PathBuf::from).unwrap_or_default();
+            let graph = graph::load(&graph, &sibling_dir)?;
+            if let Some(d) = duration
+                && !(d > 0.0 && d.is_finite())
+            {
+                return Err(format!(
+                    "--duration {d}: must be a positive number of seconds"
+                ));
+            }
+            let options = supervisor::RunOptions {
+                duration: duration.map(Duration::from_secs_f64),
+                record_path: record,
+                no_record,
+                run_id,
+            };
+            let report = supervisor::run(&graph, &options)?;
+            let failed = matches!(report.outcome, supervisor::Outcome::Failed(_));
+            if json {
+                println!("{}", report_json(&report));
+            } else {
+                eprintln!(
+                    "react: run {} ended: {:?}{}",
+                    report.run_id,
+                    report.outcome,
+                    report
+                        .recording
+                        .as_ref()
+                        .map(|p| format!("; recording {}", p.display()))
+                        .unwrap_or_default()
+                );
+            }
+            if !report.leftovers.is_empty() {
+                eprintln!(
+                    "react: warning: {} files of the run remain: {:?}",
+                    report.leftovers.len(),
+                    report.leftovers
+                );
+            }
+            Ok(if failed {
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            })
+        }
+        Command::Record {
+            namespace,
+            output,
+            topics,
+            graph,
+        } => {
+            let namespace = Namespace::new(&namespace).map_err(|e| e.to_string())?;
+            recorder::record(&recorder::RecordOptions {
+                namespace: &namespace,
+                output: &output,
+                topics: &topics,
+                graph_file: graph.as_deref(),
+            })?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Inspect { file, json } => {
+            let inspection = inspect::inspect(&file)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&inspection).map_err(|e| e.to_string())?
+                );
+            } else {
+                inspect::print(&inspection);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Replay {
+            file,
+            namespace,
+            topics,
+            rate,
+            linger_ms,
+        } => {
+            if !(rate >= 0.0 && rate.is_finite()) {
+                return Err(format!("--rate {rate}: must be 0 or positive"));
+            }
+            let namespace = Namespace::new(&namespace).map_err(|e| e.to_string())?;
+            let sent = replay::replay(&replay::ReplayOptions {
+                file: &file,
+                namespace: &namespace,
+                topics: &topics,
+                rate,
+                linger: Duration::from_millis(linger_ms),
+            })?;
+            eprintln!(
+                "react: replayed {sent} messages into {}",
+                namespace.run_id()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Clean => {
+            let cleaned = cleanup::sweep_dead_runs();
+            eprintln!("react: cleaned up after {} dead runs", cleaned.len());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench { what } => bench::run(what),
+    }
+}
+
+fn report_json(report: &supervisor::RunReport) -> String {
+    let outcome = match &report.outcome {
+        supervisor::Outcome::Failed(reason) => serde_json::json!({ "failed": reason }),
+        other => serde_json::json!(format!("{other:?}")),
+    };
+    serde_json::json!({
+        "run_id": report.run_id,
+        "outcome": outcome,
+        "recording": report.recording,
+        "restarts": report.restarts.iter().map(|(id, n)| (id.clone(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
+        "leftovers": report.leftovers,
+    })
+    .to_string()
+}

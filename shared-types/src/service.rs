@@ -8,14 +8,10 @@ pub fn run_main(
     name: &str,
     body: impl FnOnce() -> Result<(), Box<dyn std::error::Error>>,
 ) -> ExitCode {
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .with_target(false)
-        .try_init();
+    init_logging();
+    // Every line of a graph's interleaved output says which node wrote it.
+    let node = std::env::var(crate::namespace::NODE_ID_ENV).unwrap_or_else(|_| name.to_string());
+    let _span = tracing::info_span!("node", id = %node).entered();
     match body() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -42,4 +38,18 @@ pub fn parse_vec3(text: &str) -> Result<[f64; 3], String> {
         *slot = value;
     }
     Ok(out)
+}
+
+/// Logs to stderr, filtered by `RUST_LOG` (default `info`), coloured only on a terminal.
+pub fn init_logging() {
+    use std::io::IsTerminal;
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
+        .with_target(false)
+        .try_init();
 }

@@ -49,6 +49,10 @@ impl Follower {
         }
     }
 
+    pub fn waypoint_count(&self) -> usize {
+        self.waypoints.len()
+    }
+
     pub fn phase(&self) -> Phase {
         self.phase
     }

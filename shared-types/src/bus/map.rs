@@ -178,6 +178,11 @@ impl MapView {
         self.sample.user_header()
     }
 
+    /// The id of the publisher that sent this grid.
+    pub fn origin(&self) -> u128 {
+        self.sample.origin().value()
+    }
+
     /// The grid values, x fastest, then y, then z.
     pub fn values(&self) -> &[f32] {
         self.sample.payload()

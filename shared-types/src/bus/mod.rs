@@ -74,10 +74,16 @@ impl Bus {
             .map_err(|e| BusError::new("namespace", "REACT_NAMESPACE", e))?
             .unwrap_or_else(|| Namespace::new("default").expect("'default' is a valid run id"));
         let node_id = std::env::var(NODE_ID_ENV).unwrap_or_else(|_| default_id.to_string());
+        Bus::open_supervised(&node_id, &namespace)
+    }
+
+    /// As [`Bus::open`]; under the orchestrator, the process also exits on its own once the
+    /// orchestrator is gone.
+    pub fn open_supervised(node_id: &str, namespace: &Namespace) -> Result<Bus, BusError> {
         if std::env::var_os(SUPERVISED_ENV).is_some() {
             orphan::exit_when_orphaned();
         }
-        Bus::open(&node_id, &namespace)
+        Bus::open(node_id, namespace)
     }
 
     pub fn namespace(&self) -> &Namespace {

@@ -12,8 +12,9 @@ use crate::topics::{self, Topic};
 
 /// Receives the exact bytes of a topic's messages.
 pub trait RawSubscriber: WakeSource {
-    /// Calls `sink` with the bytes of every queued message, oldest first; returns the count.
-    fn drain(&self, sink: &mut dyn FnMut(&[u8])) -> Result<usize, BusError>;
+    /// Calls `sink` with the sending publisher's id and the bytes of every queued message,
+    /// oldest first; returns the count.
+    fn drain(&self, sink: &mut dyn FnMut(u128, &[u8])) -> Result<usize, BusError>;
 }
 
 /// Sends exact message bytes on a topic.
@@ -45,10 +46,10 @@ impl AnyTopic {
 }
 
 impl<T: Message> RawSubscriber for Subscriber<T> {
-    fn drain(&self, sink: &mut dyn FnMut(&[u8])) -> Result<usize, BusError> {
+    fn drain(&self, sink: &mut dyn FnMut(u128, &[u8])) -> Result<usize, BusError> {
         let mut count = 0;
         while let Some(sample) = self.receive()? {
-            sink(sample.payload().as_bytes());
+            sink(sample.origin().value(), sample.payload().as_bytes());
             count += 1;
         }
         Ok(count)
@@ -62,7 +63,7 @@ impl<T: Message> RawPublisher for Publisher<T> {
 }
 
 impl RawSubscriber for MapSubscriber {
-    fn drain(&self, sink: &mut dyn FnMut(&[u8])) -> Result<usize, BusError> {
+    fn drain(&self, sink: &mut dyn FnMut(u128, &[u8])) -> Result<usize, BusError> {
         match self.receive()? {
             Some(map) => {
                 let mut bytes = Vec::with_capacity(size_of::<SdfHeader>() + map.values().len() * 4);
@@ -70,7 +71,7 @@ impl RawSubscriber for MapSubscriber {
                 for v in map.values() {
                     bytes.extend_from_slice(&v.to_le_bytes());
                 }
-                sink(&bytes);
+                sink(map.origin(), &bytes);
                 Ok(1)
             }
             None => Ok(0),

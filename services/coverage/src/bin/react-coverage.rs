@@ -13,7 +13,7 @@ use shared_types::{Bus, MAX_WAYPOINTS, Stamp};
 #[command(version, about = "Publishes a coverage plan on mission/waypoints")]
 struct Args {
     /// Where the tether is deployed; the mission starts and ends here.
-    #[arg(long, value_parser = parse_vec3, default_value = "-3,0,0.5")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-3,0,0.5")]
     home: [f64; 3],
     #[command(subcommand)]
     source: Source,
@@ -23,9 +23,9 @@ struct Args {
 enum Source {
     /// A helix around a straight pipe axis (the paper's basin test).
     Helix {
-        #[arg(long, value_parser = parse_vec3, default_value = "-1.5,0,1.5")]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-1.5,0,1.5")]
         axis_start: [f64; 3],
-        #[arg(long, value_parser = parse_vec3, default_value = "1.5,0,1.5")]
+        #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "1.5,0,1.5")]
         axis_end: [f64; 3],
         #[arg(long, default_value_t = 1.0)]
         radius: f64,

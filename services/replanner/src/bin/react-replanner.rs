@@ -33,7 +33,10 @@ fn main() -> ExitCode {
 
         let mut follower: Option<Follower> = None;
         let mut latest_state: Option<RovState> = None;
+        let mut latest_tether = None;
+        let mut answered = None;
         let mut seq = 0;
+        let mut status_seq = 0;
         let mut last_phase = MissionStatus::PHASE_WAITING;
         bus.event_loop()
             .wake_on(&plans)
@@ -59,40 +62,45 @@ fn main() -> ExitCode {
                 while let Some(state) = states.receive()? {
                     latest_state = Some(*state.payload());
                 }
+                while let Some(tether) = tethers.receive()? {
+                    latest_tether = Some(tether);
+                }
                 let Some(follower) = follower.as_mut() else {
                     return Ok(Flow::Continue);
                 };
-                while let Some(tether) = tethers.receive()? {
-                    // The reference answers the state the tether was computed from.
-                    let Some(state) =
-                        latest_state.filter(|s| s.stamp.seq == tether.stamp.cause_seq)
-                    else {
-                        continue;
-                    };
-                    let started = Instant::now();
-                    let target = follower.step(Vector3::from(state.position), state.yaw);
-                    seq += 1;
-                    references.send_with(|r| {
-                        r.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);
-                        r.position = target.position.into();
-                        r.yaw = target.yaw;
-                        r.mode = target.mode;
-                        r.waypoint_index = target.waypoint_index as u32;
-                        r.tether_length = tether.length;
-                        r.planning_time_ns = started.elapsed().as_nanos() as u64;
+                // The reference answers the state the tether was computed from. The two
+                // arrive from different processes in either order.
+                let (Some(state), Some(tether)) = (latest_state, latest_tether.as_ref()) else {
+                    return Ok(Flow::Continue);
+                };
+                if tether.stamp.cause_seq != state.stamp.seq || answered == Some(state.stamp.seq) {
+                    return Ok(Flow::Continue);
+                }
+                answered = Some(state.stamp.seq);
+                let started = Instant::now();
+                let target = follower.step(Vector3::from(state.position), state.yaw);
+                seq += 1;
+                references.send_with(|r| {
+                    r.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);
+                    r.position = target.position.into();
+                    r.yaw = target.yaw;
+                    r.mode = target.mode;
+                    r.waypoint_index = target.waypoint_index as u32;
+                    r.tether_length = tether.length;
+                    r.planning_time_ns = started.elapsed().as_nanos() as u64;
+                })?;
+                let phase = follower.status_phase();
+                if phase != last_phase {
+                    last_phase = phase;
+                    status_seq += 1;
+                    status.send(&MissionStatus {
+                        stamp: Stamp::new(status_seq, state.stamp.mission_time_ns, state.stamp.seq),
+                        phase,
+                        waypoint_index: target.waypoint_index as u32,
+                        waypoint_count: follower.waypoint_count() as u32,
+                        recovery_events: 0,
                     })?;
-                    let phase = follower.status_phase();
-                    if phase != last_phase {
-                        last_phase = phase;
-                        status.send(&MissionStatus {
-                            stamp: Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq),
-                            phase,
-                            waypoint_index: target.waypoint_index as u32,
-                            waypoint_count: 0,
-                            recovery_events: 0,
-                        })?;
-                        tracing::info!(phase, "mission phase changed");
-                    }
+                    tracing::info!(phase, "mission phase changed");
                 }
                 Ok(Flow::Continue)
             })?;

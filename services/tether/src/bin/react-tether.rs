@@ -14,7 +14,7 @@ use shared_types::{Bus, Flow, Stamp};
 #[command(version, about = "Publishes the tether estimate on tether/path")]
 struct Args {
     /// Deployment point of the tether (m, NED).
-    #[arg(long, value_parser = parse_vec3, default_value = "-3,0,0.5")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-3,0,0.5")]
     anchor: [f64; 3],
     /// Node spacing δ (m).
     #[arg(long, default_value_t = 0.05)]

@@ -1,0 +1,83 @@
+//! Reading recordings back: every message with its channel, tolerating a file cut short.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use mcap::read::Options;
+use shared_types::TypeLayout;
+
+use crate::recorder::writer::{RECORDER_METADATA, RUN_METADATA, SCHEMA_ENCODING};
+
+/// One recorded message.
+#[derive(Debug, Clone)]
+pub struct RecordedMessage {
+    pub topic: String,
+    /// Wall time at receive (ns since the Unix epoch).
+    pub log_time: u64,
+    /// Mission time of the message (ns).
+    pub publish_time: u64,
+    pub data: Vec<u8>,
+}
+
+/// A whole recording in memory.
+#[derive(Debug, Default)]
+pub struct Loaded {
+    pub messages: Vec<RecordedMessage>,
+    /// Layout per topic, from the schema records.
+    pub layouts: BTreeMap<String, TypeLayout>,
+    pub run: BTreeMap<String, String>,
+    pub recorder: BTreeMap<String, String>,
+    /// The file ended early (a recorder that was killed): what is here is what was complete.
+    pub truncated: bool,
+}
+
+/// Loads `path`. A truncated file yields every message before the cut.
+pub fn load(path: &Path) -> Result<Loaded, String> {
+    let file = path.display();
+    let bytes = std::fs::read(path).map_err(|e| format!("{file}: cannot read: {e}"))?;
+    let mut loaded = Loaded::default();
+    let stream = mcap::MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
+        .map_err(|e| format!("{file}: not an MCAP file: {e}"))?;
+    for message in stream {
+        match message {
+            Ok(m) => {
+                if let Some(schema) = &m.channel.schema
+                    && schema.encoding == SCHEMA_ENCODING
+                    && !loaded.layouts.contains_key(&m.channel.topic)
+                {
+                    let layout: TypeLayout = serde_json::from_slice(&schema.data)
+                        .map_err(|e| format!("{file}: schema of {}: {e}", m.channel.topic))?;
+                    loaded.layouts.insert(m.channel.topic.clone(), layout);
+                }
+                loaded.messages.push(RecordedMessage {
+                    topic: m.channel.topic.clone(),
+                    log_time: m.log_time,
+                    publish_time: m.publish_time,
+                    data: m.data.into_owned(),
+                });
+            }
+            Err(_) => {
+                loaded.truncated = true;
+                break;
+            }
+        }
+    }
+    for record in mcap::read::LinearReader::new_with_options(&bytes, Options::IgnoreEndMagic.into())
+        .map_err(|e| format!("{file}: {e}"))?
+    {
+        match record {
+            Ok(mcap::records::Record::Metadata(m)) if m.name == RUN_METADATA => {
+                loaded.run = m.metadata
+            }
+            Ok(mcap::records::Record::Metadata(m)) if m.name == RECORDER_METADATA => {
+                loaded.recorder = m.metadata
+            }
+            Ok(_) => {}
+            Err(_) => {
+                loaded.truncated = true;
+                break;
+            }
+        }
+    }
+    Ok(loaded)
+}
