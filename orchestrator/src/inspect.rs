@@ -122,3 +122,31 @@ pub fn print(inspection: &Inspection) {
         );
     }
 }
+
+/// Prints every message of the topics matching `pattern` as one JSON object a line, decoded
+/// with the recording's own schema.
+pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), String> {
+    let loaded = mcap_read::load(path)?;
+    let mut printed = 0;
+    for m in loaded
+        .messages
+        .iter()
+        .filter(|m| crate::graph::topic_matches(pattern, &m.topic))
+    {
+        if limit.is_some_and(|l| printed >= l) {
+            break;
+        }
+        let layout = loaded
+            .layouts
+            .get(&m.topic)
+            .ok_or_else(|| format!("{}: no layout schema for {}", path.display(), m.topic))?;
+        let value = shared_types::layout::decode(layout, &m.data)
+            .map_err(|e| format!("{}: {}: {e}", path.display(), m.topic))?;
+        println!(
+            "{}",
+            serde_json::json!({ "topic": m.topic, "log_time": m.log_time, "message": value })
+        );
+        printed += 1;
+    }
+    Ok(())
+}

@@ -68,6 +68,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print a recording's messages as JSON, one a line, decoded with its own schemas.
+    Echo {
+        file: PathBuf,
+        /// Topic pattern (`*` matches anything).
+        #[arg(long, default_value = "*")]
+        topic: String,
+        /// Print at most this many messages.
+        #[arg(long)]
+        limit: Option<usize>,
+    },
     /// Publish a recording back onto the bus, byte for byte.
     Replay {
         file: PathBuf,
@@ -186,6 +196,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             } else {
                 inspect::print(&inspection);
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Echo { file, topic, limit } => {
+            inspect::echo(&file, &topic, limit)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Replay {

@@ -35,6 +35,11 @@ pub struct Loaded {
 pub fn load(path: &Path) -> Result<Loaded, String> {
     let file = path.display();
     let bytes = std::fs::read(path).map_err(|e| format!("{file}: cannot read: {e}"))?;
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(format!(
+            "{file}: not an MCAP file (no MCAP magic at the start)"
+        ));
+    }
     let mut loaded = Loaded::default();
     let stream = mcap::MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
         .map_err(|e| format!("{file}: not an MCAP file: {e}"))?;

@@ -53,3 +53,12 @@ pub fn init_logging() {
         .with_target(false)
         .try_init();
 }
+
+/// Checks that a command-line number is finite and above zero (NaN is refused too).
+pub fn require_positive(flag: &str, value: f64) -> Result<(), String> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{flag} {value} must be positive"))
+    }
+}

@@ -94,10 +94,11 @@ pub const SIM_COVERAGE: Topic<Coverage> = Topic::new("sim/coverage", Qos::STREAM
 pub const SIM_TETHER_TRUTH: Topic<TetherPath> = Topic::new("sim/tether_truth", Qos::LARGE_STREAM);
 pub const GRAPH_HEARTBEAT: Topic<NodeHeartbeat> = Topic::new("graph/heartbeat", Qos::HEARTBEAT);
 pub const GRAPH_COMMAND: Topic<GraphCommand> = Topic::new("graph/command", Qos::LATCHED);
+/// Lifecycle events; the history lets the recorder, which starts first, see its own start.
 pub const GRAPH_EVENTS: Topic<GraphEvent> = Topic::new(
     "graph/events",
     Qos {
-        history: 0,
+        history: 16,
         ..Qos::STREAM
     },
 );

@@ -1,1 +1,255 @@
-//! End-to-end tests live in tests/*.rs.
+//! Support for the end-to-end tests: the built binaries, throwaway folders, running `react`
+//! with a time limit, finding a run's processes, and reading recordings.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// The folder holding `react` and the service binaries of this build.
+pub fn bin_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test> -> target/<profile>
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target dir")
+        .to_path_buf();
+    for bin in [
+        "react",
+        "react-sim",
+        "react-tether",
+        "react-replanner",
+        "react-control",
+        "react-coverage",
+        "react-mapping",
+    ] {
+        assert!(
+            dir.join(bin).exists(),
+            "{bin} is not built in {}: run the tests with `cargo test --workspace`",
+            dir.display()
+        );
+    }
+    dir
+}
+
+pub fn react() -> PathBuf {
+    bin_dir().join("react")
+}
+
+/// A run id unique to this test and process, so parallel tests never share a namespace.
+pub fn run_id(test: &str) -> String {
+    let id = format!("e{}-{test}", std::process::id() % 100_000);
+    id.chars().take(24).collect()
+}
+
+/// A throwaway folder, removed on drop.
+pub struct TempDir(PathBuf);
+
+impl TempDir {
+    pub fn new(test: &str) -> TempDir {
+        let path = std::env::temp_dir().join(format!("react-e2e-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).expect("create temp dir");
+        TempDir(path)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.0.join(name);
+        std::fs::write(&path, text).expect("write file");
+        path
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Starts `react` with `args`, output captured.
+pub fn spawn_react(args: &[&str]) -> Child {
+    Command::new(react())
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start react")
+}
+
+/// Waits for `child` at most `limit`, killing it on time-out.
+pub fn wait_with_limit(mut child: Child, limit: Duration) -> Output {
+    let deadline = Instant::now() + limit;
+    while Instant::now() < deadline {
+        if child.try_wait().expect("wait").is_some() {
+            return child.wait_with_output().expect("output");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let output = child.wait_with_output().expect("output");
+    panic!(
+        "react did not finish within {limit:?}; stderr:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// Runs `react` with `args` to its end (at most two minutes).
+pub fn run_react(args: &[&str]) -> Output {
+    wait_with_limit(spawn_react(args), Duration::from_secs(120))
+}
+
+/// The pids of the processes started for run `run_id` (by the environment `react` gave
+/// them), with their node ids.
+pub fn processes_of_run(run_id: &str) -> Vec<(u32, String)> {
+    let wanted = format!("REACT_NAMESPACE={run_id}");
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(environ) = std::fs::read(entry.path().join("environ")) else {
+            continue;
+        };
+        let vars: Vec<String> = environ
+            .split(|&b| b == 0)
+            .map(|v| String::from_utf8_lossy(v).into_owned())
+            .collect();
+        if vars.contains(&wanted) {
+            let node = vars
+                .iter()
+                .find_map(|v| v.strip_prefix("REACT_NODE_ID="))
+                .unwrap_or("")
+                .to_string();
+            // A zombie is gone in all but name.
+            let state = std::fs::read_to_string(entry.path().join("stat")).unwrap_or_default();
+            if state.split_whitespace().nth(2).is_none_or(|s| s != "Z") {
+                found.push((pid, node));
+            }
+        }
+    }
+    found
+}
+
+/// Polls until `condition` holds or `limit` passes; returns whether it held.
+pub fn eventually(limit: Duration, mut condition: impl FnMut() -> bool) -> bool {
+    let deadline = Instant::now() + limit;
+    loop {
+        if condition() {
+            return true;
+        }
+        if Instant::now() >= deadline {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Files of run `run_id` in /dev/shm or under /tmp/iceoryx2.
+pub fn leftover_files(run_id: &str) -> Vec<PathBuf> {
+    shared_types::Namespace::new(run_id)
+        .expect("valid run id")
+        .leftover_files()
+}
+
+/// One recorded message.
+#[derive(Debug, Clone)]
+pub struct Message {
+    pub topic: String,
+    pub log_time: u64,
+    pub data: Vec<u8>,
+}
+
+/// What a test needs of a recording.
+#[derive(Debug, Default)]
+pub struct Recording {
+    pub messages: Vec<Message>,
+    /// Schema data (the JSON layout) per topic, for every channel in the file.
+    pub schemas: BTreeMap<String, Vec<u8>>,
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+impl Recording {
+    /// Reads a complete recording with the plain mcap crate, as an outside reader would.
+    pub fn read(path: &Path) -> Recording {
+        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut recording = Recording::default();
+        let summary = mcap::Summary::read(&bytes)
+            .expect("summary")
+            .expect("a finished file has a summary");
+        for channel in summary.channels.values() {
+            let schema = channel.schema.as_ref().expect("every channel has a schema");
+            recording
+                .schemas
+                .insert(channel.topic.clone(), schema.data.to_vec());
+        }
+        for message in mcap::MessageStream::new(&bytes).expect("mcap stream") {
+            let message = message.expect("message");
+            recording.messages.push(Message {
+                topic: message.channel.topic.clone(),
+                log_time: message.log_time,
+                data: message.data.into_owned(),
+            });
+        }
+        for record in mcap::read::LinearReader::new(&bytes).expect("records") {
+            if let Ok(mcap::records::Record::Metadata(m)) = record {
+                recording.metadata.insert(m.name, m.metadata);
+            }
+        }
+        recording
+    }
+
+    pub fn on(&self, topic: &str) -> Vec<&Message> {
+        self.messages.iter().filter(|m| m.topic == topic).collect()
+    }
+
+    pub fn count(&self, topic: &str) -> usize {
+        self.on(topic).len()
+    }
+}
+
+/// The built-in pipe graph with a different clock, rewritten for a test.
+pub fn pipe_graph(clock: &str, sim_start: &str) -> String {
+    format!(
+        r#"
+[graph]
+name = "pipe"
+clock = "{clock}"
+seed = 7
+grace_ms = 2000
+
+[[node]]
+id = "mapping"
+run = "react-mapping"
+
+[[node]]
+id = "coverage"
+run = "react-coverage"
+args = ["--home={sim_start}", "helix", "--turns", "2", "--points-per-turn", "8"]
+
+[[node]]
+id = "sim"
+run = "react-sim"
+args = ["--start={sim_start}"]
+
+[[node]]
+id = "tether"
+run = "react-tether"
+args = ["--anchor={sim_start}"]
+restart = {{ policy = "on-failure", max = 3, backoff_ms = 50 }}
+
+[[node]]
+id = "replanner"
+run = "react-replanner"
+
+[[node]]
+id = "control"
+run = "react-control"
+"#
+    )
+}

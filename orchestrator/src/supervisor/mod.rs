@@ -154,7 +154,19 @@ impl<'a> Supervisor<'a> {
     }
 
     fn supervise(&mut self) -> Outcome {
-        for index in 0..self.nodes.len() {
+        // The recorder first, and ready before anything else starts: then it sees every
+        // message of the run.
+        let (recorders, workers): (Vec<usize>, Vec<usize>) =
+            (0..self.nodes.len()).partition(|&i| self.nodes[i].spec.id == node::RECORDER_ID);
+        for index in recorders {
+            if let Err(e) = self.start(index) {
+                return Outcome::Failed(e);
+            }
+            if let Err(e) = self.wait_ready(index) {
+                return Outcome::Failed(e);
+            }
+        }
+        for index in workers {
             if let Err(e) = self.start(index) {
                 return Outcome::Failed(e);
             }
@@ -183,8 +195,8 @@ impl<'a> Supervisor<'a> {
     /// One supervision pass; `Some` when the run is over.
     fn step(&mut self, status: &shared_types::bus::Subscriber<MissionStatus>) -> Option<Outcome> {
         let now = Instant::now();
-        // A restarted node asks for the latched START here.
-        if let Err(e) = self.commands.serve() {
+        // A restarted node asks for the latched START here, the recorder for early events.
+        if let Err(e) = self.commands.serve().and_then(|()| self.events.serve()) {
             return Some(Outcome::Failed(e.to_string()));
         }
         self.read_heartbeats(now);
@@ -264,6 +276,32 @@ impl<'a> Supervisor<'a> {
         node.started(child);
         tracing::info!(node = %node.spec.id, pid, "started");
         self.event(Some(index), GraphEvent::KIND_STARTED, 0, pid);
+        Ok(())
+    }
+
+    /// Blocks until node `index` reports ready (before the graph's event loop runs).
+    fn wait_ready(&mut self, index: usize) -> Result<(), String> {
+        let deadline = Instant::now() + Duration::from_millis(self.graph.settings.ready_timeout_ms);
+        while !self.nodes[index].ready {
+            if let Some(status) = self.nodes[index].try_reap() {
+                return Err(format!(
+                    "{} exited while starting: {}",
+                    self.nodes[index].spec.id,
+                    process::describe(&status)
+                ));
+            }
+            if Instant::now() > deadline {
+                return Err(format!(
+                    "{} not ready after {} ms",
+                    self.nodes[index].spec.id, self.graph.settings.ready_timeout_ms
+                ));
+            }
+            // node.wait keeps the orchestrator responsive to SIGINT/SIGTERM meanwhile.
+            if self.bus.node().wait(Duration::from_millis(10)).is_err() {
+                return Err("interrupted while starting".into());
+            }
+            self.read_heartbeats(Instant::now());
+        }
         Ok(())
     }
 

@@ -61,7 +61,7 @@ impl Sim {
 fn main() -> ExitCode {
     run_main("react-sim", || {
         let args = Args::parse();
-        if !(args.dt > 0.0 && args.dt <= 1.0) {
+        if !(args.dt.is_finite() && args.dt > 0.0 && args.dt <= 1.0) {
             return Err(format!("--dt {} must be in (0, 1] s", args.dt).into());
         }
         let clock = ClockMode::from_env()?;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use clap::Parser;
 use react_mapping::scene::Pipe;
 use react_mapping::sdf::SdfGrid;
-use shared_types::service::run_main;
+use shared_types::service::{require_positive, run_main};
 use shared_types::{Bus, Flow, Stamp};
 
 #[derive(Parser, Debug)]
@@ -31,8 +31,9 @@ fn main() -> ExitCode {
         if args.scene != "pipe" {
             return Err(format!("--scene '{}': the built-in scenes are: pipe", args.scene).into());
         }
-        if !(args.voxel > 0.0) || !(args.margin >= 0.0) {
-            return Err("--voxel must be positive and --margin non-negative".into());
+        require_positive("--voxel", args.voxel)?;
+        if !(args.margin.is_finite() && args.margin >= 0.0) {
+            return Err(format!("--margin {} must not be negative", args.margin).into());
         }
         let pipe = Pipe::BASIN;
         let grid = SdfGrid::sample(&pipe.bounds().expanded(args.margin), args.voxel, |p| {

@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::Parser;
 use nalgebra::Vector3;
 use react_replanner::follower::Follower;
-use shared_types::service::run_main;
+use shared_types::service::{require_positive, run_main};
 use shared_types::topics::{
     MISSION_STATUS, MISSION_WAYPOINTS, PLANNER_REFERENCE, ROV_STATE, TETHER_PATH,
 };
@@ -24,6 +24,7 @@ struct Args {
 fn main() -> ExitCode {
     run_main("react-replanner", || {
         let args = Args::parse();
+        require_positive("--tolerance", args.tolerance)?;
         let bus = Bus::from_env("replanner")?;
         let plans = bus.subscriber(&MISSION_WAYPOINTS)?;
         let states = bus.subscriber(&ROV_STATE)?;

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::Parser;
 use nalgebra::Vector3;
 use react_tether::straight::StraightTether;
-use shared_types::service::{parse_vec3, run_main};
+use shared_types::service::{parse_vec3, require_positive, run_main};
 use shared_types::topics::{ROV_STATE, TETHER_PATH};
 use shared_types::{Bus, Flow, Stamp};
 
@@ -24,9 +24,7 @@ struct Args {
 fn main() -> ExitCode {
     run_main("react-tether", || {
         let args = Args::parse();
-        if !(args.delta > 0.0) {
-            return Err(format!("--delta {} must be positive", args.delta).into());
-        }
+        require_positive("--delta", args.delta)?;
         let model = StraightTether {
             anchor: Vector3::from(args.anchor),
             delta: args.delta,

@@ -1,0 +1,141 @@
+//! A whole graph through `react run`: every process, the recording, and a clean exit.
+
+use react_e2e::*;
+use shared_types::layout::{TypeLayout, decode};
+use shared_types::{GraphEvent, PlainBytes, RovState, decode_node_id};
+
+#[test]
+fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_behind() {
+    let dir = TempDir::new("graph-run");
+    let graph = dir.write("graph.toml", &pipe_graph("lockstep", "-3,0,0.5"));
+    let record = dir.path().join("run.mcap");
+    let id = run_id("graph-run");
+    let out = run_react(&[
+        "run",
+        graph.to_str().unwrap(),
+        "--run-id",
+        &id,
+        "--record",
+        record.to_str().unwrap(),
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "react failed:\n{stderr}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("--json prints one object");
+    assert_eq!(summary["outcome"], "MissionDone", "{summary}");
+    assert_eq!(summary["run_id"], id.as_str());
+
+    let rec = Recording::read(&record);
+    // Every topic of the table has a channel with its layout as schema.
+    for topic in shared_types::bus::raw::all_topics() {
+        assert!(
+            rec.schemas.contains_key(topic.name),
+            "no channel for {}",
+            topic.name
+        );
+    }
+    // The lockstep loop: one tether, reference and wrench per state, none lost.
+    let states = rec.count("rov/state");
+    assert!(states > 500, "only {states} states");
+    assert_eq!(rec.count("tether/path"), states);
+    assert_eq!(rec.count("planner/reference"), states);
+    assert_eq!(rec.count("control/wrench"), states);
+    assert_eq!(rec.count("mission/waypoints"), 1);
+    assert_eq!(rec.count("map/sdf"), 1);
+    assert_eq!(
+        rec.count("mission/status"),
+        3,
+        "inspecting, returning, done"
+    );
+    assert_eq!(rec.count("graph/command"), 2, "start and stop");
+    let seqs: Vec<u64> = rec
+        .on("rov/state")
+        .iter()
+        .map(|m| RovState::from_bytes(&m.data).unwrap().stamp.seq)
+        .collect();
+    assert_eq!(
+        seqs,
+        (1..=states as u64).collect::<Vec<_>>(),
+        "states in order, none missing"
+    );
+
+    // Seven processes (six nodes and the recorder) started and reported ready.
+    let events: Vec<GraphEvent> = rec
+        .on("graph/events")
+        .iter()
+        .map(|m| GraphEvent::from_bytes(&m.data).unwrap())
+        .collect();
+    let started = events
+        .iter()
+        .filter(|e| e.kind == GraphEvent::KIND_STARTED)
+        .count();
+    let ready = events
+        .iter()
+        .filter(|e| e.kind == GraphEvent::KIND_READY)
+        .count();
+    assert_eq!((started, ready), (7, 7));
+    assert!(
+        events
+            .iter()
+            .any(|e| e.kind == GraphEvent::KIND_MISSION_DONE
+                && decode_node_id(&e.node_id) == "react")
+    );
+
+    // The schema alone decodes a message back to the same values.
+    let layout: TypeLayout = serde_json::from_slice(&rec.schemas["rov/state"]).unwrap();
+    let last = rec.on("rov/state").last().unwrap().data.clone();
+    let state = RovState::from_bytes(&last).unwrap();
+    let decoded = decode(&layout, &last).unwrap();
+    assert_eq!(decoded["stamp"]["seq"], state.stamp.seq);
+    assert_eq!(
+        decoded["stamp"]["mission_time_ns"],
+        state.stamp.mission_time_ns
+    );
+    for axis in 0..3 {
+        assert_eq!(
+            decoded["position"][axis].as_f64().unwrap(),
+            state.position[axis]
+        );
+        assert_eq!(
+            decoded["velocity"][axis].as_f64().unwrap(),
+            state.velocity[axis]
+        );
+    }
+    assert_eq!(decoded["yaw"].as_f64().unwrap(), state.yaw);
+    // The mission returned home: the last state is near the deployment point.
+    let home = [-3.0, 0.0, 0.5];
+    let distance = (0..3)
+        .map(|i| (state.position[i] - home[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(distance < 0.2, "ended {distance} m from home");
+
+    // Metadata: the graph file, the seed, versions; the recorder's own counts.
+    let run = &rec.metadata["react.run"];
+    assert!(run["graph"].contains("react-replanner"));
+    assert_eq!(run["seed"], "7");
+    assert_eq!(run["clock"], "lockstep");
+    assert!(run.contains_key("react_version"));
+    let recorder = &rec.metadata["react.recorder"];
+    let state_stats: serde_json::Value = serde_json::from_str(&recorder["rov/state"]).unwrap();
+    assert_eq!(state_stats["messages"], states as u64);
+    assert_eq!(state_stats["dropped"], 0);
+
+    // Nothing of the run is left running or on disk.
+    assert!(processes_of_run(&id).is_empty());
+    assert_eq!(leftover_files(&id), Vec::<std::path::PathBuf>::new());
+
+    // inspect agrees.
+    let out = run_react(&["inspect", record.to_str().unwrap(), "--json"]);
+    assert!(out.status.success());
+    let inspection: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let topic = inspection["topics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["topic"] == "rov/state")
+        .unwrap();
+    assert_eq!(topic["messages"], states as u64);
+    assert_eq!(topic["type_name"], "react::RovState");
+}
