@@ -127,15 +127,12 @@ pub fn print(inspection: &Inspection) {
 /// with the recording's own schema.
 pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), String> {
     let loaded = mcap_read::load(path)?;
-    let mut printed = 0;
-    for m in loaded
+    let selected = loaded
         .messages
         .iter()
         .filter(|m| crate::graph::topic_matches(pattern, &m.topic))
-    {
-        if limit.is_some_and(|l| printed >= l) {
-            break;
-        }
+        .take(limit.unwrap_or(usize::MAX));
+    for m in selected {
         let layout = loaded
             .layouts
             .get(&m.topic)
@@ -146,7 +143,6 @@ pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Stri
             "{}",
             serde_json::json!({ "topic": m.topic, "log_time": m.log_time, "message": value })
         );
-        printed += 1;
     }
     Ok(())
 }
