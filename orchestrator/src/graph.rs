@@ -33,6 +33,14 @@ pub struct GraphSettings {
     /// How long every process may take to report ready.
     #[serde(default = "default_ready_timeout_ms")]
     pub ready_timeout_ms: u64,
+    /// After handling messages, each service polls this long for the next before blocking
+    /// (see `react bench bus`); 0 always blocks at once.
+    #[serde(default = "default_spin_us")]
+    pub spin_us: u64,
+}
+
+fn default_spin_us() -> u64 {
+    50
 }
 
 fn default_grace_ms() -> u64 {

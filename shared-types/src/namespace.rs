@@ -161,6 +161,8 @@ fn remove_matching(dir: &std::path::Path, prefix: &str, recurse: bool) -> std::i
 
 /// Environment variable carrying the graph's clock mode (`lockstep` or `realtime`).
 pub const CLOCK_ENV: &str = "REACT_CLOCK";
+/// Environment variable carrying the graph's spin budget before blocking (µs).
+pub const SPIN_ENV: &str = "REACT_SPIN_US";
 /// Environment variable carrying the graph's seed.
 pub const SEED_ENV: &str = "REACT_SEED";
 

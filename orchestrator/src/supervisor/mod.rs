@@ -85,6 +85,7 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
         namespace: namespace.clone(),
         clock: graph.settings.clock,
         seed: graph.settings.seed,
+        spin_us: graph.settings.spin_us,
     };
     let mut nodes: Vec<Managed> = Vec::new();
     if let Some(path) = &recording {

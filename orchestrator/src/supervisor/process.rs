@@ -5,7 +5,9 @@ use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-use shared_types::namespace::{CLOCK_ENV, NAMESPACE_ENV, NODE_ID_ENV, SEED_ENV, SUPERVISED_ENV};
+use shared_types::namespace::{
+    CLOCK_ENV, NAMESPACE_ENV, NODE_ID_ENV, SEED_ENV, SPIN_ENV, SUPERVISED_ENV,
+};
 use shared_types::{ClockMode, Namespace};
 
 /// What every child of a run is told about the graph it belongs to.
@@ -14,6 +16,7 @@ pub struct RunContext {
     pub namespace: Namespace,
     pub clock: ClockMode,
     pub seed: u64,
+    pub spin_us: u64,
 }
 
 /// Starts `program` as node `node_id` of the run.
@@ -36,6 +39,7 @@ pub fn spawn(
         .env(SUPERVISED_ENV, "1")
         .env(CLOCK_ENV, context.clock.as_str())
         .env(SEED_ENV, context.seed.to_string())
+        .env(SPIN_ENV, context.spin_us.to_string())
         .envs(env.iter().map(|(k, v)| (k, v)))
         .stdin(Stdio::null())
         .process_group(0);

@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
+use iceoryx2_bb_posix::signal::SignalHandler;
 
 use super::{Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber};
 
@@ -50,6 +51,15 @@ impl ServesHistory for MapPublisher {
     fn serve(&self) -> Result<(), BusError> {
         MapPublisher::serve(self)
     }
+}
+
+/// The graph's spin budget, handed down by the orchestrator (`[graph] spin_us`).
+fn spin_from_env() -> Option<Duration> {
+    std::env::var(crate::namespace::SPIN_ENV)
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+        .filter(|&us| us > 0)
+        .map(Duration::from_micros)
 }
 
 /// What a callback may fail with; the loop ends and hands it back.
@@ -110,6 +120,7 @@ pub struct EventLoop<'a> {
     sources: Vec<&'a Listener<ipc::Service>>,
     latched: Vec<&'a dyn ServesHistory>,
     tick: Option<Duration>,
+    spin: Option<Duration>,
 }
 
 impl<'a> EventLoop<'a> {
@@ -119,6 +130,37 @@ impl<'a> EventLoop<'a> {
             sources: Vec::new(),
             latched: Vec::new(),
             tick: None,
+            spin: spin_from_env(),
+        }
+    }
+
+    /// After handling messages, polls for the next one for up to `budget` (yielding the CPU
+    /// between polls) before blocking. Trades a little CPU during bursts for skipping the
+    /// wake-up latency of a sleeping core; an idle loop still blocks.
+    pub fn spin(mut self, budget: Duration) -> Self {
+        self.spin = (!budget.is_zero()).then_some(budget);
+        self
+    }
+
+    /// Polls the watched listeners until one has an event or `budget` (capped by `timeout`)
+    /// ran out. Returns whether messages arrived.
+    fn spin_for(&self, budget: Duration, timeout: Duration) -> Result<bool, BusError> {
+        let until = Instant::now() + budget.min(timeout);
+        loop {
+            let mut arrived = false;
+            for listener in &self.sources {
+                let events = listener
+                    .try_wait(|_| {})
+                    .map_err(|e| BusError::new("listener", "wake-up", e))?;
+                arrived |= events > 0;
+            }
+            if arrived {
+                return Ok(true);
+            }
+            if Instant::now() >= until {
+                return Ok(false);
+            }
+            std::thread::yield_now();
         }
     }
 
@@ -182,6 +224,7 @@ impl<'a> EventLoop<'a> {
         self.bus.send_heartbeat()?;
         let mut next_heartbeat = Instant::now() + HEARTBEAT_PERIOD;
         let mut next_tick = self.tick.map(|p| Instant::now() + p);
+        let mut handled_messages = false;
         if on_wake(&mut wake)? == Flow::Stop {
             return Ok(Exit::Stopped);
         }
@@ -195,37 +238,49 @@ impl<'a> EventLoop<'a> {
                 .expect("the heartbeat is always scheduled");
             let timeout = wake_at.saturating_duration_since(now);
 
-            let mut messages = false;
             let mut history_asked = false;
-            let mut failure = None;
-            let result = waitset
-                .wait_and_process_once_with_timeout(
-                    |id| {
-                        for (guard, listener) in source_guards.iter().zip(&self.sources) {
-                            if id.has_event_from(guard) {
-                                messages = true;
-                                if let Err(e) = listener.try_wait(|_| {}) {
-                                    failure = Some(BusError::new("listener", "wake-up", e));
+            // Right after handling messages, the next one is likely close behind: poll for it
+            // a little before paying for a blocking wake-up (tens of µs on an idle vCPU).
+            let mut messages = match self.spin {
+                Some(budget) if handled_messages => self.spin_for(budget, timeout)?,
+                _ => false,
+            };
+            if messages {
+                if SignalHandler::termination_requested() {
+                    return Ok(Exit::Signal);
+                }
+            } else {
+                let mut failure = None;
+                let result = waitset
+                    .wait_and_process_once_with_timeout(
+                        |id| {
+                            for (guard, listener) in source_guards.iter().zip(&self.sources) {
+                                if id.has_event_from(guard) {
+                                    messages = true;
+                                    if let Err(e) = listener.try_wait(|_| {}) {
+                                        failure = Some(BusError::new("listener", "wake-up", e));
+                                    }
                                 }
                             }
-                        }
-                        if latched_guards.iter().any(|g| id.has_event_from(g)) {
-                            history_asked = true;
-                        }
-                        CallbackProgression::Continue
-                    },
-                    timeout,
-                )
-                .map_err(|e| BusError::new("waitset wait", self.bus.node_id(), e))?;
-            if let Some(e) = failure {
-                return Err(e.into());
+                            if latched_guards.iter().any(|g| id.has_event_from(g)) {
+                                history_asked = true;
+                            }
+                            CallbackProgression::Continue
+                        },
+                        timeout,
+                    )
+                    .map_err(|e| BusError::new("waitset wait", self.bus.node_id(), e))?;
+                if let Some(e) = failure {
+                    return Err(e.into());
+                }
+                if matches!(
+                    result,
+                    WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
+                ) {
+                    return Ok(Exit::Signal);
+                }
             }
-            if matches!(
-                result,
-                WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
-            ) {
-                return Ok(Exit::Signal);
-            }
+            handled_messages = messages;
             if history_asked {
                 for publisher in &self.latched {
                     publisher.serve()?;

@@ -1,0 +1,139 @@
+//! CPU use of a graph with nothing to do: every service up and blocked on its WaitSet, only
+//! heartbeats flowing.
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A graph of five services and the recorder without a sim: nothing ever moves.
+const IDLE_GRAPH: &str = r#"
+[graph]
+name = "idle"
+
+[[node]]
+id = "mapping"
+run = "react-mapping"
+
+[[node]]
+id = "coverage"
+run = "react-coverage"
+args = ["helix"]
+
+[[node]]
+id = "tether"
+run = "react-tether"
+
+[[node]]
+id = "replanner"
+run = "react-replanner"
+
+[[node]]
+id = "control"
+run = "react-control"
+
+[record]
+path = "{tmp}/idle.mcap"
+"#;
+
+pub fn run(seconds: f64, json: bool) -> Result<(), String> {
+    if !(seconds.is_finite() && seconds >= 1.0) {
+        return Err(format!("--seconds {seconds}: at least 1 s"));
+    }
+    let dir = std::env::temp_dir().join(format!("react-bench-idle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let graph = dir.join("idle.toml");
+    std::fs::write(
+        &graph,
+        IDLE_GRAPH.replace("{tmp}", &dir.display().to_string()),
+    )
+    .map_err(|e| e.to_string())?;
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let run_id = format!("idle-{}", std::process::id());
+    let mut react = Command::new(&exe)
+        .args([
+            "run",
+            &graph.display().to_string(),
+            "--run-id",
+            &run_id,
+            "--duration",
+        ])
+        .arg(format!("{}", seconds + 30.0))
+        .stdin(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .map_err(|e| e.to_string())?;
+    let result = (|| {
+        let deadline = Instant::now() + Duration::from_secs(20);
+        let mut pids = Vec::new();
+        while pids.len() < 6 {
+            if Instant::now() > deadline {
+                return Err(format!("the idle graph did not come up: {pids:?}"));
+            }
+            std::thread::sleep(Duration::from_millis(100));
+            pids = children_of(react.id());
+        }
+        // Let start-up work (SDF sampling, plan publishing) finish.
+        std::thread::sleep(Duration::from_secs(2));
+        pids.push(react.id());
+        let before: Vec<u64> = pids.iter().map(|&p| cpu_ticks(p)).collect();
+        let started = Instant::now();
+        std::thread::sleep(Duration::from_secs_f64(seconds));
+        let elapsed = started.elapsed().as_secs_f64();
+        let after: Vec<u64> = pids.iter().map(|&p| cpu_ticks(p)).collect();
+        let ticks_per_s = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
+        let used: u64 = after.iter().zip(&before).map(|(a, b)| a - b).sum();
+        Ok((
+            pids.len(),
+            used as f64 / ticks_per_s / elapsed * 100.0,
+            elapsed,
+        ))
+    })();
+    // SAFETY: plain kill(2) of our own child.
+    unsafe { libc::kill(react.id() as i32, libc::SIGTERM) };
+    let _ = react.wait();
+    let _ = std::fs::remove_dir_all(&dir);
+    let (processes, percent, elapsed) = result?;
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({ "processes": processes, "window_s": elapsed, "cpu_percent_of_one_core": percent })
+        );
+    } else {
+        println!(
+            "idle graph: {processes} processes over {elapsed:.1} s use {percent:.2} % of one core in total"
+        );
+    }
+    Ok(())
+}
+
+/// Direct children of `parent`, from /proc.
+fn children_of(parent: u32) -> Vec<u32> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        if stat_fields(pid).and_then(|f| f.get(1).and_then(|p| p.parse::<u32>().ok()))
+            == Some(parent)
+        {
+            found.push(pid);
+        }
+    }
+    found
+}
+
+/// The fields of /proc/PID/stat after the command name, starting with the state.
+fn stat_fields(pid: u32) -> Option<Vec<String>> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    let after_name = &stat[stat.rfind(')')? + 2..];
+    Some(after_name.split_whitespace().map(str::to_string).collect())
+}
+
+/// User plus system CPU time of a process, in clock ticks.
+fn cpu_ticks(pid: u32) -> u64 {
+    stat_fields(pid)
+        .map(|f| {
+            // utime and stime are fields 14 and 15 of stat, 11 and 12 after the state.
+            f[11].parse::<u64>().unwrap_or(0) + f[12].parse::<u64>().unwrap_or(0)
+        })
+        .unwrap_or(0)
+}

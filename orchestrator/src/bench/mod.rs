@@ -1,0 +1,72 @@
+//! `react bench`: measurements that go into the README, each printed with the command that
+//! produced it. Timing lives here, never in tests.
+
+mod idle;
+mod latency;
+
+use std::process::ExitCode;
+
+#[derive(clap::Subcommand, Debug)]
+pub enum BenchCommand {
+    /// One-way latency of one hop between two processes: the typed bus against plain
+    /// iceoryx2, side by side in one run, both with blocking (WaitSet) wake-ups.
+    Bus {
+        /// Round trips per implementation.
+        #[arg(long, default_value_t = 20_000)]
+        samples: usize,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// CPU use of a whole graph that has nothing to do (heartbeats only).
+    Idle {
+        /// Measurement window (s).
+        #[arg(long, default_value_t = 10.0)]
+        seconds: f64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The far side of `bench bus` (started by it).
+    #[command(hide = true)]
+    Peer {
+        #[arg(long)]
+        namespace: String,
+        #[arg(long)]
+        plain: bool,
+        #[arg(long, default_value_t = 0)]
+        spin_us: u64,
+    },
+}
+
+pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
+    match what {
+        BenchCommand::Bus { samples, json } => latency::run(samples, json),
+        BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
+        BenchCommand::Peer {
+            namespace,
+            plain,
+            spin_us,
+        } => latency::peer(&namespace, plain, spin_us),
+    }?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Percentiles of a sample, in the sample's unit.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Percentiles {
+    pub p50: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+impl Percentiles {
+    pub fn of(values: &mut [f64]) -> Percentiles {
+        values.sort_by(f64::total_cmp);
+        let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+        Percentiles {
+            p50: at(0.5),
+            p99: at(0.99),
+            max: values[values.len() - 1],
+        }
+    }
+}
