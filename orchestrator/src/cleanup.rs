@@ -63,6 +63,19 @@ pub fn remove_namespace(namespace: &Namespace) -> usize {
     }
 }
 
+/// As [`remove_namespace`], but only if no node of the namespace is alive: what a standalone
+/// `react record` or `react replay` does on its way out, being perhaps the last one there.
+pub fn remove_namespace_if_unused(namespace: &Namespace) {
+    let mut alive = false;
+    let listed = Node::<ipc::Service>::list(&namespace.iceoryx_config(), |state| {
+        alive |= matches!(state, NodeState::Alive(_));
+        CallbackProgression::Continue
+    });
+    if listed.is_ok() && !alive {
+        remove_namespace(namespace);
+    }
+}
+
 /// Cleans up after every run whose orchestrator is gone. Returns the run ids cleaned.
 pub fn sweep_dead_runs() -> Vec<String> {
     let probe = Namespace::new("probe").expect("valid run id");

@@ -178,12 +178,14 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             graph,
         } => {
             let namespace = Namespace::new(&namespace).map_err(|e| e.to_string())?;
-            recorder::record(&recorder::RecordOptions {
+            let recorded = recorder::record(&recorder::RecordOptions {
                 namespace: &namespace,
                 output: &output,
                 topics: &topics,
                 graph_file: graph.as_deref(),
-            })?;
+            });
+            cleanup::remove_namespace_if_unused(&namespace);
+            recorded?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { file, json } => {
@@ -213,13 +215,15 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 return Err(format!("--rate {rate}: must be 0 or positive"));
             }
             let namespace = Namespace::new(&namespace).map_err(|e| e.to_string())?;
-            let sent = replay::replay(&replay::ReplayOptions {
+            let replayed = replay::replay(&replay::ReplayOptions {
                 file: &file,
                 namespace: &namespace,
                 topics: &topics,
                 rate,
                 linger: Duration::from_millis(linger_ms),
-            })?;
+            });
+            cleanup::remove_namespace_if_unused(&namespace);
+            let sent = replayed?;
             eprintln!(
                 "react: replayed {sent} messages into {}",
                 namespace.run_id()

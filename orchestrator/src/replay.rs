@@ -10,6 +10,9 @@ use shared_types::{Bus, Flow, Namespace};
 use crate::graph::topic_matches;
 use crate::mcap_read;
 
+/// Messages sent back to back before the replay lets subscribers catch up (1 ms).
+const MAX_BURST: usize = 32;
+
 pub struct ReplayOptions<'a> {
     pub file: &'a Path,
     pub namespace: &'a Namespace,
@@ -66,7 +69,14 @@ pub fn replay(options: &ReplayOptions) -> Result<u64, String> {
                 return Ok(Flow::Continue);
             }
             let start = *started.get_or_insert_with(Instant::now);
+            let mut burst = 0;
             while let Some(m) = selected.get(next) {
+                // Unpaced playback still comes in bursts a subscriber's queue can hold, one
+                // burst a tick, so a recorder on the other side loses nothing.
+                if burst == MAX_BURST {
+                    break;
+                }
+                burst += 1;
                 if options.rate > 0.0 {
                     let due = Duration::from_nanos(
                         ((m.log_time - first_log) as f64 / options.rate) as u64,

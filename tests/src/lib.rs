@@ -242,6 +242,7 @@ id = "tether"
 run = "react-tether"
 args = ["--anchor={sim_start}"]
 restart = {{ policy = "on-failure", max = 3, backoff_ms = 50 }}
+liveness_ms = 1000
 
 [[node]]
 id = "replanner"

@@ -35,12 +35,20 @@ fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_b
             topic.name
         );
     }
-    // The lockstep loop: one tether, reference and wrench per state, none lost.
+    // The lockstep loop: one tether, reference and wrench per state, none lost. The stop
+    // after "mission done" may cut the last tick short, after its state went out.
     let states = rec.count("rov/state");
     assert!(states > 500, "only {states} states");
-    assert_eq!(rec.count("tether/path"), states);
-    assert_eq!(rec.count("planner/reference"), states);
-    assert_eq!(rec.count("control/wrench"), states);
+    let mut previous = states;
+    for topic in ["tether/path", "planner/reference", "control/wrench"] {
+        let count = rec.count(topic);
+        assert!(
+            count <= previous && previous - count <= 1,
+            "{topic}: {count} after {previous}"
+        );
+        previous = count;
+    }
+    assert!(states - rec.count("control/wrench") <= 1);
     assert_eq!(rec.count("mission/waypoints"), 1);
     assert_eq!(rec.count("map/sdf"), 1);
     assert_eq!(

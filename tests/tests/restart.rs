@@ -96,3 +96,69 @@ fn a_killed_service_is_restarted_and_its_topic_flows_again() {
     assert!(processes_of_run(&id).is_empty());
     assert!(leftover_files(&id).is_empty(), "{:?}", leftover_files(&id));
 }
+
+#[test]
+fn a_stalled_service_is_killed_at_its_liveness_deadline_and_replaced() {
+    let dir = TempDir::new("stall");
+    let graph = dir.write("graph.toml", &pipe_graph("realtime", "-3,0,0.5"));
+    let record = dir.path().join("run.mcap");
+    let id = run_id("stall");
+    let child = spawn_react(&[
+        "run",
+        graph.to_str().unwrap(),
+        "--run-id",
+        &id,
+        "--record",
+        record.to_str().unwrap(),
+        "--duration",
+        "6",
+    ]);
+    let tether_pid = || {
+        processes_of_run(&id)
+            .into_iter()
+            .find(|(_, node)| node == "tether")
+            .map(|(pid, _)| pid)
+    };
+    assert!(eventually(Duration::from_secs(20), || processes_of_run(
+        &id
+    )
+    .len()
+        == 7));
+    std::thread::sleep(Duration::from_secs(1));
+    let stalled = tether_pid().unwrap();
+    // SAFETY: plain kill(2).
+    assert_eq!(unsafe { libc::kill(stalled as i32, libc::SIGSTOP) }, 0);
+    let stopped_at = Instant::now();
+    assert!(
+        eventually(Duration::from_secs(4), || tether_pid()
+            .is_some_and(|p| p != stalled)),
+        "the stalled tether was not replaced"
+    );
+    let replaced_after = stopped_at.elapsed();
+    // Liveness 1 s, heartbeats every 250 ms, supervision every 50 ms, restart backoff 50 ms.
+    assert!(
+        replaced_after >= Duration::from_millis(900),
+        "replaced too early: {replaced_after:?}"
+    );
+    assert!(
+        replaced_after < Duration::from_millis(2500),
+        "replaced too late: {replaced_after:?}"
+    );
+    let out = wait_with_limit(child, Duration::from_secs(60));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rec = Recording::read(&record);
+    let hung: Vec<GraphEvent> = rec
+        .on("graph/events")
+        .iter()
+        .map(|m| GraphEvent::from_bytes(&m.data).unwrap())
+        .filter(|e| e.kind == GraphEvent::KIND_HUNG_KILLED)
+        .collect();
+    assert_eq!(hung.len(), 1);
+    assert_eq!(hung[0].pid, stalled);
+    assert_eq!(decode_node_id(&hung[0].node_id), "tether");
+    assert!(processes_of_run(&id).is_empty());
+}
