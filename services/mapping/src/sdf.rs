@@ -115,6 +115,10 @@ impl<'a> SdfRef<'a> {
         self.values
     }
 
+    pub fn voxel_size(&self) -> f64 {
+        self.voxel_size
+    }
+
     fn at(&self, i: usize, j: usize, k: usize) -> f64 {
         let [nx, ny, _] = self.dims.map(|d| d as usize);
         self.values[i + nx * (j + ny * k)] as f64
@@ -145,5 +149,81 @@ impl<'a> SdfRef<'a> {
             fx,
         );
         lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz)
+    }
+}
+
+/// A signed distance field to query: a grid, or an analytic scene in tests.
+pub trait DistanceField {
+    /// Signed distance at `p` (m): negative inside obstacles.
+    fn distance(&self, p: Vector3<f64>) -> f64;
+
+    /// The spacing below which the field carries no detail (a grid's voxel).
+    fn resolution(&self) -> f64;
+
+    /// Gradient of the distance (unit length away from surfaces), by central differences at
+    /// half the resolution.
+    fn gradient(&self, p: Vector3<f64>) -> Vector3<f64> {
+        let h = self.resolution() * 0.5;
+        let axis = |a: usize| {
+            let mut e = Vector3::zeros();
+            e[a] = h;
+            (self.distance(p + e) - self.distance(p - e)) / (2.0 * h)
+        };
+        Vector3::new(axis(0), axis(1), axis(2))
+    }
+}
+
+impl DistanceField for SdfRef<'_> {
+    fn distance(&self, p: Vector3<f64>) -> f64 {
+        SdfRef::distance(self, p)
+    }
+
+    fn resolution(&self) -> f64 {
+        self.voxel_size
+    }
+}
+
+/// An analytic field: a distance function and the resolution to treat it at.
+pub struct Analytic<F: Fn(Vector3<f64>) -> f64> {
+    pub distance: F,
+    pub resolution: f64,
+}
+
+impl<F: Fn(Vector3<f64>) -> f64> DistanceField for Analytic<F> {
+    fn distance(&self, p: Vector3<f64>) -> f64 {
+        (self.distance)(p)
+    }
+
+    fn resolution(&self) -> f64 {
+        self.resolution
+    }
+}
+
+/// Whether the segment `a`–`b` keeps at least `clearance` from every surface, by sphere
+/// tracing: each step advances by the free distance the field guarantees, never less than
+/// `min_step`, so free space is crossed in a few queries.
+pub fn line_of_sight(
+    field: &impl DistanceField,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    clearance: f64,
+    min_step: f64,
+) -> bool {
+    let span = b - a;
+    let length = span.norm();
+    if length < 1e-12 {
+        return field.distance(a) >= clearance;
+    }
+    let direction = span / length;
+    let mut t = 0.0;
+    loop {
+        let d = field.distance(a + direction * t);
+        if d < clearance {
+            return false;
+        }
+        if t >= length {
+            return true;
+        }
+        t = (t + (d - clearance).max(min_step)).min(length);
     }
 }
