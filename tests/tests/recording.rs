@@ -46,8 +46,10 @@ fn replay_republishes_a_recording_bit_for_bit() {
         "mission/waypoints",
         "--topic",
         "map/sdf",
+        // A quarter of the recorded pace: the lockstep original ran at ~8 k states/s, and
+        // the recorder on the other side must not fall a queue behind on a loaded machine.
         "--rate",
-        "0",
+        "0.25",
         "--linger-ms",
         "500",
     ]);

@@ -1,45 +1,72 @@
-//! `react-tether`: for every `rov/state`, publishes the tether on `tether/path` with the
-//! state's sequence as `cause_seq`.
+//! `react-tether`: the taut-tether model as a service. Reads the map in place from `map/sdf`
+//! and, for every `rov/state`, publishes the tether on `tether/path` with the state's
+//! sequence as `cause_seq`.
 
 use std::process::ExitCode;
 
 use clap::Parser;
 use nalgebra::Vector3;
-use react_tether::straight::StraightTether;
+use react_mapping::sdf::SdfRef;
+use react_tether::taut::{TautTether, TetherParams};
 use shared_types::service::{parse_vec3, require_positive, run_main};
 use shared_types::topics::{ROV_STATE, TETHER_PATH};
 use shared_types::{Bus, Flow, Stamp};
 
 #[derive(Parser, Debug)]
-#[command(version, about = "Publishes the tether estimate on tether/path")]
+#[command(version, about = "Publishes the taut-tether estimate on tether/path")]
 struct Args {
     /// Deployment point of the tether (m, NED).
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-3,0,0.5")]
     anchor: [f64; 3],
-    /// Node spacing δ (m).
+    /// Node spacing δ of the published polyline (m).
     #[arg(long, default_value_t = 0.05)]
     delta: f64,
+    /// Distance the tether keeps from surfaces (m).
+    #[arg(long, default_value_t = 0.2)]
+    clearance: f64,
 }
 
 fn main() -> ExitCode {
     run_main("react-tether", || {
         let args = Args::parse();
         require_positive("--delta", args.delta)?;
-        let model = StraightTether {
-            anchor: Vector3::from(args.anchor),
+        require_positive("--clearance", args.clearance)?;
+        let params = TetherParams {
+            clearance: args.clearance,
             delta: args.delta,
         };
         let bus = Bus::from_env("tether")?;
+        let maps = bus.map_subscriber()?;
         let states = bus.subscriber(&ROV_STATE)?;
         let paths = bus.publisher(&TETHER_PATH)?;
+        // The map stays borrowed in shared memory; the model queries it where it lies.
+        let mut map = None;
+        let mut tether = TautTether::new(Vector3::from(args.anchor), params);
         let mut seq = 0;
-        bus.set_ready()?;
-        bus.event_loop().wake_on(&states).run(|_| {
+        bus.event_loop().wake_on(&maps).wake_on(&states).run(|_| {
+            if let Some(view) = maps.receive()? {
+                SdfRef::new(view.header(), view.values())?;
+                if map.is_none() {
+                    tracing::info!(dims = ?view.header().dims, "received the map");
+                    bus.set_ready()?;
+                }
+                map = Some(view);
+            }
+            let Some(view) = map.as_ref() else {
+                return Ok(Flow::Continue);
+            };
+            let field = SdfRef::new(view.header(), view.values())?;
             while let Some(state) = states.receive()? {
+                let position = Vector3::from(state.position);
+                if !position.iter().all(|v| v.is_finite()) {
+                    tracing::warn!(seq = state.stamp.seq, "rov/state with a non-finite position: ignored");
+                    continue;
+                }
+                tether.update(&field, position);
                 seq += 1;
                 paths.send_with(|path| {
                     path.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);
-                    model.fill(Vector3::from(state.position), path);
+                    tether.fill(path);
                 })?;
             }
             Ok(Flow::Continue)
