@@ -8,6 +8,7 @@ mod mcap_read;
 mod recorder;
 mod replay;
 mod supervisor;
+mod tether_cli;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -93,6 +94,11 @@ enum Command {
         /// Milliseconds to wait for subscribers before and after playing.
         #[arg(long, default_value_t = 500)]
         linger_ms: u64,
+    },
+    /// The taut-tether model on its own.
+    Tether {
+        #[command(subcommand)]
+        what: tether_cli::TetherCommand,
     },
     /// Remove what runs that died left in /dev/shm and /tmp/iceoryx2.
     Clean,
@@ -228,6 +234,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 "react: replayed {sent} messages into {}",
                 namespace.run_id()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Tether { what } => {
+            tether_cli::run(what)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Clean => {

@@ -55,3 +55,68 @@ fn the_built_in_graph_is_known_by_name() {
     // A graph that does not exist under that name is neither a file nor built in.
     one_line_error(&react(&["run", "no-such-graph"]), "built-in graphs: pipe");
 }
+
+#[test]
+fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
+    let dir = std::env::temp_dir().join(format!("react-cli-tether-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Beside the pipe and never behind it: the tether stays straight.
+    let path = dir.join("path.csv");
+    std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,1,0.5\n-3,2,0.5\n").unwrap();
+    let nodes = dir.join("nodes.csv");
+    let out = react(&[
+        "tether",
+        "simulate",
+        "--map",
+        "scene:pipe",
+        "--anchor=-3,-1,0.5",
+        "--path",
+        path.to_str().unwrap(),
+        "--out",
+        nodes.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        (report["length"].as_f64().unwrap() - 3.0).abs() < 1e-9,
+        "{report}"
+    );
+    assert_eq!(report["updates"], 3);
+    assert_eq!(report["contacts"].as_array().unwrap().len(), 0);
+    let written = std::fs::read_to_string(&nodes).unwrap();
+    assert_eq!(
+        written.lines().count() - 1,
+        report["node_count"].as_u64().unwrap() as usize
+    );
+
+    std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,oops,0.5\n").unwrap();
+    let bad = react(&[
+        "tether",
+        "simulate",
+        "--map",
+        "scene:pipe",
+        "--anchor=-3,-1,0.5",
+        "--path",
+        path.to_str().unwrap(),
+    ]);
+    one_line_error(
+        &bad,
+        &format!("{}:3: expected three finite numbers", path.display()),
+    );
+    let bad = react(&[
+        "tether",
+        "simulate",
+        "--map",
+        "scene:nope",
+        "--anchor=-3,-1,0.5",
+        "--path",
+        path.to_str().unwrap(),
+    ]);
+    one_line_error(&bad, "--map 'scene:nope'");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -3,6 +3,7 @@
 
 mod idle;
 mod latency;
+mod tether;
 
 use std::process::ExitCode;
 
@@ -26,6 +27,11 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The taut-tether model: update time while wrapping to 10 m, and a 10 m path simulation.
+    Tether {
+        #[arg(long)]
+        json: bool,
+    },
     /// The far side of `bench bus` (started by it).
     #[command(hide = true)]
     Peer {
@@ -42,6 +48,7 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
     match what {
         BenchCommand::Bus { samples, json } => latency::run(samples, json),
         BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
+        BenchCommand::Tether { json } => tether::run(json),
         BenchCommand::Peer {
             namespace,
             plain,

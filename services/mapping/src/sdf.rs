@@ -119,36 +119,73 @@ impl<'a> SdfRef<'a> {
         self.voxel_size
     }
 
-    fn at(&self, i: usize, j: usize, k: usize) -> f64 {
+    /// The cell containing `p` (clamped to the grid): its corner values, x fastest, and the
+    /// position within it in [0, 1]³.
+    fn cell(&self, p: Vector3<f64>) -> ([f64; 8], [f64; 3]) {
+        let mut base = [0usize; 3];
+        let mut frac = [0.0; 3];
+        let mut step = [0usize; 3];
+        for a in 0..3 {
+            let n = self.dims[a] as usize;
+            let g = ((p[a] - self.origin[a]) / self.voxel_size).clamp(0.0, (n - 1) as f64);
+            // g is clamped non-negative, so truncation is floor (and much cheaper than the
+            // software `floor` of the baseline x86-64 target).
+            let i = (g as usize).min(n.saturating_sub(2));
+            base[a] = i;
+            frac[a] = if n > 1 { g - i as f64 } else { 0.0 };
+            step[a] = usize::from(n > 1);
+        }
         let [nx, ny, _] = self.dims.map(|d| d as usize);
-        self.values[i + nx * (j + ny * k)] as f64
+        let index = |i: usize, j: usize, k: usize| i + nx * (j + ny * k);
+        let origin = index(base[0], base[1], base[2]);
+        let (dx, dy, dz) = (step[0], step[1] * nx, step[2] * nx * ny);
+        // One bounds check for the whole cell: its farthest corner.
+        let cell = &self.values[origin..=origin + dx + dy + dz];
+        let v = |offset: usize| cell[offset] as f64;
+        let corners = [
+            v(0),
+            v(dx),
+            v(dy),
+            v(dx + dy),
+            v(dz),
+            v(dx + dz),
+            v(dy + dz),
+            v(dx + dy + dz),
+        ];
+        (corners, frac)
     }
 
     /// Trilinear distance at `p` (m); points outside the grid are clamped to its border.
     pub fn distance(&self, p: Vector3<f64>) -> f64 {
-        let mut base = [0usize; 3];
-        let mut frac = [0.0; 3];
-        for a in 0..3 {
-            let n = self.dims[a] as usize;
-            let g = ((p[a] - self.origin[a]) / self.voxel_size).clamp(0.0, (n - 1) as f64);
-            let i = (g.floor() as usize).min(n.saturating_sub(2));
-            base[a] = i;
-            frac[a] = if n > 1 { g - i as f64 } else { 0.0 };
-        }
-        let step = |a: usize| usize::from(self.dims[a] > 1);
-        let [i, j, k] = base;
-        let [fx, fy, fz] = frac;
-        let (di, dj, dk) = (step(0), step(1), step(2));
+        let (c, [fx, fy, fz]) = self.cell(p);
         let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
-        let c00 = lerp(self.at(i, j, k), self.at(i + di, j, k), fx);
-        let c10 = lerp(self.at(i, j + dj, k), self.at(i + di, j + dj, k), fx);
-        let c01 = lerp(self.at(i, j, k + dk), self.at(i + di, j, k + dk), fx);
-        let c11 = lerp(
-            self.at(i, j + dj, k + dk),
-            self.at(i + di, j + dj, k + dk),
-            fx,
-        );
+        let c00 = lerp(c[0], c[1], fx);
+        let c10 = lerp(c[2], c[3], fx);
+        let c01 = lerp(c[4], c[5], fx);
+        let c11 = lerp(c[6], c[7], fx);
         lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz)
+    }
+
+    /// Gradient of the trilinear interpolant at `p`, from the same eight voxels.
+    pub fn gradient(&self, p: Vector3<f64>) -> Vector3<f64> {
+        let (c, [fx, fy, fz]) = self.cell(p);
+        let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
+        let gx = lerp(
+            lerp(c[1] - c[0], c[3] - c[2], fy),
+            lerp(c[5] - c[4], c[7] - c[6], fy),
+            fz,
+        );
+        let gy = lerp(
+            lerp(c[2] - c[0], c[3] - c[1], fx),
+            lerp(c[6] - c[4], c[7] - c[5], fx),
+            fz,
+        );
+        let gz = lerp(
+            lerp(c[4] - c[0], c[5] - c[1], fx),
+            lerp(c[6] - c[2], c[7] - c[3], fx),
+            fy,
+        );
+        Vector3::new(gx, gy, gz) / self.voxel_size
     }
 }
 
@@ -176,6 +213,10 @@ pub trait DistanceField {
 impl DistanceField for SdfRef<'_> {
     fn distance(&self, p: Vector3<f64>) -> f64 {
         SdfRef::distance(self, p)
+    }
+
+    fn gradient(&self, p: Vector3<f64>) -> Vector3<f64> {
+        SdfRef::gradient(self, p)
     }
 
     fn resolution(&self) -> f64 {

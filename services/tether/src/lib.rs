@@ -1,4 +1,4 @@
-//! Tether models: the polyline from the anchor to the vehicle. No IPC here.
+//! The tether of a tethered vehicle: the taut-tether model of REACT (Algorithm 1). No IPC
+//! here; `react-tether` publishes what it computes.
 
-pub mod straight;
 pub mod taut;

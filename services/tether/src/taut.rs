@@ -31,9 +31,14 @@ use react_mapping::sdf::{DistanceField, line_of_sight};
 use shared_types::{MAX_TETHER_CONTACTS, MAX_TETHER_NODES, TetherPath};
 
 /// Backward passes per update at most; a pass that changes nothing ends the update.
-pub const MAX_PASSES: usize = 8;
+pub const MAX_PASSES: usize = 2;
+/// Contact vertices next to the vehicle an update may slide; those further back keep their
+/// place until the tether unwinds to them (or [`TautTether::settle`] runs).
+pub const PULL_WINDOW: usize = 2;
+/// Times a blocked pull step is halved before the vertex is left where it is.
+const MAX_HALVINGS: usize = 3;
 /// Projected-gradient steps per contact vertex and pass.
-const PULL_ITERATIONS: usize = 6;
+const PULL_ITERATIONS: usize = 3;
 
 /// Parameters of the model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,19 +121,24 @@ impl TautTether {
 
     /// The vehicle moved to `rov`: updates the tether.
     pub fn update(&mut self, field: &impl DistanceField, rov: Vector3<f64>) {
+        self.advance(field, rov, self.params.delta);
+    }
+
+    /// As [`TautTether::update`], splitting the move into pieces of at most `step`.
+    fn advance(&mut self, field: &impl DistanceField, rov: Vector3<f64>, step: f64) {
         let previous = self.vehicle();
         // The old vehicle position stays as a vertex; the piece travelled since is free
-        // space. A jump longer than δ (a coarse input path) is split, so that the tether
-        // follows the vehicle's straight-line motion.
-        let steps = ((rov - previous).norm() / self.params.delta)
-            .ceil()
-            .max(1.0) as usize;
-        for k in 1..=steps {
+        // space. A jump longer than the step (a coarse input path) is split, so that the
+        // tether follows the vehicle's straight-line motion.
+        let pieces = ((rov - previous).norm() / step).ceil().max(1.0) as usize;
+        for k in 1..pieces {
             self.vertices
-                .push(previous + (rov - previous) * (k as f64 / steps as f64));
+                .push(previous + (rov - previous) * (k as f64 / pieces as f64));
         }
+        self.vertices.push(rov);
+        let reach = ((rov - previous).norm() / pieces as f64).max(self.params.delta);
         for _ in 0..MAX_PASSES {
-            if !self.tighten(field) {
+            if !self.pass(field, true, reach) {
                 break;
             }
         }
@@ -138,12 +148,13 @@ impl TautTether {
     /// per-update work need not be bounded. Returns the passes used.
     pub fn settle(&mut self, field: &impl DistanceField, max_passes: usize) -> usize {
         (1..=max_passes)
-            .find(|_| !self.tighten_all(field))
+            .find(|_| !self.pass(field, false, self.params.delta))
             .unwrap_or(max_passes)
     }
 
-    /// Runs the vehicle along `path` from the current state: the whole-path simulation the
-    /// replanner uses to judge a candidate. Returns the final tether.
+    /// Runs the vehicle along `path` from the current state, exactly as the updates of a
+    /// real run would: the whole-path simulation the replanner uses to judge a candidate.
+    /// Returns the final tether; `self` is unchanged.
     pub fn simulate<'a>(
         &self,
         field: &impl DistanceField,
@@ -156,39 +167,43 @@ impl TautTether {
         tether
     }
 
-    /// One backward pass of shortcut and pull from the vehicle, stopping at the first vertex
-    /// that neither went nor moved (upstream of it nothing changed); whether anything did.
-    fn tighten(&mut self, field: &impl DistanceField) -> bool {
-        self.pass(field, true)
-    }
-
-    /// A backward pass over every vertex.
-    fn tighten_all(&mut self, field: &impl DistanceField) -> bool {
-        self.pass(field, false)
-    }
-
-    fn pass(&mut self, field: &impl DistanceField, stop_when_settled: bool) -> bool {
+    /// One backward pass of shortcut and pull from the vehicle; whether anything changed.
+    /// With `stop_when_settled` it stops at the first vertex that neither went nor moved
+    /// (upstream of it nothing changed) and pulls at most [`PULL_WINDOW`] vertices; `reach`
+    /// is how far a vertex may slide in one pull step (the length of the vehicle's last
+    /// step, at least δ).
+    fn pass(&mut self, field: &impl DistanceField, stop_when_settled: bool, reach: f64) -> bool {
         let tolerance = field.resolution() * 0.25;
         let clearance = self.params.clearance - tolerance;
-        let sees =
-            |a: Vector3<f64>, b: Vector3<f64>| line_of_sight(field, a, b, clearance, tolerance);
+        // Sampling at most half a voxel apart with a quarter voxel of slack keeps every segment
+        // within half a voxel of the clearance.
+        let sees = |a: Vector3<f64>, b: Vector3<f64>| {
+            line_of_sight(field, a, b, clearance, 2.0 * tolerance)
+        };
+        // Fan lines this far apart sweep a triangle finely enough: anything they could miss
+        // is narrower than the clearance zone around every obstacle.
+        let sweep_step = (self.params.clearance * 0.5).max(tolerance);
         let mut changed = false;
+        let mut pulled_here = 0;
         let mut i = self.vertices.len() - 2;
         while i >= 1 {
             let (a, v, e) = (self.vertices[i - 1], self.vertices[i], self.vertices[i + 1]);
             if (v - a).norm() < 1e-9
                 || (e - v).norm() < 1e-9
-                || sweeps_clear(a, v, e, tolerance, &sees)
+                || sweeps_clear(a, v, e, sweep_step, &sees)
             {
                 // Straight from a to e, and straightening it crosses no obstacle: v is not a
                 // bend.
                 self.vertices.remove(i);
                 changed = true;
+            } else if stop_when_settled && pulled_here == PULL_WINDOW {
+                break;
             } else {
-                let pulled = self.pull(field, a, v, e, &sees);
+                pulled_here += 1;
+                let pulled = self.pull(field, a, v, e, reach, &sees);
                 let moved = (pulled - v).norm();
                 self.vertices[i] = pulled;
-                if moved > tolerance * 0.1 {
+                if moved > tolerance * 0.25 {
                     changed = true;
                 } else if field.distance(pulled) > self.params.clearance + tolerance {
                     // Stuck off the surface: a neighbour is so far round the bend that any
@@ -209,7 +224,7 @@ impl TautTether {
                             i += 1;
                         }
                         let (a, e) = (self.vertices[i - 1], self.vertices[i + 1]);
-                        self.vertices[i] = self.pull(field, a, pulled, e, &sees);
+                        self.vertices[i] = self.pull(field, a, pulled, e, reach, &sees);
                         changed = true;
                     } else if stop_when_settled {
                         break;
@@ -233,10 +248,11 @@ impl TautTether {
         a: Vector3<f64>,
         mut v: Vector3<f64>,
         e: Vector3<f64>,
+        reach: f64,
         sees: &impl Fn(Vector3<f64>, Vector3<f64>) -> bool,
     ) -> Vector3<f64> {
         let clearance = self.params.clearance;
-        let step_limit = self.params.delta;
+        let step_limit = reach.max(self.params.delta);
         for _ in 0..PULL_ITERATIONS {
             let to_a = a - v;
             let to_e = e - v;
@@ -262,7 +278,7 @@ impl TautTether {
             let mut step = (magnitude * 0.5 * na.min(ne)).min(step_limit);
             let mut accepted = None;
             // Halve the step until the tether through the new point keeps its clearance.
-            while step > step_limit * 1e-3 {
+            for _ in 0..MAX_HALVINGS {
                 let candidate = project_to_clearance(field, v + pull / magnitude * step, clearance);
                 let gained = na + ne - ((a - candidate).norm() + (e - candidate).norm());
                 if gained > 0.0 && sees(a, candidate) && sees(candidate, e) {

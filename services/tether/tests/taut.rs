@@ -244,9 +244,11 @@ fn a_whole_candidate_path_is_simulated_from_the_current_tether() {
     tether.update(&field, v(1.0, 0.0, 0.0));
     let path = circle(1.0, 1.0);
     let simulated = tether.simulate(&field, &path);
-    // The model itself is unchanged; the simulated one wrapped.
+    // The model itself is unchanged; the simulated one wrapped, and ends where the path does.
     assert!((tether.length() - 2.0).abs() < 1e-9);
-    assert!(simulated.length() > 5.5);
+    assert_eq!(simulated.vehicle(), *path.last().unwrap());
+    assert!(simulated.length() > 5.5, "{}", simulated.length());
+    // It is exactly what updating along the path gives.
     let mut stepped = tether.clone();
     for p in &path {
         stepped.update(&field, *p);

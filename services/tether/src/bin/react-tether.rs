@@ -59,7 +59,10 @@ fn main() -> ExitCode {
             while let Some(state) = states.receive()? {
                 let position = Vector3::from(state.position);
                 if !position.iter().all(|v| v.is_finite()) {
-                    tracing::warn!(seq = state.stamp.seq, "rov/state with a non-finite position: ignored");
+                    tracing::warn!(
+                        seq = state.stamp.seq,
+                        "rov/state with a non-finite position: ignored"
+                    );
                     continue;
                 }
                 tether.update(&field, position);

@@ -1,0 +1,158 @@
+//! `react tether`: the taut-tether model from the command line.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use react_mapping::scene::Pipe;
+use react_mapping::sdf::SdfGrid;
+use react_tether::taut::{TautTether, TetherParams};
+
+use crate::bench::Percentiles;
+
+#[derive(clap::Subcommand, Debug)]
+pub enum TetherCommand {
+    /// Feed a vehicle path to the model and report the final tether.
+    Simulate {
+        /// The map: `scene:pipe` (the built-in pipe scene's SDF).
+        #[arg(long)]
+        map: String,
+        /// Deployment point (m, NED).
+        #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3)]
+        anchor: [f64; 3],
+        /// Vehicle positions, one `x,y,z` row each, in order (a header row is allowed).
+        #[arg(long)]
+        path: PathBuf,
+        /// Node spacing δ (m).
+        #[arg(long, default_value_t = 0.05)]
+        delta: f64,
+        /// Clearance from surfaces (m).
+        #[arg(long, default_value_t = 0.2)]
+        clearance: f64,
+        /// Voxel size of the map (m).
+        #[arg(long, default_value_t = 0.05)]
+        voxel: f64,
+        /// Write the final tether's nodes here as `x,y,z` rows.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// The built-in maps, as grids: `scene:NAME`.
+pub fn load_map(spec: &str, voxel: f64) -> Result<SdfGrid, String> {
+    shared_types::service::require_positive("--voxel", voxel)?;
+    match spec {
+        "scene:pipe" => {
+            let pipe = Pipe::BASIN;
+            Ok(SdfGrid::sample(&pipe.bounds().expanded(3.0), voxel, |p| {
+                pipe.distance(p)
+            }))
+        }
+        other => Err(format!(
+            "--map '{other}': the maps available are: scene:pipe"
+        )),
+    }
+}
+
+/// Reads `x,y,z` rows; errors name the file and line.
+pub fn read_path(path: &Path) -> Result<Vec<Vector3<f64>>, String> {
+    let file = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: cannot read: {e}"))?;
+    let mut points = Vec::new();
+    for (index, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let parsed: Option<Vec<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
+        match parsed {
+            Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+                points.push(Vector3::new(v[0], v[1], v[2]))
+            }
+            None if index == 0 && points.is_empty() => continue, // a header row
+            _ => {
+                return Err(format!(
+                    "{file}:{}: expected three finite numbers x,y,z, got '{line}'",
+                    index + 1
+                ));
+            }
+        }
+    }
+    if points.is_empty() {
+        return Err(format!("{file}: no positions"));
+    }
+    Ok(points)
+}
+
+pub fn run(command: TetherCommand) -> Result<(), String> {
+    let TetherCommand::Simulate {
+        map,
+        anchor,
+        path,
+        delta,
+        clearance,
+        voxel,
+        out,
+        json,
+    } = command;
+    shared_types::service::require_positive("--delta", delta)?;
+    shared_types::service::require_positive("--clearance", clearance)?;
+    let grid = load_map(&map, voxel)?;
+    let field = grid.view();
+    let positions = read_path(&path)?;
+    let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });
+    let mut times_us = Vec::with_capacity(positions.len());
+    for p in &positions {
+        let started = Instant::now();
+        tether.update(&field, *p);
+        times_us.push(started.elapsed().as_secs_f64() * 1e6);
+    }
+    let mut message = shared_types::TetherPath::zeroed();
+    tether.fill(&mut message);
+    let nodes = &message.nodes[..message.node_count as usize];
+    if let Some(out) = &out {
+        let mut file = std::fs::File::create(out)
+            .map_err(|e| format!("{}: cannot write: {e}", out.display()))?;
+        let mut text = String::from("x,y,z\n");
+        for n in nodes {
+            text.push_str(&format!("{},{},{}\n", n[0], n[1], n[2]));
+        }
+        file.write_all(text.as_bytes())
+            .map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    let update = Percentiles::of(&mut times_us);
+    let contacts: Vec<[f64; 3]> = tether.contacts().iter().map(|c| [c.x, c.y, c.z]).collect();
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "length": tether.length(),
+                "node_count": nodes.len(),
+                "contacts": contacts,
+                "winding": tether.winding(),
+                "updates": positions.len(),
+                "update_us": update,
+            })
+        );
+    } else {
+        println!(
+            "tether length {:.3} m, {} nodes, {} contacts, winding {:.2} rad",
+            tether.length(),
+            nodes.len(),
+            contacts.len(),
+            tether.winding()
+        );
+        println!(
+            "{} updates: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
+            positions.len(),
+            update.p50,
+            update.p99,
+            update.max
+        );
+    }
+    Ok(())
+}
