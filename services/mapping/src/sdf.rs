@@ -68,12 +68,7 @@ impl SdfGrid {
     }
 
     pub fn view(&self) -> SdfRef<'_> {
-        SdfRef {
-            origin: self.origin,
-            voxel_size: self.voxel_size,
-            dims: self.dims,
-            values: &self.values,
-        }
+        SdfRef::over(self.origin, self.voxel_size, self.dims, &self.values)
     }
 }
 
@@ -82,7 +77,10 @@ impl SdfGrid {
 pub struct SdfRef<'a> {
     origin: [f64; 3],
     voxel_size: f64,
-    dims: [u32; 3],
+    inverse_voxel: f64,
+    /// Largest cell index per axis (`dims - 2`), and strides of y and z in `values`.
+    last_cell: [usize; 3],
+    strides: [usize; 3],
     values: &'a [f32],
 }
 
@@ -103,12 +101,32 @@ impl<'a> SdfRef<'a> {
                 header.voxel_size
             ));
         }
-        Ok(SdfRef {
-            origin: header.origin,
-            voxel_size: header.voxel_size,
-            dims: header.dims,
+        if header.dims.iter().any(|&d| d < 2) {
+            return Err(format!(
+                "map/sdf: dims {:?}: every axis needs at least 2 voxels",
+                header.dims
+            ));
+        }
+        Ok(SdfRef::over(
+            header.origin,
+            header.voxel_size,
+            header.dims,
             values,
-        })
+        ))
+    }
+
+    /// A view of a grid already known to be consistent (at least 2 voxels per axis, the
+    /// slice as long as the dims say).
+    fn over(origin: [f64; 3], voxel_size: f64, dims: [u32; 3], values: &'a [f32]) -> Self {
+        let [nx, ny, _] = dims.map(|d| d as usize);
+        SdfRef {
+            origin,
+            voxel_size,
+            inverse_voxel: 1.0 / voxel_size,
+            last_cell: dims.map(|d| (d as usize).saturating_sub(2)),
+            strides: [1, nx, nx * ny],
+            values,
+        }
     }
 
     pub fn values(&self) -> &'a [f32] {
@@ -122,35 +140,30 @@ impl<'a> SdfRef<'a> {
     /// The cell containing `p` (clamped to the grid): its corner values, x fastest, and the
     /// position within it in [0, 1]³.
     fn cell(&self, p: Vector3<f64>) -> ([f64; 8], [f64; 3]) {
-        let mut base = [0usize; 3];
+        let mut origin = 0;
         let mut frac = [0.0; 3];
-        let mut step = [0usize; 3];
         for a in 0..3 {
-            let n = self.dims[a] as usize;
-            let g = ((p[a] - self.origin[a]) / self.voxel_size).clamp(0.0, (n - 1) as f64);
-            // g is clamped non-negative, so truncation is floor (and much cheaper than the
-            // software `floor` of the baseline x86-64 target).
-            let i = (g as usize).min(n.saturating_sub(2));
-            base[a] = i;
-            frac[a] = if n > 1 { g - i as f64 } else { 0.0 };
-            step[a] = usize::from(n > 1);
+            let g = ((p[a] - self.origin[a]) * self.inverse_voxel).max(0.0);
+            // Non-negative, so truncation is floor (far cheaper than the software `floor`
+            // of the baseline x86-64 target); clamped to the last cell, whose far corner is
+            // the grid's border.
+            let i = (g as usize).min(self.last_cell[a]);
+            frac[a] = (g - i as f64).min(1.0);
+            origin += i * self.strides[a];
         }
-        let [nx, ny, _] = self.dims.map(|d| d as usize);
-        let index = |i: usize, j: usize, k: usize| i + nx * (j + ny * k);
-        let origin = index(base[0], base[1], base[2]);
-        let (dx, dy, dz) = (step[0], step[1] * nx, step[2] * nx * ny);
+        let [_, dy, dz] = self.strides;
         // One bounds check for the whole cell: its farthest corner.
-        let cell = &self.values[origin..=origin + dx + dy + dz];
+        let cell = &self.values[origin..=origin + 1 + dy + dz];
         let v = |offset: usize| cell[offset] as f64;
         let corners = [
             v(0),
-            v(dx),
+            v(1),
             v(dy),
-            v(dx + dy),
+            v(1 + dy),
             v(dz),
-            v(dx + dz),
+            v(1 + dz),
             v(dy + dz),
-            v(dx + dy + dz),
+            v(1 + dy + dz),
         ];
         (corners, frac)
     }

@@ -7,18 +7,25 @@
 //!
 //! 1. the vehicle's new position is appended (the vehicle's own path is free space, so the
 //!    new piece is too);
-//! 2. **shortcut**: a vertex whose two neighbours see each other is removed — the tether
-//!    between them is a straight line;
+//! 2. **shortcut**: a vertex is removed when pulling the tether straight past it crosses no
+//!    obstacle — its neighbours see each other, and so does the first neighbour every point
+//!    between the vertex and the second (the swept triangle is free: seeing each other alone
+//!    would let a wrapped tether jump to the far side of the obstacle);
 //! 3. **pull**: a vertex that must stay (its neighbours do not see each other) slides to where
 //!    the tether through it is shortest while keeping the clearance: projected gradient
 //!    descent on the local length, projected onto the clearance surface. Vertices left in a
 //!    cavity or on the far side of a bend are drawn tight this way, and a tether wrapped
 //!    around a cylinder settles on the cylinder instead of on the vehicle's wider circle.
 //!
-//! The pass stops at the first vertex that neither went nor moved: upstream of it the tether
-//! did not change, so a normal update touches only the last few vertices. The worst case —
-//! a move that unwinds the whole tether — visits every vertex once per pass, with at most
-//! [`MAX_PASSES`] passes: O(V · (passes + pull iterations)) distance queries for V vertices.
+//! 4. a vertex stuck off the surface because its neighbour is far round the bend gets a new
+//!    neighbour where that segment comes closest to the obstacle, so the tether can fold on.
+//!
+//! The pass stops at the first vertex that neither went nor moved (upstream of it the tether
+//! did not change), and pulls at most [`PULL_WINDOW`] vertex: a normal update touches the last
+//! free segment and the last bend. Bends further back were drawn tight while they were the
+//! last one. Worst case, a move that unwinds the whole tether removes every vertex in one pass:
+//! O(V) swept-triangle checks for V vertices, each O(segment length / voxel) distance queries.
+//! [`TautTether::settle`] runs unbounded passes over all vertices, for a final state.
 //!
 //! δ, the node spacing of the published polyline, is tied to the map: line-of-sight checks
 //! advance at least a quarter voxel, and the clearance is enforced to within half a voxel,
@@ -31,10 +38,10 @@ use react_mapping::sdf::{DistanceField, line_of_sight};
 use shared_types::{MAX_TETHER_CONTACTS, MAX_TETHER_NODES, TetherPath};
 
 /// Backward passes per update at most; a pass that changes nothing ends the update.
-pub const MAX_PASSES: usize = 2;
+pub const MAX_PASSES: usize = 1;
 /// Contact vertices next to the vehicle an update may slide; those further back keep their
 /// place until the tether unwinds to them (or [`TautTether::settle`] runs).
-pub const PULL_WINDOW: usize = 2;
+pub const PULL_WINDOW: usize = 1;
 /// Times a blocked pull step is halved before the vertex is left where it is.
 const MAX_HALVINGS: usize = 3;
 /// Projected-gradient steps per contact vertex and pass.
@@ -352,9 +359,13 @@ fn closest_to_surface(
 ) -> Vector3<f64> {
     const SAMPLES: usize = 16;
     (1..SAMPLES)
-        .map(|k| a + (b - a) * (k as f64 / SAMPLES as f64))
-        .min_by(|p, q| field.distance(*p).total_cmp(&field.distance(*q)))
+        .map(|k| {
+            let p = a + (b - a) * (k as f64 / SAMPLES as f64);
+            (field.distance(p), p)
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0))
         .expect("samples are not empty")
+        .1
 }
 
 /// Moves `p` out along the gradient until it is at least `clearance` from the surface.

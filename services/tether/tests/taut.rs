@@ -104,6 +104,7 @@ fn circling_an_upright_cylinder_wraps_to_the_closed_form_length_and_circling_bac
         tether.update(&field, p);
         assert_clear(&tether, &field, PARAMS.clearance);
     }
+    let live = tether.length();
     tether.settle(&field, 1000);
     // Closed form: tangent from the anchor, arc on the cylinder grown by the clearance,
     // tangent to the vehicle; both lie on the +x axis, so the arc is a full turn less the
@@ -114,9 +115,14 @@ fn circling_an_upright_cylinder_wraps_to_the_closed_form_length_and_circling_bac
     let expected = (a * a - rho * rho).sqrt() + rho * arc + (p * p - rho * rho).sqrt();
     let error = (tether.length() - expected).abs() / expected;
     eprintln!(
-        "wrapped: {} m, closed form {expected} m, error {:.3} %",
+        "wrapped: {} m settled ({:.3} %), {live} m as updated ({:.3} %), closed form {expected} m",
         tether.length(),
-        error * 100.0
+        error * 100.0,
+        (live - expected).abs() / expected * 100.0
+    );
+    assert!(
+        (live - expected).abs() / expected < 0.01,
+        "as updated: {live} vs {expected}"
     );
     assert!(
         error < 0.01,
