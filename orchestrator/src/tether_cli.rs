@@ -1,7 +1,6 @@
 //! `react tether`: the taut-tether model from the command line.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::Vector3;
@@ -57,37 +56,6 @@ pub fn load_map(spec: &str, voxel: f64) -> Result<SdfGrid, String> {
     }
 }
 
-/// Reads `x,y,z` rows; errors name the file and line.
-pub fn read_path(path: &Path) -> Result<Vec<Vector3<f64>>, String> {
-    let file = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{file}: cannot read: {e}"))?;
-    let mut points = Vec::new();
-    for (index, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let parsed: Option<Vec<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
-        match parsed {
-            Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
-                points.push(Vector3::new(v[0], v[1], v[2]))
-            }
-            None if index == 0 && points.is_empty() => continue, // a header row
-            _ => {
-                return Err(format!(
-                    "{file}:{}: expected three finite numbers x,y,z, got '{line}'",
-                    index + 1
-                ));
-            }
-        }
-    }
-    if points.is_empty() {
-        return Err(format!("{file}: no positions"));
-    }
-    Ok(points)
-}
-
 pub fn run(command: TetherCommand) -> Result<(), String> {
     let TetherCommand::Simulate {
         map,
@@ -103,7 +71,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     shared_types::service::require_positive("--clearance", clearance)?;
     let grid = load_map(&map, voxel)?;
     let field = grid.view();
-    let positions = read_path(&path)?;
+    let positions = react_tether::points::read_csv(&path)?;
     let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });
     let mut times_us = Vec::with_capacity(positions.len());
     for p in &positions {
@@ -115,14 +83,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     tether.fill(&mut message);
     let nodes = &message.nodes[..message.node_count as usize];
     if let Some(out) = &out {
-        let mut file = std::fs::File::create(out)
-            .map_err(|e| format!("{}: cannot write: {e}", out.display()))?;
-        let mut text = String::from("x,y,z\n");
-        for n in nodes {
-            text.push_str(&format!("{},{},{}\n", n[0], n[1], n[2]));
-        }
-        file.write_all(text.as_bytes())
-            .map_err(|e| format!("{}: {e}", out.display()))?;
+        react_tether::points::write_csv(out, nodes.iter().map(|n| n.map(f64::from)))?;
     }
     let update = Percentiles::of(&mut times_us);
     let contacts: Vec<[f64; 3]> = tether.contacts().iter().map(|c| [c.x, c.y, c.z]).collect();

@@ -240,7 +240,7 @@ args = ["--start={sim_start}"]
 [[node]]
 id = "tether"
 run = "react-tether"
-args = ["--anchor={sim_start}"]
+args = ["--anchor={sim_start}", "--clearance", "0.2"]
 restart = {{ policy = "on-failure", max = 3, backoff_ms = 50 }}
 liveness_ms = 1000
 

@@ -2,7 +2,7 @@
 
 use react_e2e::*;
 use shared_types::layout::{TypeLayout, decode};
-use shared_types::{GraphEvent, PlainBytes, RovState, decode_node_id};
+use shared_types::{GraphEvent, PlainBytes, RovState, TetherPath, decode_node_id};
 
 #[test]
 fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_behind() {
@@ -118,6 +118,27 @@ fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_b
         .sum::<f64>()
         .sqrt();
     assert!(distance < 0.2, "ended {distance} m from home");
+
+    // The tether wrapped round the pipe on the helix, and the baseline's way home did not
+    // unwind it: longer than the straight line, bent at contacts, clear of the pipe.
+    let tether = TetherPath::from_bytes(&rec.on("tether/path").last().unwrap().data).unwrap();
+    let nodes = &tether.nodes[..tether.node_count as usize];
+    let [ax, ay, az] = nodes[0];
+    let straight = ((state.position[0] - ax as f64).powi(2)
+        + (state.position[1] - ay as f64).powi(2)
+        + (state.position[2] - az as f64).powi(2))
+    .sqrt();
+    assert!(
+        tether.length > straight + 1.0,
+        "tether {} m, straight {straight} m",
+        tether.length
+    );
+    assert!(tether.contact_count > 0);
+    let pipe = react_mapping::scene::Pipe::BASIN;
+    for n in nodes {
+        let d = pipe.distance([n[0] as f64, n[1] as f64, n[2] as f64]);
+        assert!(d > 0.2 - 0.05, "tether node {n:?} only {d} m from the pipe");
+    }
 
     // Metadata: the graph file, the seed, versions; the recorder's own counts.
     let run = &rec.metadata["react.run"];

@@ -126,6 +126,25 @@ impl TautTether {
         total
     }
 
+    /// The turns the tether makes about the line through `point` along `axis`, signed by the
+    /// right-hand rule: the winding of the tether around one obstacle. About 1 after the
+    /// vehicle circled an upright pipe once, back to 0 once it unwound.
+    pub fn turns_about(&self, point: Vector3<f64>, axis: Vector3<f64>) -> f64 {
+        let axis = axis.normalize();
+        let across = |p: Vector3<f64>| {
+            let r = p - point;
+            r - axis * axis.dot(&r)
+        };
+        self.vertices
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (across(w[0]), across(w[1]));
+                axis.dot(&a.cross(&b)).atan2(a.dot(&b))
+            })
+            .sum::<f64>()
+            / std::f64::consts::TAU
+    }
+
     /// The vehicle moved to `rov`: updates the tether.
     pub fn update(&mut self, field: &impl DistanceField, rov: Vector3<f64>) {
         self.advance(field, rov, self.params.delta);

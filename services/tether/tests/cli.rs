@@ -21,4 +21,8 @@ fn refused(args: &[&str], expected: &str) {
 fn bad_arguments_are_refused() {
     refused(&["--delta=0"], "--delta 0 must be positive");
     refused(&["--anchor=1,x,2"], "'x' is not a number");
+    refused(
+        &["--resume", "/nonexistent/tether.csv"],
+        "/nonexistent/tether.csv: cannot read",
+    );
 }

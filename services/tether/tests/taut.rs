@@ -39,18 +39,6 @@ fn assert_clear(tether: &TautTether, field: &impl DistanceField, clearance: f64)
     }
 }
 
-/// Signed angle a polyline subtends about the vertical axis through the origin.
-fn turns_about_z(points: &[Vector3<f64>]) -> f64 {
-    points
-        .windows(2)
-        .map(|w| {
-            let (a, b) = (w[0], w[1]);
-            (a.x * b.y - a.y * b.x).atan2(a.x * b.x + a.y * b.y)
-        })
-        .sum::<f64>()
-        / std::f64::consts::TAU
-}
-
 /// The vehicle's circle of radius `r` about z, starting at angle 0, `turns` times (negative:
 /// clockwise), in steps of about 2 cm.
 fn circle(r: f64, turns: f64) -> Vec<Vector3<f64>> {
@@ -131,7 +119,7 @@ fn circling_an_upright_cylinder_wraps_to_the_closed_form_length_and_circling_bac
         error * 100.0
     );
     assert!(
-        (turns_about_z(tether.vertices()) - 1.0).abs() < 0.02,
+        (tether.turns_about(Vector3::zeros(), Vector3::z()) - 1.0).abs() < 0.02,
         "wraps once"
     );
     assert!(tether.winding() > 3.5, "turning {}", tether.winding());
@@ -148,7 +136,7 @@ fn circling_an_upright_cylinder_wraps_to_the_closed_form_length_and_circling_bac
         "unwound length {}",
         tether.length()
     );
-    assert!(turns_about_z(tether.vertices()).abs() < 0.02);
+    assert!(tether.turns_about(Vector3::zeros(), Vector3::z()).abs() < 0.02);
     assert!(tether.contacts().is_empty());
 }
 

@@ -24,6 +24,10 @@ struct Args {
     /// Distance the tether keeps from surfaces (m).
     #[arg(long, default_value_t = 0.2)]
     clearance: f64,
+    /// Start from this tether instead of a fresh one at the anchor: `x,y,z` rows from the
+    /// anchor to the vehicle, e.g. written by `react tether simulate --out`.
+    #[arg(long)]
+    resume: Option<std::path::PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -41,7 +45,24 @@ fn main() -> ExitCode {
         let paths = bus.publisher(&TETHER_PATH)?;
         // The map stays borrowed in shared memory; the model queries it where it lies.
         let mut map = None;
-        let mut tether = TautTether::new(Vector3::from(args.anchor), params);
+        let mut tether = match &args.resume {
+            Some(file) => {
+                let nodes = react_tether::points::read_csv(file)?;
+                if (nodes[0] - Vector3::from(args.anchor)).norm() > 1e-3 {
+                    return Err(format!(
+                        "{}: the tether starts at {:?}, not at the anchor {:?}",
+                        file.display(),
+                        nodes[0],
+                        args.anchor
+                    )
+                    .into());
+                }
+                TautTether::from_vertices(nodes, params).ok_or_else(|| {
+                    format!("{}: a tether needs at least two points", file.display())
+                })?
+            }
+            None => TautTether::new(Vector3::from(args.anchor), params),
+        };
         let mut seq = 0;
         bus.event_loop().wake_on(&maps).wake_on(&states).run(|_| {
             if let Some(view) = maps.receive()? {
