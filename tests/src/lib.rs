@@ -157,6 +157,87 @@ pub fn leftover_files(run_id: &str) -> Vec<PathBuf> {
         .leftover_files()
 }
 
+/// A pipe graph written for one test, with its own folder, run id and recording path.
+pub struct TestGraph {
+    pub dir: TempDir,
+    pub graph: PathBuf,
+    pub record: PathBuf,
+    pub id: String,
+}
+
+impl TestGraph {
+    /// The pipe graph with `clock` (`lockstep` or `realtime`), for test `name`.
+    pub fn pipe(name: &str, clock: &str) -> TestGraph {
+        let dir = TempDir::new(name);
+        let graph = dir.write("graph.toml", &pipe_graph(clock, "-3,0,0.5"));
+        let record = dir.path().join("run.mcap");
+        TestGraph {
+            dir,
+            graph,
+            record,
+            id: run_id(name),
+        }
+    }
+
+    /// `react run` of this graph, recorded, in its namespace, with `extra` options.
+    pub fn spawn(&self, extra: &[&str]) -> Child {
+        let mut args = vec![
+            "run",
+            self.graph.to_str().expect("utf-8 path"),
+            "--run-id",
+            &self.id,
+            "--record",
+            self.record.to_str().expect("utf-8 path"),
+        ];
+        args.extend_from_slice(extra);
+        spawn_react(&args)
+    }
+
+    /// The pid of node `node` of this run, if it is running.
+    pub fn pid_of(&self, node: &str) -> Option<u32> {
+        processes_of_run(&self.id)
+            .into_iter()
+            .find(|(_, n)| n == node)
+            .map(|(pid, _)| pid)
+    }
+
+    /// Waits until all seven processes of the pipe graph (six nodes and the recorder) run.
+    pub fn wait_until_up(&self) {
+        assert!(
+            eventually(Duration::from_secs(20), || processes_of_run(&self.id).len()
+                == 7),
+            "the graph never came up: {:?}",
+            processes_of_run(&self.id)
+        );
+    }
+}
+
+/// Sends `signal` to `pid`.
+pub fn send_signal(pid: u32, signal: i32) {
+    // SAFETY: kill(2) has no memory-safety preconditions.
+    assert_eq!(
+        unsafe { libc::kill(pid as i32, signal) },
+        0,
+        "kill({pid}, {signal})"
+    );
+}
+
+/// Runs `program` with `args` (and a namespace, in case it gets as far as the bus) and
+/// checks it is refused: a non-zero exit and `expected` on stderr.
+pub fn assert_cli_refused(program: &str, args: &[&str], expected: &str) {
+    let out = Command::new(program)
+        .args(args)
+        .env("REACT_NAMESPACE", "cli-test")
+        .output()
+        .unwrap_or_else(|e| panic!("run {program}: {e}"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{program} {args:?} accepted");
+    assert!(
+        stderr.contains(expected),
+        "{program} {args:?}: '{expected}' not in: {stderr}"
+    );
+}
+
 /// One recorded message.
 #[derive(Debug, Clone)]
 pub struct Message {
@@ -210,6 +291,14 @@ impl Recording {
 
     pub fn count(&self, topic: &str) -> usize {
         self.on(topic).len()
+    }
+
+    /// Every message of `topic`, decoded.
+    pub fn decode<T: shared_types::PlainBytes>(&self, topic: &str) -> Vec<T> {
+        self.on(topic)
+            .iter()
+            .map(|m| T::from_bytes(&m.data).unwrap_or_else(|| panic!("{topic}: wrong size")))
+            .collect()
     }
 }
 

@@ -58,9 +58,9 @@ fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_b
     );
     assert_eq!(rec.count("graph/command"), 2, "start and stop");
     let seqs: Vec<u64> = rec
-        .on("rov/state")
+        .decode::<RovState>("rov/state")
         .iter()
-        .map(|m| RovState::from_bytes(&m.data).unwrap().stamp.seq)
+        .map(|s| s.stamp.seq)
         .collect();
     assert_eq!(
         seqs,

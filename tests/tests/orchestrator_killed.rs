@@ -7,40 +7,31 @@ use react_e2e::*;
 
 #[test]
 fn children_exit_within_a_second_of_react_being_killed_and_the_next_run_cleans_up() {
-    let dir = TempDir::new("killed");
-    let graph = dir.write("graph.toml", &pipe_graph("realtime", "-3,0,0.5"));
-    let record = dir.path().join("run.mcap");
-    let id = run_id("killed");
-    let mut child = spawn_react(&[
-        "run",
-        graph.to_str().unwrap(),
-        "--run-id",
-        &id,
-        "--record",
-        record.to_str().unwrap(),
-    ]);
-    assert!(
-        eventually(Duration::from_secs(20), || processes_of_run(&id).len() == 7),
-        "the graph never came up: {:?}",
-        processes_of_run(&id)
-    );
+    let run = TestGraph::pipe("killed", "realtime");
+    let mut child = run.spawn(&[]);
+    run.wait_until_up();
     std::thread::sleep(Duration::from_secs(2));
     child.kill().expect("SIGKILL react");
     child.wait().unwrap();
     let killed = Instant::now();
     assert!(
-        eventually(Duration::from_secs(1), || processes_of_run(&id).is_empty()),
+        eventually(Duration::from_secs(1), || processes_of_run(&run.id)
+            .is_empty()),
         "still running 1 s after react died: {:?}",
-        processes_of_run(&id)
+        processes_of_run(&run.id)
     );
     eprintln!("children gone {:?} after react", killed.elapsed());
 
     // The recorder closed its file on the way out: it reads as a whole recording.
-    let rec = Recording::read(&record);
+    let rec = Recording::read(&run.record);
     assert!(rec.count("rov/state") > 10);
 
     // react's own node files outlive it; the next react start removes them.
     let out = run_react(&["clean"]);
     assert!(out.status.success());
-    assert!(leftover_files(&id).is_empty(), "{:?}", leftover_files(&id));
+    assert!(
+        leftover_files(&run.id).is_empty(),
+        "{:?}",
+        leftover_files(&run.id)
+    );
 }

@@ -7,17 +7,9 @@ use react_e2e::*;
 
 #[test]
 fn replay_republishes_a_recording_bit_for_bit() {
-    let dir = TempDir::new("replay");
-    let graph = dir.write("graph.toml", &pipe_graph("lockstep", "-3,0,0.5"));
-    let original = dir.path().join("original.mcap");
-    let out = run_react(&[
-        "run",
-        graph.to_str().unwrap(),
-        "--run-id",
-        &run_id("replay-src"),
-        "--record",
-        original.to_str().unwrap(),
-    ]);
+    let source = TestGraph::pipe("replay-src", "lockstep");
+    let out = wait_with_limit(source.spawn(&[]), Duration::from_secs(60));
+    let (dir, original) = (&source.dir, &source.record);
     assert!(
         out.status.success(),
         "{}",
@@ -67,7 +59,7 @@ fn replay_republishes_a_recording_bit_for_bit() {
         String::from_utf8_lossy(&out.stderr)
     );
 
-    let (a, b) = (Recording::read(&original), Recording::read(&copy));
+    let (a, b) = (Recording::read(original), Recording::read(&copy));
     for topic in ["rov/state", "mission/waypoints", "map/sdf"] {
         let left: Vec<&Vec<u8>> = a.on(topic).iter().map(|m| &m.data).collect();
         let right: Vec<&Vec<u8>> = b.on(topic).iter().map(|m| &m.data).collect();
@@ -85,39 +77,18 @@ fn replay_republishes_a_recording_bit_for_bit() {
 
 #[test]
 fn a_recorder_killed_mid_run_leaves_a_file_readable_up_to_its_last_chunk() {
-    let dir = TempDir::new("recorder-killed");
-    let graph = dir.write("graph.toml", &pipe_graph("realtime", "-3,0,0.5"));
-    let record = dir.path().join("run.mcap");
-    let id = run_id("rec-killed");
-    let react = spawn_react(&[
-        "run",
-        graph.to_str().unwrap(),
-        "--run-id",
-        &id,
-        "--record",
-        record.to_str().unwrap(),
-    ]);
-    let recorder = || {
-        processes_of_run(&id)
-            .into_iter()
-            .find(|(_, node)| node == "recorder")
-            .map(|(pid, _)| pid)
-    };
-    assert!(eventually(Duration::from_secs(20), || processes_of_run(
-        &id
-    )
-    .len()
-        == 7));
+    let run = TestGraph::pipe("rec-killed", "realtime");
+    let react = run.spawn(&[]);
+    run.wait_until_up();
     // Long enough for at least two chunks (a chunk closes every second).
     std::thread::sleep(Duration::from_millis(2500));
-    // SAFETY: plain kill(2).
-    unsafe { libc::kill(recorder().unwrap() as i32, libc::SIGKILL) };
+    send_signal(run.pid_of("recorder").unwrap(), libc::SIGKILL);
     // The recorder is required: losing it stops the graph with an error.
     let out = wait_with_limit(react, Duration::from_secs(30));
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("required node 'recorder' failed"));
 
-    let inspect = run_react(&["inspect", record.to_str().unwrap(), "--json"]);
+    let inspect = run_react(&["inspect", run.record.to_str().unwrap(), "--json"]);
     assert!(
         inspect.status.success(),
         "{}",
@@ -135,5 +106,5 @@ fn a_recorder_killed_mid_run_leaves_a_file_readable_up_to_its_last_chunk() {
         .unwrap();
     // At 20 Hz, at least the first second's chunk is complete.
     assert!(states >= 15, "only {states} states recovered");
-    assert!(processes_of_run(&id).is_empty());
+    assert!(processes_of_run(&run.id).is_empty());
 }

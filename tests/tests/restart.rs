@@ -1,48 +1,34 @@
-//! Supervision: a service killed with SIGKILL is restarted and its topic flows again.
+//! Supervision: a service killed with SIGKILL is restarted and its topic flows again; a
+//! stalled one is killed at its liveness deadline and replaced.
 
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use react_e2e::*;
-use shared_types::{GraphEvent, PlainBytes, TetherPath, decode_node_id};
+use shared_types::{GraphEvent, TetherPath, decode_node_id};
+
+fn tether_events(rec: &Recording) -> Vec<GraphEvent> {
+    rec.decode::<GraphEvent>("graph/events")
+        .into_iter()
+        .filter(|e| decode_node_id(&e.node_id) == "tether")
+        .collect()
+}
 
 #[test]
 fn a_killed_service_is_restarted_and_its_topic_flows_again() {
-    let dir = TempDir::new("restart");
-    let graph = dir.write("graph.toml", &pipe_graph("realtime", "-3,0,0.5"));
-    let record = dir.path().join("run.mcap");
-    let id = run_id("restart");
-    let child = spawn_react(&[
-        "run",
-        graph.to_str().unwrap(),
-        "--run-id",
-        &id,
-        "--record",
-        record.to_str().unwrap(),
-        "--duration",
-        "6",
-    ]);
-
-    let tether_pid = || {
-        processes_of_run(&id)
-            .into_iter()
-            .find(|(_, node)| node == "tether")
-            .map(|(pid, _)| pid)
-    };
-    assert!(
-        eventually(Duration::from_secs(20), || tether_pid().is_some()),
-        "tether never started"
-    );
+    let run = TestGraph::pipe("restart", "realtime");
+    let child = run.spawn(&["--duration", "6"]);
+    run.wait_until_up();
     std::thread::sleep(Duration::from_secs(2));
-    let first = tether_pid().unwrap();
-    let killed_at = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
+    let first = run.pid_of("tether").unwrap();
+    let killed_at = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
         .unwrap()
         .as_nanos() as u64;
-    // SAFETY: plain kill(2) on a pid we just read.
-    assert_eq!(unsafe { libc::kill(first as i32, libc::SIGKILL) }, 0);
+    send_signal(first, libc::SIGKILL);
     let started = Instant::now();
     assert!(
-        eventually(Duration::from_secs(5), || tether_pid()
+        eventually(Duration::from_secs(5), || run
+            .pid_of("tether")
             .is_some_and(|p| p != first)),
         "no new tether process"
     );
@@ -54,14 +40,8 @@ fn a_killed_service_is_restarted_and_its_topic_flows_again() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let rec = Recording::read(&record);
-
-    let events: Vec<GraphEvent> = rec
-        .on("graph/events")
-        .iter()
-        .map(|m| GraphEvent::from_bytes(&m.data).unwrap())
-        .filter(|e| decode_node_id(&e.node_id) == "tether")
-        .collect();
+    let rec = Recording::read(&run.record);
+    let events = tether_events(&rec);
     let kinds: Vec<u32> = events.iter().map(|e| e.kind).collect();
     assert!(
         kinds.windows(3).any(|w| w
@@ -84,7 +64,7 @@ fn a_killed_service_is_restarted_and_its_topic_flows_again() {
         .on("tether/path")
         .iter()
         .filter(|m| m.log_time > killed_at + restart_took.as_nanos() as u64)
-        .map(|m| TetherPath::from_bytes(&m.data).unwrap())
+        .map(|m| shared_types::PlainBytes::from_bytes(&m.data).unwrap())
         .collect();
     assert!(
         after.len() > 20,
@@ -93,44 +73,26 @@ fn a_killed_service_is_restarted_and_its_topic_flows_again() {
     );
     // The new process numbers its messages from 1 again.
     assert!(after.iter().any(|p| p.stamp.seq < 50));
-    assert!(processes_of_run(&id).is_empty());
-    assert!(leftover_files(&id).is_empty(), "{:?}", leftover_files(&id));
+    assert!(processes_of_run(&run.id).is_empty());
+    assert!(
+        leftover_files(&run.id).is_empty(),
+        "{:?}",
+        leftover_files(&run.id)
+    );
 }
 
 #[test]
 fn a_stalled_service_is_killed_at_its_liveness_deadline_and_replaced() {
-    let dir = TempDir::new("stall");
-    let graph = dir.write("graph.toml", &pipe_graph("realtime", "-3,0,0.5"));
-    let record = dir.path().join("run.mcap");
-    let id = run_id("stall");
-    let child = spawn_react(&[
-        "run",
-        graph.to_str().unwrap(),
-        "--run-id",
-        &id,
-        "--record",
-        record.to_str().unwrap(),
-        "--duration",
-        "6",
-    ]);
-    let tether_pid = || {
-        processes_of_run(&id)
-            .into_iter()
-            .find(|(_, node)| node == "tether")
-            .map(|(pid, _)| pid)
-    };
-    assert!(eventually(Duration::from_secs(20), || processes_of_run(
-        &id
-    )
-    .len()
-        == 7));
+    let run = TestGraph::pipe("stall", "realtime");
+    let child = run.spawn(&["--duration", "6"]);
+    run.wait_until_up();
     std::thread::sleep(Duration::from_secs(1));
-    let stalled = tether_pid().unwrap();
-    // SAFETY: plain kill(2).
-    assert_eq!(unsafe { libc::kill(stalled as i32, libc::SIGSTOP) }, 0);
+    let stalled = run.pid_of("tether").unwrap();
+    send_signal(stalled, libc::SIGSTOP);
     let stopped_at = Instant::now();
     assert!(
-        eventually(Duration::from_secs(4), || tether_pid()
+        eventually(Duration::from_secs(4), || run
+            .pid_of("tether")
             .is_some_and(|p| p != stalled)),
         "the stalled tether was not replaced"
     );
@@ -150,15 +112,12 @@ fn a_stalled_service_is_killed_at_its_liveness_deadline_and_replaced() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let rec = Recording::read(&record);
-    let hung: Vec<GraphEvent> = rec
-        .on("graph/events")
-        .iter()
-        .map(|m| GraphEvent::from_bytes(&m.data).unwrap())
+    let rec = Recording::read(&run.record);
+    let hung: Vec<GraphEvent> = tether_events(&rec)
+        .into_iter()
         .filter(|e| e.kind == GraphEvent::KIND_HUNG_KILLED)
         .collect();
     assert_eq!(hung.len(), 1);
     assert_eq!(hung[0].pid, stalled);
-    assert_eq!(decode_node_id(&hung[0].node_id), "tether");
-    assert!(processes_of_run(&id).is_empty());
+    assert!(processes_of_run(&run.id).is_empty());
 }

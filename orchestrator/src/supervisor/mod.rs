@@ -204,9 +204,7 @@ impl<'a> Supervisor<'a> {
         if let Some(outcome) = self.reap_and_restart(now) {
             return Some(outcome);
         }
-        if let Some(outcome) = self.enforce_liveness(now) {
-            return Some(outcome);
-        }
+        self.enforce_liveness(now);
         if self.mission_started.is_none() {
             if self
                 .nodes
@@ -408,7 +406,9 @@ impl<'a> Supervisor<'a> {
         None
     }
 
-    fn enforce_liveness(&mut self, now: Instant) -> Option<Outcome> {
+    /// Kills running nodes whose heartbeats stopped; their exit is then handled (and the
+    /// node restarted) like any failure.
+    fn enforce_liveness(&mut self, now: Instant) {
         let ready_timeout = Duration::from_millis(self.graph.settings.ready_timeout_ms);
         for index in 0..self.nodes.len() {
             let node = &mut self.nodes[index];
@@ -427,7 +427,6 @@ impl<'a> Supervisor<'a> {
                 self.event(Some(index), GraphEvent::KIND_HUNG_KILLED, 0, pid);
             }
         }
-        None
     }
 
     fn event(&mut self, index: Option<usize>, kind: u32, exit_status: i32, pid: u32) {

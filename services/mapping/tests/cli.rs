@@ -1,24 +1,18 @@
 //! `react-mapping` refuses bad arguments with a clear error and a non-zero exit, before it
 //! touches the bus.
 
-use std::process::Command;
-
-fn refused(args: &[&str], expected: &str) {
-    let out = Command::new(env!("CARGO_BIN_EXE_react-mapping"))
-        .args(args)
-        .env("REACT_NAMESPACE", "cli-test")
-        .output()
-        .expect("run react-mapping");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{args:?} accepted");
-    assert!(
-        stderr.contains(expected),
-        "{args:?}: '{expected}' not in: {stderr}"
-    );
-}
+use react_e2e::assert_cli_refused;
 
 #[test]
 fn bad_arguments_are_refused() {
-    refused(&["--scene", "nope"], "--scene 'nope'");
-    refused(&["--voxel=0"], "--voxel 0 must be positive");
+    assert_cli_refused(
+        env!("CARGO_BIN_EXE_react-mapping"),
+        &["--scene", "nope"],
+        "--scene 'nope'",
+    );
+    assert_cli_refused(
+        env!("CARGO_BIN_EXE_react-mapping"),
+        &["--voxel=0"],
+        "--voxel 0 must be positive",
+    );
 }

@@ -292,14 +292,15 @@ impl<'a> EventLoop<'a> {
                 self.bus.send_heartbeat()?;
                 next_heartbeat = now + HEARTBEAT_PERIOD;
             }
-            let mut due = Vec::with_capacity(3);
+            // No allocation on this path: it runs for every message.
+            let mut due = [None; 3];
             if messages {
-                due.push(WakeReason::Messages);
+                due[0] = Some(WakeReason::Messages);
             }
             if let (Some(at), Some(period)) = (next_tick, self.tick)
                 && now >= at
             {
-                due.push(WakeReason::Tick);
+                due[1] = Some(WakeReason::Tick);
                 // Skip missed ticks rather than bursting to catch up.
                 let mut next = at + period;
                 while next <= now {
@@ -309,9 +310,9 @@ impl<'a> EventLoop<'a> {
             }
             if wake.deadline.is_some_and(|at| now >= at) {
                 wake.deadline = None;
-                due.push(WakeReason::Deadline);
+                due[2] = Some(WakeReason::Deadline);
             }
-            for reason in due {
+            for reason in due.into_iter().flatten() {
                 wake.reason = reason;
                 if on_wake(&mut wake)? == Flow::Stop {
                     return Ok(Exit::Stopped);
