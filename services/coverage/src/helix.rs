@@ -10,15 +10,23 @@ pub enum Turn {
     Counterclockwise,
 }
 
-/// A helix around the segment `axis_start`–`axis_end`.
-#[derive(Debug, Clone)]
+/// A helix around the segment `axis_start`–`axis_end`; also the `helix` source's options.
+#[derive(Debug, Clone, clap::Args)]
 pub struct Helix {
+    /// Start of the pipe axis (m, NED).
+    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3, default_value = "-1.5,0,1.5")]
     pub axis_start: [f64; 3],
+    /// End of the pipe axis (m, NED).
+    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3, default_value = "1.5,0,1.5")]
     pub axis_end: [f64; 3],
     /// Distance from the axis (m): the pipe radius plus the inspection distance.
+    #[arg(long, default_value_t = 1.0)]
     pub radius: f64,
+    #[arg(long, default_value_t = 2.0)]
     pub turns: f64,
+    #[arg(long, default_value_t = 8)]
     pub points_per_turn: usize,
+    #[arg(long, value_enum, default_value_t = Turn::Clockwise)]
     pub turn: Turn,
 }
 

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use react_coverage::helix::{self, Helix, Turn};
+use react_coverage::helix::{self, Helix};
 use shared_types::service::{parse_vec3, run_main};
 use shared_types::topics::MISSION_WAYPOINTS;
 use shared_types::{Bus, MAX_WAYPOINTS, Stamp};
@@ -22,41 +22,14 @@ struct Args {
 #[derive(clap::Subcommand, Debug)]
 enum Source {
     /// A helix around a straight pipe axis (the paper's basin test).
-    Helix {
-        #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-1.5,0,1.5")]
-        axis_start: [f64; 3],
-        #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "1.5,0,1.5")]
-        axis_end: [f64; 3],
-        #[arg(long, default_value_t = 1.0)]
-        radius: f64,
-        #[arg(long, default_value_t = 2.0)]
-        turns: f64,
-        #[arg(long, default_value_t = 8)]
-        points_per_turn: usize,
-        #[arg(long, value_enum, default_value_t = Turn::Clockwise)]
-        turn: Turn,
-    },
+    Helix(Helix),
 }
 
 fn main() -> ExitCode {
     run_main("react-coverage", || {
         let args = Args::parse();
-        let plan = match args.source {
-            Source::Helix {
-                axis_start,
-                axis_end,
-                radius,
-                turns,
-                points_per_turn,
-                turn,
-            } => helix::waypoints(&Helix {
-                axis_start,
-                axis_end,
-                radius,
-                turns,
-                points_per_turn,
-                turn,
-            })?,
+        let plan = match &args.source {
+            Source::Helix(helix) => helix::waypoints(helix)?,
         };
         if plan.len() > MAX_WAYPOINTS {
             return Err(format!(
