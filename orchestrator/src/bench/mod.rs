@@ -3,6 +3,7 @@
 
 mod idle;
 mod latency;
+mod path;
 mod tether;
 
 use std::process::ExitCode;
@@ -32,6 +33,11 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Shortest paths with clearance around the pipe: time and length against the optima.
+    Path {
+        #[arg(long)]
+        json: bool,
+    },
     /// The far side of `bench bus` (started by it).
     #[command(hide = true)]
     Peer {
@@ -49,6 +55,7 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
         BenchCommand::Bus { samples, json } => latency::run(samples, json),
         BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
         BenchCommand::Tether { json } => tether::run(json),
+        BenchCommand::Path { json } => path::run(json),
         BenchCommand::Peer {
             namespace,
             plain,

@@ -137,6 +137,15 @@ impl<'a> SdfRef<'a> {
         self.voxel_size
     }
 
+    /// The box the grid covers, from the first voxel centre to the last.
+    pub fn bounds(&self) -> Bounds {
+        let count = |a: usize| (self.last_cell[a] + 1) as f64;
+        Bounds {
+            min: self.origin,
+            max: [0, 1, 2].map(|a| self.origin[a] + count(a) * self.voxel_size),
+        }
+    }
+
     /// The cell containing `p` (clamped to the grid): its corner values, x fastest, and the
     /// position within it in [0, 1]³.
     fn cell(&self, p: Vector3<f64>) -> ([f64; 8], [f64; 3]) {

@@ -1,3 +1,4 @@
 //! Planning for the REACT graph. No IPC here.
 
 pub mod follower;
+pub mod shortest;
