@@ -5,6 +5,7 @@ mod cleanup;
 mod graph;
 mod inspect;
 mod mcap_read;
+mod path_cli;
 mod recorder;
 mod replay;
 mod supervisor;
@@ -95,6 +96,8 @@ enum Command {
         #[arg(long, default_value_t = 500)]
         linger_ms: u64,
     },
+    /// The shortest path with clearance between two points of a map.
+    Path(path_cli::PathArgs),
     /// The taut-tether model on its own.
     Tether {
         #[command(subcommand)]
@@ -234,6 +237,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 "react: replayed {sent} messages into {}",
                 namespace.run_id()
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Path(args) => {
+            path_cli::run(&args)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Tether { what } => {

@@ -120,3 +120,38 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
     one_line_error(&bad, "--map 'scene:nope'");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn path_finds_the_way_over_the_pipe_and_refuses_ends_in_collision() {
+    let out = react(&[
+        "path",
+        "--map",
+        "scene:pipe",
+        "--start=0,-2,1.5",
+        "--goal=0,2,1.5",
+        "--clearance",
+        "0.3",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["reached"], true);
+    let length = report["length"].as_f64().unwrap();
+    assert!((length - 4.21317).abs() / 4.21317 < 0.02, "{report}");
+    assert!(report["points"].as_u64().unwrap() > 2);
+    assert!(report["time_ms"].as_f64().unwrap() > 0.0);
+    one_line_error(
+        &react(&[
+            "path",
+            "--map",
+            "scene:pipe",
+            "--start=0,0,1.5",
+            "--goal=0,2,1.5",
+        ]),
+        "start (0.000, 0.000, 1.500) is -0.350 m from a surface",
+    );
+}

@@ -35,3 +35,27 @@ fn children_exit_within_a_second_of_react_being_killed_and_the_next_run_cleans_u
         leftover_files(&run.id)
     );
 }
+
+#[test]
+fn sigint_and_sigterm_stop_the_graph_cleanly() {
+    for (name, signal) in [("sigint", libc::SIGINT), ("sigterm", libc::SIGTERM)] {
+        let run = TestGraph::pipe(name, "realtime");
+        let child = run.spawn(&[]);
+        run.wait_until_up();
+        std::thread::sleep(Duration::from_secs(1));
+        send_signal(child.id(), signal);
+        let out = wait_with_limit(child, Duration::from_secs(15));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{name}: {stderr}");
+        assert!(stderr.contains("ended: Signal"), "{name}: {stderr}");
+        assert!(processes_of_run(&run.id).is_empty());
+        assert!(
+            leftover_files(&run.id).is_empty(),
+            "{name}: {:?}",
+            leftover_files(&run.id)
+        );
+        let rec = Recording::read(&run.record);
+        assert!(rec.count("rov/state") > 10, "{name}");
+        assert_eq!(rec.count("graph/command"), 2, "{name}: start and stop");
+    }
+}

@@ -1,0 +1,76 @@
+//! `react path`: one shortest path with clearance, from the command line.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use react_replanner::shortest::{PathError, path_length, shortest_path};
+use shared_types::service::{parse_vec3, require_positive};
+
+#[derive(clap::Args, Debug)]
+pub struct PathArgs {
+    /// The map: `scene:pipe`.
+    #[arg(long)]
+    map: String,
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
+    start: [f64; 3],
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
+    goal: [f64; 3],
+    /// Distance the path keeps from every surface (m).
+    #[arg(long, default_value_t = 0.3)]
+    clearance: f64,
+    /// Voxel size of the map (m).
+    #[arg(long, default_value_t = 0.05)]
+    voxel: f64,
+    /// Write the path here as `x,y,z` rows.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &PathArgs) -> Result<(), String> {
+    require_positive("--clearance", args.clearance)?;
+    let grid = crate::tether_cli::load_map(&args.map, args.voxel)?;
+    let field = grid.view();
+    let started = Instant::now();
+    let result = shortest_path(
+        &field,
+        Vector3::from(args.start),
+        Vector3::from(args.goal),
+        args.clearance,
+    );
+    let time_ms = started.elapsed().as_secs_f64() * 1e3;
+    let path = match result {
+        Ok(path) => Some(path),
+        Err(PathError::Unreachable) => None,
+        // An end in collision or off the map is bad input, not an answer.
+        Err(e) => return Err(e.to_string()),
+    };
+    if let (Some(out), Some(path)) = (&args.out, &path) {
+        react_tether::points::write_csv(out, path.iter().map(|p| [p.x, p.y, p.z]))?;
+    }
+    let length = path.as_deref().map(path_length);
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "reached": path.is_some(),
+                "length": length,
+                "time_ms": time_ms,
+                "points": path.as_ref().map_or(0, Vec::len),
+            })
+        );
+    } else if let Some(length) = length {
+        println!(
+            "path of {length:.4} m through {} points in {time_ms:.2} ms",
+            path.map_or(0, |p| p.len())
+        );
+    } else {
+        println!(
+            "no path keeps {} m clearance from start to goal ({time_ms:.2} ms)",
+            args.clearance
+        );
+    }
+    Ok(())
+}
