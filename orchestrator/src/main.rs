@@ -98,6 +98,8 @@ enum Command {
     },
     /// The shortest path with clearance between two points of a map.
     Path(path_cli::PathArgs),
+    /// One disentanglement search (Algorithm 3) from a given tether.
+    Recover(path_cli::RecoverArgs),
     /// The taut-tether model on its own.
     Tether {
         #[command(subcommand)]
@@ -241,6 +243,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         Command::Path(args) => {
             path_cli::run(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Recover(args) => {
+            path_cli::recover(&args)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Tether { what } => {

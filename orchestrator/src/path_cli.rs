@@ -74,3 +74,87 @@ pub fn run(args: &PathArgs) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[derive(clap::Args, Debug)]
+pub struct RecoverArgs {
+    /// The map: `scene:pipe`.
+    #[arg(long)]
+    map: String,
+    /// The current tether: `x,y,z` rows from the anchor to the vehicle.
+    #[arg(long)]
+    tether: PathBuf,
+    /// The waypoint to reach.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
+    waypoint: [f64; 3],
+    /// Tether length limit L_max (m).
+    #[arg(long)]
+    lmax: f64,
+    /// Clearance of the tether and of the path (m).
+    #[arg(long, default_value_t = 0.2)]
+    clearance: f64,
+    /// Voxel size of the map (m).
+    #[arg(long, default_value_t = 0.05)]
+    voxel: f64,
+    /// Write the recovery path here as `x,y,z` rows.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+/// `react recover`: one disentanglement search from a given tether.
+pub fn recover(args: &RecoverArgs) -> Result<(), String> {
+    require_positive("--lmax", args.lmax)?;
+    require_positive("--clearance", args.clearance)?;
+    let grid = crate::tether_cli::load_map(&args.map, args.voxel)?;
+    let field = grid.view();
+    let nodes = react_tether::points::read_csv(&args.tether)?;
+    let params = react_tether::taut::TetherParams {
+        clearance: args.clearance,
+        delta: args.voxel,
+    };
+    let tether = react_tether::taut::TautTether::from_vertices(nodes, params).ok_or_else(|| {
+        format!(
+            "{}: a tether needs at least two points",
+            args.tether.display()
+        )
+    })?;
+    let started = Instant::now();
+    let recovery = react_replanner::recovery::search(
+        &field,
+        &tether,
+        Vector3::from(args.waypoint),
+        args.lmax,
+        args.clearance,
+    )
+    .map_err(|e| e.to_string())?;
+    let time_ms = started.elapsed().as_secs_f64() * 1e3;
+    if let Some(out) = &args.out {
+        react_tether::points::write_csv(out, recovery.path.iter().map(|p| [p.x, p.y, p.z]))?;
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "pivot_index": recovery.pivot,
+                "predicted_length": recovery.predicted_length,
+                "soft_limit": recovery.soft_limit,
+                "pivots_tried": recovery.evaluated,
+                "points": recovery.path.len(),
+                "time_ms": time_ms,
+            })
+        );
+    } else {
+        match recovery.pivot {
+            Some(pivot) => println!(
+                "retrace to tether vertex {pivot}, then on: predicted tether {:.3} m ({} pivots tried, {time_ms:.2} ms)",
+                recovery.predicted_length, recovery.evaluated
+            ),
+            None => println!(
+                "soft limit: no pivot keeps the tether within {} m; straight on, predicted {:.3} m ({time_ms:.2} ms)",
+                args.lmax, recovery.predicted_length
+            ),
+        }
+    }
+    Ok(())
+}

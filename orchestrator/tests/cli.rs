@@ -155,3 +155,83 @@ fn path_finds_the_way_over_the_pipe_and_refuses_ends_in_collision() {
         "start (0.000, 0.000, 1.500) is -0.350 m from a surface",
     );
 }
+
+#[test]
+fn recover_unwinds_a_tether_wrapped_over_the_pipe() {
+    let dir = std::env::temp_dir().join(format!("react-cli-recover-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The vehicle went from the anchor up, over the pipe and down the far side: simulate it,
+    // keep the tether, and ask for the way back to the anchor's side within 3 m.
+    let path = dir.join("path.csv");
+    let mut rows = String::from("x,y,z\n");
+    for (a, b) in [
+        ([0.0, -2.0, 1.5], [0.0, -2.0, 0.5]),
+        ([0.0, -2.0, 0.5], [0.0, 2.0, 0.5]),
+        ([0.0, 2.0, 0.5], [0.0, 2.0, 1.5]),
+    ] {
+        for k in 1..=50 {
+            let t = k as f64 / 50.0;
+            rows.push_str(&format!(
+                "{},{},{}\n",
+                a[0] + (b[0] - a[0]) * t,
+                a[1] + (b[1] - a[1]) * t,
+                a[2] + (b[2] - a[2]) * t
+            ));
+        }
+    }
+    std::fs::write(&path, rows).unwrap();
+    let tether = dir.join("tether.csv");
+    let out = react(&[
+        "tether",
+        "simulate",
+        "--map",
+        "scene:pipe",
+        "--anchor=0,-2,1.5",
+        "--path",
+        path.to_str().unwrap(),
+        "--out",
+        tether.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = react(&[
+        "recover",
+        "--map",
+        "scene:pipe",
+        "--tether",
+        tether.to_str().unwrap(),
+        "--waypoint=0,-1,1.5",
+        "--lmax",
+        "2",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["soft_limit"], false, "{report}");
+    assert!(
+        report["predicted_length"].as_f64().unwrap() <= 2.0,
+        "{report}"
+    );
+    assert!(report["pivot_index"].as_u64().is_some());
+    let soft = react(&[
+        "recover",
+        "--map",
+        "scene:pipe",
+        "--tether",
+        tether.to_str().unwrap(),
+        "--waypoint=0,-1,1.5",
+        "--lmax",
+        "0.5",
+        "--json",
+    ]);
+    let report: serde_json::Value = serde_json::from_slice(&soft.stdout).unwrap();
+    assert_eq!(report["soft_limit"], true, "{report}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,86 @@
+//! The disentanglement search (REACT's Algorithm 3): when the tether is longer than L_max,
+//! find where to go back to so that the way on to the waypoint keeps it within L_max.
+//!
+//! The pivots are the tether's bends, searched backwards from the vehicle, then the anchor.
+//! For each, the candidate path is the retrace along the tether to the pivot followed by the
+//! shortest path (with clearance) from the pivot to the waypoint; the tether model simulates
+//! the candidate from the current tether, and the first pivot whose simulated tether ends
+//! within L_max wins — the least backtracking that works. If none does, the limit becomes
+//! soft, as in the paper's basin test: the shortest path straight to the waypoint.
+//!
+//! Not yet here (the rest of issue 5): the refinement of the chosen path (centroid offset,
+//! stochastic perturbation, cubic smoothing) and the planner state machine that runs it.
+
+use nalgebra::Vector3;
+use react_mapping::sdf::SdfRef;
+use react_tether::taut::TautTether;
+
+use crate::shortest::{PathError, push_out, shortest_path};
+
+/// The outcome of one search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recovery {
+    /// Index into the tether's vertices of the chosen pivot; `None` under the soft limit.
+    pub pivot: Option<usize>,
+    /// The path to follow, from the vehicle to the waypoint.
+    pub path: Vec<Vector3<f64>>,
+    /// Tether length at the end of the path, as the model predicts it (m).
+    pub predicted_length: f64,
+    /// No pivot kept the tether within L_max: heading straight for the waypoint.
+    pub soft_limit: bool,
+    /// Pivots tried.
+    pub evaluated: usize,
+}
+
+/// Runs the search for `tether` (its vehicle end is where the vehicle is) towards `waypoint`.
+pub fn search(
+    field: &SdfRef,
+    tether: &TautTether,
+    waypoint: Vector3<f64>,
+    l_max: f64,
+    clearance: f64,
+) -> Result<Recovery, PathError> {
+    let vertices = tether.vertices();
+    let vehicle = tether.vehicle();
+    // Bends from the vehicle back, then the anchor.
+    let pivots = (0..vertices.len() - 1).rev();
+    let mut evaluated = 0;
+    for pivot in pivots {
+        evaluated += 1;
+        // A bend lies on the tether's clearance surface; the vehicle's path may want more.
+        let from = push_out(field, vertices[pivot], clearance);
+        let onward = match shortest_path(field, from, waypoint, clearance) {
+            Ok(path) => path,
+            Err(e @ PathError::GoalInCollision { .. }) => return Err(e),
+            // No way on from this pivot: try the next one back.
+            Err(_) => continue,
+        };
+        // Back along the tether to the pivot, then on to the waypoint.
+        let mut path: Vec<Vector3<f64>> = vertices[pivot + 1..vertices.len() - 1]
+            .iter()
+            .rev()
+            .map(|v| push_out(field, *v, clearance))
+            .collect();
+        path.extend(onward);
+        let end = tether.simulate(field, &path);
+        if end.length() <= l_max {
+            path.insert(0, vehicle);
+            return Ok(Recovery {
+                pivot: Some(pivot),
+                path,
+                predicted_length: end.length(),
+                soft_limit: false,
+                evaluated,
+            });
+        }
+    }
+    let path = shortest_path(field, vehicle, waypoint, clearance)?;
+    let predicted_length = tether.simulate(field, &path[1..]).length();
+    Ok(Recovery {
+        pivot: None,
+        path,
+        predicted_length,
+        soft_limit: true,
+        evaluated,
+    })
+}
