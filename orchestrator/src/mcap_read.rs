@@ -54,11 +54,15 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
                         .map_err(|e| format!("{file}: schema of {}: {e}", m.channel.topic))?;
                     loaded.layouts.insert(m.channel.topic.clone(), layout);
                 }
+                let data = match loaded.layouts.get(&m.channel.topic) {
+                    Some(layout) => crate::recorder::writer::restore(layout, m.data.into_owned()),
+                    None => m.data.into_owned(),
+                };
                 loaded.messages.push(RecordedMessage {
                     topic: m.channel.topic.clone(),
                     log_time: m.log_time,
                     publish_time: m.publish_time,
-                    data: m.data.into_owned(),
+                    data,
                 });
             }
             Err(_) => {

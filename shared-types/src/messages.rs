@@ -284,6 +284,18 @@ impl GraphEvent {
     pub const KIND_MISSION_DONE: u32 = 8;
 }
 
+fixed_layout! {
+    #[layout(type_name = "react::RecorderProgress", size = 40, align = 8)]
+    /// `graph/recorder`: how far the recorder has got. In lockstep the sim does not run more
+    /// than a few ticks ahead of it, so a recorder that falls behind slows the mission instead
+    /// of losing messages.
+    pub struct RecorderProgress {
+        pub stamp: Stamp,
+        /// The newest `rov/state` sequence number written to the recording.
+        pub state_seq: u64,
+    }
+}
+
 /// Writes `id` into a fixed node-id field, truncated to a UTF-8 boundary and zero-padded.
 pub fn encode_node_id(id: &str) -> [u8; NODE_ID_BYTES] {
     let mut out = [0u8; NODE_ID_BYTES];

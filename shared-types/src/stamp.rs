@@ -81,4 +81,5 @@ impl_stamped!(
     NodeHeartbeat,
     GraphCommand,
     GraphEvent,
+    RecorderProgress,
 );

@@ -102,4 +102,5 @@ pub const GRAPH_EVENTS: Topic<GraphEvent> = Topic::new(
         ..Qos::STREAM
     },
 );
+pub const GRAPH_RECORDER: Topic<RecorderProgress> = Topic::new("graph/recorder", Qos::LATCHED);
 pub const MAP_SDF: MapTopic = MapTopic { name: "map/sdf" };

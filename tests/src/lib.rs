@@ -168,8 +168,16 @@ pub struct TestGraph {
 impl TestGraph {
     /// The pipe graph with `clock` (`lockstep` or `realtime`), for test `name`.
     pub fn pipe(name: &str, clock: &str) -> TestGraph {
+        TestGraph::pipe_with_planner(name, clock, "react")
+    }
+
+    /// As [`TestGraph::pipe`], with the replanner in `mode`.
+    pub fn pipe_with_planner(name: &str, clock: &str, mode: &str) -> TestGraph {
         let dir = TempDir::new(name);
-        let graph = dir.write("graph.toml", &pipe_graph(clock, "-3,0,0.5"));
+        let graph = dir.write(
+            "graph.toml",
+            &pipe_graph_with_planner(clock, "-3,0,0.5", mode),
+        );
         let record = dir.path().join("run.mcap");
         TestGraph {
             dir,
@@ -269,12 +277,36 @@ impl Recording {
                 .schemas
                 .insert(channel.topic.clone(), schema.data.to_vec());
         }
+        // Messages are stored without their trailing zeros: pad them to the schema's size
+        // (types with a variable-length tail are stored whole).
+        let sizes: BTreeMap<String, Option<usize>> = recording
+            .schemas
+            .iter()
+            .map(|(topic, schema)| {
+                let layout: serde_json::Value =
+                    serde_json::from_slice(schema).expect("JSON schema");
+                let fixed = layout.get("trailing").is_none();
+                (
+                    topic.clone(),
+                    fixed.then(|| layout["size"].as_u64().expect("size") as usize),
+                )
+            })
+            .collect();
         for message in mcap::MessageStream::new(&bytes).expect("mcap stream") {
             let message = message.expect("message");
+            let mut data = message.data.into_owned();
+            if let Some(Some(size)) = sizes.get(&message.channel.topic) {
+                assert!(
+                    data.len() <= *size,
+                    "{}: a message longer than its type",
+                    message.channel.topic
+                );
+                data.resize(*size, 0);
+            }
             recording.messages.push(Message {
                 topic: message.channel.topic.clone(),
                 log_time: message.log_time,
-                data: message.data.into_owned(),
+                data,
             });
         }
         for record in mcap::read::LinearReader::new(&bytes).expect("records") {
@@ -304,6 +336,11 @@ impl Recording {
 
 /// The built-in pipe graph with a different clock, rewritten for a test.
 pub fn pipe_graph(clock: &str, sim_start: &str) -> String {
+    pipe_graph_with_planner(clock, sim_start, "react")
+}
+
+/// The pipe graph with the replanner in `mode` (`react` with L_max 6 m, or `baseline`).
+pub fn pipe_graph_with_planner(clock: &str, sim_start: &str, mode: &str) -> String {
     format!(
         r#"
 [graph]
@@ -336,6 +373,7 @@ liveness_ms = 1000
 [[node]]
 id = "replanner"
 run = "react-replanner"
+args = ["--mode", "{mode}", "--lmax", "6"]
 
 [[node]]
 id = "control"

@@ -7,7 +7,8 @@ use std::path::Path;
 use std::time::Duration;
 
 use shared_types::bus::raw::{RawSubscriber, all_topics};
-use shared_types::{Bus, Flow, Namespace};
+use shared_types::topics::{GRAPH_RECORDER, ROV_STATE};
+use shared_types::{Bus, Flow, Namespace, PlainBytes, RecorderProgress, RovState, Stamp};
 
 use crate::graph::topic_matches;
 use writer::{RUN_METADATA, Recording};
@@ -30,7 +31,9 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
     let bus = Bus::open_supervised("recorder", options.namespace).map_err(|e| e.to_string())?;
     let mut subscribers: Vec<(&'static str, Box<dyn RawSubscriber>)> = Vec::new();
     for topic in all_topics() {
-        if !options.topics.iter().any(|p| topic_matches(p, topic.name)) {
+        // Its own progress is flow control, not data (and it would read its own bursts).
+        let own = topic.name == GRAPH_RECORDER.name;
+        if own || !options.topics.iter().any(|p| topic_matches(p, topic.name)) {
             continue;
         }
         recording.add_topic(topic.name, &(topic.layout)())?;
@@ -42,16 +45,24 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
     if subscribers.is_empty() {
         return Err(format!("no topic matches {:?}", options.topics));
     }
-    let mut event_loop = bus.event_loop().tick_every(POLL);
+    let progress = bus.publisher(&GRAPH_RECORDER).map_err(|e| e.to_string())?;
+    let mut event_loop = bus.event_loop().tick_every(POLL).serve(&progress);
     for (_, subscriber) in &subscribers {
         event_loop = event_loop.wake_on(subscriber);
     }
-    bus.set_ready().map_err(|e| e.to_string())?;
-    let drain_all = |recording: &mut Recording| -> Result<(), String> {
+    // The newest state recorded, announced so that a lockstep sim waits for the recorder.
+    let mut state_seq = 0u64;
+    let mut announced = None;
+    let mut drain_all = |recording: &mut Recording| -> Result<(), String> {
         for (topic, subscriber) in &subscribers {
             let mut failure = None;
             subscriber
                 .drain(&mut |origin, bytes| {
+                    if *topic == ROV_STATE.name
+                        && let Some(state) = RovState::from_bytes(bytes)
+                    {
+                        state_seq = state_seq.max(state.stamp.seq);
+                    }
                     if let Err(e) = recording.write(topic, origin, bytes) {
                         failure.get_or_insert(e);
                     }
@@ -61,8 +72,19 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
                 return Err(e);
             }
         }
+        if announced != Some(state_seq) {
+            announced = Some(state_seq);
+            progress
+                .send(&RecorderProgress {
+                    stamp: Stamp::new(state_seq, 0, state_seq),
+                    state_seq,
+                })
+                .map_err(|e| e.to_string())?;
+        }
         recording.flush_if_due()
     };
+    drain_all(&mut recording)?;
+    bus.set_ready().map_err(|e| e.to_string())?;
     event_loop
         .run(|_| {
             drain_all(&mut recording)?;

@@ -2,7 +2,11 @@
 //!
 //! Schema records carry the topic's [`TypeLayout`] as JSON (encoding [`SCHEMA_ENCODING`]); a
 //! message is the exact fixed-layout bytes that crossed shared memory (encoding
-//! [`MESSAGE_ENCODING`]). An outside reader decodes any channel from its schema alone.
+//! [`MESSAGE_ENCODING`]), less its trailing zero bytes: a reader pads a message back to the
+//! schema's `size` with zeros. Fixed-capacity messages are mostly empty capacity (a 5 m
+//! tether uses 1.2 kB of its 50 kB), and dropping the zeros before compression is what lets
+//! the recorder keep up with a lockstep graph. An outside reader decodes any channel from its
+//! schema alone.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -36,7 +40,9 @@ pub struct TopicStats {
 
 pub struct Recording {
     writer: mcap::Writer<BufWriter<File>>,
-    channels: HashMap<&'static str, u16>,
+    /// Channel id, and whether trailing zeros are dropped (fixed-size types only: a
+    /// variable-length tail such as the map's grid is kept whole).
+    channels: HashMap<&'static str, (u16, bool)>,
     pub stats: BTreeMap<&'static str, TopicStats>,
     last_chunk: Instant,
 }
@@ -66,15 +72,17 @@ impl Recording {
             .writer
             .add_schema(&layout.type_name, SCHEMA_ENCODING, &schema)
             .map_err(|e| e.to_string())?;
+        let trim = layout.trailing.is_none();
         let metadata = BTreeMap::from([
             ("type_name".to_string(), layout.type_name.clone()),
             ("size".to_string(), layout.size.to_string()),
+            ("trailing_zeros_dropped".to_string(), trim.to_string()),
         ]);
         let id = self
             .writer
             .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)
             .map_err(|e| e.to_string())?;
-        self.channels.insert(topic, id);
+        self.channels.insert(topic, (id, trim));
         self.stats.insert(topic, TopicStats::default());
         Ok(())
     }
@@ -99,7 +107,7 @@ impl Recording {
         publisher: u128,
         bytes: &[u8],
     ) -> Result<(), String> {
-        let channel_id = self.channels[topic];
+        let (channel_id, trim) = self.channels[topic];
         // Every message starts with the stamp: seq at byte 0, mission time at byte 8.
         let word = |at: usize| {
             bytes
@@ -128,7 +136,11 @@ impl Recording {
                     log_time,
                     publish_time: mission_time,
                 },
-                bytes,
+                if trim {
+                    without_trailing_zeros(bytes)
+                } else {
+                    bytes
+                },
             )
             .map_err(|e| e.to_string())
     }
@@ -158,4 +170,18 @@ impl Recording {
         self.writer.finish().map_err(|e| e.to_string())?;
         Ok(self.stats)
     }
+}
+
+/// `bytes` up to its last non-zero byte.
+pub fn without_trailing_zeros(bytes: &[u8]) -> &[u8] {
+    let end = bytes.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+    &bytes[..end]
+}
+
+/// A stored message padded back to its schema's size.
+pub fn restore(layout: &TypeLayout, mut data: Vec<u8>) -> Vec<u8> {
+    if layout.trailing.is_none() && data.len() < layout.size {
+        data.resize(layout.size, 0);
+    }
+    data
 }

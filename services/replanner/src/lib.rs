@@ -1,5 +1,6 @@
-//! Planning for the REACT graph. No IPC here.
+//! Planning for the REACT graph: shortest paths with clearance, the disentanglement search
+//! and the planner state machine. No IPC here; `react-replanner` publishes what they decide.
 
-pub mod follower;
+pub mod planner;
 pub mod recovery;
 pub mod shortest;

@@ -131,7 +131,8 @@ has_layout!(
     MissionStatus,
     NodeHeartbeat,
     GraphCommand,
-    GraphEvent
+    GraphEvent,
+    RecorderProgress
 );
 
 /// The layout of the map topic: the header, then the `f32` grid.
@@ -158,6 +159,7 @@ pub fn all_topics() -> Vec<AnyTopic> {
         fixed(&topics::GRAPH_HEARTBEAT),
         fixed(&topics::GRAPH_COMMAND),
         fixed(&topics::GRAPH_EVENTS),
+        fixed(&topics::GRAPH_RECORDER),
         AnyTopic {
             name: topics::MAP_SDF.name,
             layout: map_layout,

@@ -11,11 +11,15 @@ use clap::Parser;
 use nalgebra::Vector3;
 use react_sim::dynamics::{self, Params, VehicleState};
 use shared_types::service::{parse_vec3, run_main};
-use shared_types::topics::{CONTROL_WRENCH, GRAPH_COMMAND, ROV_STATE};
+use shared_types::topics::{CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, ROV_STATE};
 use shared_types::{Bus, ClockMode, Flow, GraphCommand, RovState, Stamp, WakeReason};
 
 /// How long lockstep waits for the wrench of a tick before sending the state again.
 const RESEND_AFTER: Duration = Duration::from_millis(500);
+/// In lockstep, how many ticks the sim may run ahead of the recorder. Well inside the
+/// recorder's queues (64 tether paths), so a recorder that falls behind slows the mission
+/// down instead of losing messages.
+const RECORDER_LEAD: u64 = 16;
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Simulates the BlueROV2 and publishes rov/state")]
@@ -68,6 +72,7 @@ fn main() -> ExitCode {
         let bus = Bus::from_env("sim")?;
         let commands = bus.subscriber(&GRAPH_COMMAND)?;
         let wrenches = bus.subscriber(&CONTROL_WRENCH)?;
+        let recorder = bus.subscriber(&GRAPH_RECORDER)?;
         let states = bus.publisher(&ROV_STATE)?;
         let mut sim = Sim {
             params: Params::BLUEROV2,
@@ -77,7 +82,14 @@ fn main() -> ExitCode {
         };
         let mut started = false;
         let mut latest_force = [0.0; 4];
-        let mut event_loop = bus.event_loop().wake_on(&commands).wake_on(&wrenches);
+        // The recorder's progress, once one announced itself; without one nobody waits.
+        let mut recorded: Option<u64> = None;
+        let mut pending_force: Option<[f64; 4]> = None;
+        let mut event_loop = bus
+            .event_loop()
+            .wake_on(&commands)
+            .wake_on(&wrenches)
+            .wake_on(&recorder);
         if clock == ClockMode::Realtime {
             event_loop = event_loop.tick_every(Duration::from_secs_f64(args.dt));
         }
@@ -98,17 +110,26 @@ fn main() -> ExitCode {
             if !started {
                 return Ok(Flow::Continue);
             }
+            if let Some(progress) = recorder.latest()? {
+                recorded = Some(progress.state_seq);
+            }
             match clock {
                 ClockMode::Lockstep => {
-                    let mut stepped = false;
                     while let Some(wrench) = wrenches.receive()? {
                         if wrench.stamp.cause_seq == sim.tick {
-                            sim.advance(wrench.force);
-                            stepped = true;
-                            states.send(&sim.message())?;
+                            pending_force = Some(wrench.force);
                         }
                     }
-                    if stepped {
+                    let recorder_keeps_up =
+                        recorded.is_none_or(|seq| sim.tick < seq + RECORDER_LEAD);
+                    let mut stepped = false;
+                    if let Some(force) = pending_force.filter(|_| recorder_keeps_up) {
+                        pending_force = None;
+                        sim.advance(force);
+                        stepped = true;
+                        states.send(&sim.message())?;
+                    }
+                    if stepped || pending_force.is_some() {
                         wake.set_deadline(Instant::now() + RESEND_AFTER);
                     } else if wake.reason == WakeReason::Deadline {
                         tracing::warn!(

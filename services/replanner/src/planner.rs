@@ -1,0 +1,277 @@
+//! The planner state machine (REACT's Algorithm 2) and the conventional baseline.
+//!
+//! Each tick the planner gets the vehicle's position and the tether estimate and returns the
+//! controller's target. In `react` mode it follows the coverage waypoints while the tether is
+//! within L_max; when it exceeds L_max it runs the disentanglement search and follows the
+//! recovery path (or, under the soft limit, the direct path) to the waypoint, then goes on.
+//! After the last waypoint it returns home by retracing the tether, which unwinds it. In
+//! `baseline` mode it ignores the tether: waypoints in order, then the shortest path home.
+
+use nalgebra::Vector3;
+use react_mapping::sdf::SdfRef;
+use react_tether::taut::TautTether;
+use shared_types::{MissionStatus, PlannerReference, Waypoint};
+
+use crate::recovery::{Recovery, search};
+use crate::shortest::{push_out, shortest_path};
+
+/// Which planner runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlannerKind {
+    /// Entanglement-aware: Algorithms 2 and 3.
+    React,
+    /// The conventional coverage planner: the waypoints, ignoring the tether.
+    Baseline,
+}
+
+/// Settings of the planner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannerConfig {
+    pub kind: PlannerKind,
+    /// Tether length limit L_max (m).
+    pub l_max: f64,
+    /// Clearance the vehicle's paths keep (m).
+    pub clearance: f64,
+    /// Distance at which a waypoint or path point counts as reached (m).
+    pub tolerance: f64,
+}
+
+/// What the planner is doing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mode {
+    /// Heading for waypoint `index`.
+    Normal,
+    /// Following a recovery (or, under the soft limit, direct) path to the current waypoint.
+    Recovery {
+        path: Vec<Vector3<f64>>,
+        next: usize,
+        soft_limit: bool,
+    },
+    /// Following the way home.
+    ReturnHome {
+        path: Vec<Vector3<f64>>,
+        next: usize,
+    },
+    Done,
+}
+
+/// The reference for one tick, and the search run in it, if any.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    pub position: Vector3<f64>,
+    pub yaw: f64,
+    /// A `PlannerReference::MODE_*` code.
+    pub mode: u32,
+    pub waypoint_index: usize,
+    pub recovery: Option<Recovery>,
+}
+
+/// Algorithm 2.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    config: PlannerConfig,
+    waypoints: Vec<Waypoint>,
+    home: Vector3<f64>,
+    index: usize,
+    mode: Mode,
+    recovery_events: u32,
+}
+
+impl Planner {
+    pub fn new(config: PlannerConfig, waypoints: Vec<Waypoint>, home: [f64; 3]) -> Self {
+        Planner {
+            config,
+            waypoints,
+            home: Vector3::from(home),
+            index: 0,
+            mode: Mode::Normal,
+            recovery_events: 0,
+        }
+    }
+
+    pub fn mode(&self) -> &Mode {
+        &self.mode
+    }
+
+    pub fn waypoint_index(&self) -> usize {
+        self.index
+    }
+
+    pub fn waypoint_count(&self) -> usize {
+        self.waypoints.len()
+    }
+
+    pub fn recovery_events(&self) -> u32 {
+        self.recovery_events
+    }
+
+    /// The `mission/status` phase code.
+    pub fn status_phase(&self) -> u32 {
+        match self.mode {
+            Mode::Normal | Mode::Recovery { .. } => MissionStatus::PHASE_INSPECTING,
+            Mode::ReturnHome { .. } => MissionStatus::PHASE_RETURNING,
+            Mode::Done => MissionStatus::PHASE_DONE,
+        }
+    }
+
+    /// One tick: the vehicle is at `position` heading `yaw`, the tether is `tether`.
+    pub fn step(
+        &mut self,
+        field: &SdfRef,
+        tether: &TautTether,
+        position: Vector3<f64>,
+        yaw: f64,
+    ) -> Step {
+        let tolerance = self.config.tolerance;
+        let mut recovery = None;
+        loop {
+            match &mut self.mode {
+                Mode::Normal => {
+                    let Some(w) = self.waypoints.get(self.index) else {
+                        self.mode = self.way_home(field, tether, position);
+                        continue;
+                    };
+                    let target = Vector3::from(w.position);
+                    if (target - position).norm() <= tolerance {
+                        self.index += 1;
+                        continue;
+                    }
+                    let over = self.config.kind == PlannerKind::React
+                        && tether.length() > self.config.l_max;
+                    let found = over
+                        .then(|| {
+                            search(
+                                field,
+                                tether,
+                                target,
+                                self.config.l_max,
+                                self.path_clearance(),
+                            )
+                        })
+                        .and_then(Result::ok);
+                    if let Some(found) = found {
+                        self.recovery_events += 1;
+                        self.mode = Mode::Recovery {
+                            path: densify(&found.path, PATH_SPACING),
+                            next: 1,
+                            soft_limit: found.soft_limit,
+                        };
+                        recovery = Some(found);
+                        continue;
+                    }
+                    return self.target(target, w.yaw, PlannerReference::MODE_NORMAL, recovery);
+                }
+                Mode::Recovery {
+                    path,
+                    next,
+                    soft_limit,
+                } => {
+                    while *next < path.len() && (path[*next] - position).norm() <= tolerance {
+                        *next += 1;
+                    }
+                    if *next >= path.len() {
+                        // The recovery path ends at the waypoint: it is reached.
+                        self.index += 1;
+                        self.mode = Mode::Normal;
+                        continue;
+                    }
+                    let target = path[*next];
+                    let mode = if *soft_limit {
+                        PlannerReference::MODE_SOFT_LIMIT
+                    } else {
+                        PlannerReference::MODE_RECOVERY
+                    };
+                    let yaw = self.waypoints[self.index].yaw;
+                    return self.target(target, yaw, mode, recovery);
+                }
+                Mode::ReturnHome { path, next } => {
+                    while *next < path.len() && (path[*next] - position).norm() <= tolerance {
+                        *next += 1;
+                    }
+                    if *next >= path.len() {
+                        self.mode = Mode::Done;
+                        continue;
+                    }
+                    let target = path[*next];
+                    return self.target(target, yaw, PlannerReference::MODE_RETURN_HOME, recovery);
+                }
+                Mode::Done => {
+                    return self.target(self.home, yaw, PlannerReference::MODE_DONE, recovery);
+                }
+            }
+        }
+    }
+
+    fn target(
+        &self,
+        position: Vector3<f64>,
+        yaw: f64,
+        mode: u32,
+        recovery: Option<Recovery>,
+    ) -> Step {
+        Step {
+            position,
+            yaw,
+            mode,
+            waypoint_index: self.index.min(self.waypoints.len()),
+            recovery,
+        }
+    }
+
+    /// The clearance recovery and homing paths are planned with: the vehicle's clearance
+    /// plus the tolerance within which a point counts as reached, so that a vehicle cutting
+    /// a corner still passes outside the tether it is unwinding (on the tether's own
+    /// clearance surface it could not unwind it).
+    fn path_clearance(&self) -> f64 {
+        self.config.clearance + self.config.tolerance
+    }
+
+    /// REACT goes home back along the tether, which unwinds it; the baseline takes the
+    /// shortest path, wherever that leaves the tether.
+    fn way_home(&self, field: &SdfRef, tether: &TautTether, position: Vector3<f64>) -> Mode {
+        let clearance = self.path_clearance();
+        let path = match self.config.kind {
+            PlannerKind::React => {
+                let mut path: Vec<Vector3<f64>> = vec![position];
+                path.extend(
+                    tether
+                        .contacts()
+                        .iter()
+                        .rev()
+                        .map(|v| push_out(field, *v, clearance)),
+                );
+                // The last leg, from the bend nearest the anchor home, round whatever is in
+                // the way.
+                let last = *path.last().expect("starts with the position");
+                match shortest_path(field, last, self.home, clearance) {
+                    Ok(leg) => path.extend(leg.into_iter().skip(1)),
+                    Err(_) => path.push(self.home),
+                }
+                path
+            }
+            PlannerKind::Baseline => shortest_path(field, position, self.home, clearance)
+                .unwrap_or_else(|_| vec![position, self.home]),
+        };
+        Mode::ReturnHome {
+            path: densify(&path, PATH_SPACING),
+            next: 1,
+        }
+    }
+}
+
+/// Points of a followed path are at most this far apart, so that the controller tracks the
+/// planned line closely instead of cutting towards a distant corner.
+const PATH_SPACING: f64 = 0.3;
+
+/// `path` with points inserted so that none are more than `spacing` apart.
+fn densify(path: &[Vector3<f64>], spacing: f64) -> Vec<Vector3<f64>> {
+    let mut out = Vec::with_capacity(path.len());
+    for (i, p) in path.iter().enumerate() {
+        if let Some(previous) = i.checked_sub(1).map(|j| path[j]) {
+            let pieces = ((p - previous).norm() / spacing).ceil().max(1.0) as usize;
+            out.extend((1..pieces).map(|k| previous + (p - previous) * (k as f64 / pieces as f64)));
+        }
+        out.push(*p);
+    }
+    out
+}

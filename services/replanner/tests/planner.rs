@@ -1,0 +1,147 @@
+//! The planner state machine on the basin pipe, with a kinematic vehicle and the tether model
+//! in the loop: what a mission does, without processes.
+
+use nalgebra::Vector3;
+use react_mapping::scene::Pipe;
+use react_mapping::sdf::SdfGrid;
+use react_replanner::planner::{Mode, Planner, PlannerConfig, PlannerKind};
+use react_tether::taut::{TautTether, TetherParams};
+use shared_types::{PlannerReference, Waypoint};
+
+const HOME: [f64; 3] = [0.0, -2.5, 1.5];
+
+/// Waypoints that take the vehicle twice round the pipe's barrel at 0.8 m from the axis.
+fn wrapping_waypoints() -> Vec<Waypoint> {
+    (1..=16)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 8.0;
+            Waypoint {
+                position: [0.0, -0.8 * a.cos(), 1.5 - 0.8 * a.sin()],
+                yaw: 0.0,
+                pitch: 0.0,
+            }
+        })
+        .collect()
+}
+
+struct Outcome {
+    max_tether: f64,
+    final_tether: f64,
+    recoveries: u32,
+    modes: Vec<u32>,
+    done: bool,
+    final_turns: f64,
+}
+
+/// Flies the mission: the vehicle moves 2 cm a tick towards the planner's target.
+fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
+    let pipe = Pipe::BASIN;
+    let grid = SdfGrid::sample(&pipe.bounds().expanded(2.5), 0.05, |p| pipe.distance(p));
+    let field = grid.view();
+    let config = PlannerConfig {
+        kind,
+        l_max,
+        clearance: 0.3,
+        tolerance: 0.1,
+    };
+    let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
+    let mut tether = TautTether::new(
+        Vector3::from(HOME),
+        TetherParams {
+            clearance: 0.2,
+            delta: 0.05,
+        },
+    );
+    let mut vehicle = Vector3::from(HOME);
+    let (mut max_tether, mut modes) = (0.0f64, Vec::new());
+    for _ in 0..20_000 {
+        let step = planner.step(&field, &tether, vehicle, 0.0);
+        if modes.last() != Some(&step.mode) {
+            modes.push(step.mode);
+        }
+        if *planner.mode() == Mode::Done {
+            break;
+        }
+        let to = step.position - vehicle;
+        vehicle += if to.norm() > 0.02 {
+            to.normalize() * 0.02
+        } else {
+            to
+        };
+        tether.update(&field, vehicle);
+        max_tether = max_tether.max(tether.length());
+    }
+    Outcome {
+        max_tether,
+        final_tether: tether.length(),
+        recoveries: planner.recovery_events(),
+        modes,
+        done: *planner.mode() == Mode::Done,
+        final_turns: tether.turns_about(Vector3::new(0.0, 0.0, 1.5), Vector3::x()),
+    }
+}
+
+#[test]
+fn wrapping_the_pipe_triggers_recovery_and_react_keeps_the_tether_near_l_max() {
+    let l_max = 4.0;
+    let react = fly(PlannerKind::React, l_max);
+    let baseline = fly(PlannerKind::Baseline, l_max);
+    eprintln!(
+        "react: max {:.2} m, {} recoveries, final {:.2} m, turns {:.2}; baseline: max {:.2} m, final {:.2} m, turns {:.2}",
+        react.max_tether,
+        react.recoveries,
+        react.final_tether,
+        react.final_turns,
+        baseline.max_tether,
+        baseline.final_tether,
+        baseline.final_turns
+    );
+    assert!(react.done && baseline.done);
+    assert!(react.recoveries >= 1, "no recovery triggered");
+    assert!(
+        react.modes.contains(&PlannerReference::MODE_RECOVERY),
+        "{:?}",
+        react.modes
+    );
+    // The baseline winds the tether round the pipe twice and far past L_max.
+    assert_eq!(baseline.recoveries, 0);
+    assert!(
+        baseline.max_tether > l_max + 2.0,
+        "baseline max {}",
+        baseline.max_tether
+    );
+    assert!(
+        baseline.final_turns.abs() > 0.5,
+        "baseline unwound: {}",
+        baseline.final_turns
+    );
+    // REACT overshoots L_max only by what one tick of travel and the search's detour add,
+    // and comes home unwound.
+    assert!(
+        react.max_tether < l_max * 1.25,
+        "react max {}",
+        react.max_tether
+    );
+    assert!(
+        react.final_turns.abs() < 0.1,
+        "react came home wound: {}",
+        react.final_turns
+    );
+    assert!(
+        react.final_tether < 0.2,
+        "react ends {} m from the anchor",
+        react.final_tether
+    );
+}
+
+#[test]
+fn below_the_shortest_possible_tether_the_planner_goes_on_under_the_soft_limit() {
+    // No tether from home to the far side of the pipe is that short.
+    let soft = fly(PlannerKind::React, 0.6);
+    assert!(soft.done);
+    assert!(
+        soft.modes.contains(&PlannerReference::MODE_SOFT_LIMIT),
+        "{:?}",
+        soft.modes
+    );
+}
