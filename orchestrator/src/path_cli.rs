@@ -9,9 +9,8 @@ use shared_types::service::{parse_vec3, require_positive};
 
 #[derive(clap::Args, Debug)]
 pub struct PathArgs {
-    /// The map: `scene:pipe`.
-    #[arg(long)]
-    map: String,
+    #[command(flatten)]
+    map: crate::tether_cli::MapArgs,
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
     start: [f64; 3],
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
@@ -19,9 +18,6 @@ pub struct PathArgs {
     /// Distance the path keeps from every surface (m).
     #[arg(long, default_value_t = 0.3)]
     clearance: f64,
-    /// Voxel size of the map (m).
-    #[arg(long, default_value_t = 0.05)]
-    voxel: f64,
     /// Write the path here as `x,y,z` rows.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -31,7 +27,7 @@ pub struct PathArgs {
 
 pub fn run(args: &PathArgs) -> Result<(), String> {
     require_positive("--clearance", args.clearance)?;
-    let grid = crate::tether_cli::load_map(&args.map, args.voxel)?;
+    let grid = args.map.load()?;
     let field = grid.view();
     let started = Instant::now();
     let result = shortest_path(
@@ -77,9 +73,8 @@ pub fn run(args: &PathArgs) -> Result<(), String> {
 
 #[derive(clap::Args, Debug)]
 pub struct RecoverArgs {
-    /// The map: `scene:pipe`.
-    #[arg(long)]
-    map: String,
+    #[command(flatten)]
+    map: crate::tether_cli::MapArgs,
     /// The current tether: `x,y,z` rows from the anchor to the vehicle.
     #[arg(long)]
     tether: PathBuf,
@@ -92,9 +87,6 @@ pub struct RecoverArgs {
     /// Clearance of the tether and of the path (m).
     #[arg(long, default_value_t = 0.2)]
     clearance: f64,
-    /// Voxel size of the map (m).
-    #[arg(long, default_value_t = 0.05)]
-    voxel: f64,
     /// Write the recovery path here as `x,y,z` rows.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -106,12 +98,12 @@ pub struct RecoverArgs {
 pub fn recover(args: &RecoverArgs) -> Result<(), String> {
     require_positive("--lmax", args.lmax)?;
     require_positive("--clearance", args.clearance)?;
-    let grid = crate::tether_cli::load_map(&args.map, args.voxel)?;
+    let grid = args.map.load()?;
     let field = grid.view();
     let nodes = react_tether::points::read_csv(&args.tether)?;
     let params = react_tether::taut::TetherParams {
         clearance: args.clearance,
-        delta: args.voxel,
+        delta: args.map.voxel,
     };
     let tether = react_tether::taut::TautTether::from_vertices(nodes, params).ok_or_else(|| {
         format!(

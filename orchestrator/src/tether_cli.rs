@@ -14,9 +14,8 @@ use crate::bench::Percentiles;
 pub enum TetherCommand {
     /// Feed a vehicle path to the model and report the final tether.
     Simulate {
-        /// The map: `scene:pipe` (the built-in pipe scene's SDF).
-        #[arg(long)]
-        map: String,
+        #[command(flatten)]
+        map: MapArgs,
         /// Deployment point (m, NED).
         #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3)]
         anchor: [f64; 3],
@@ -29,15 +28,29 @@ pub enum TetherCommand {
         /// Clearance from surfaces (m).
         #[arg(long, default_value_t = 0.2)]
         clearance: f64,
-        /// Voxel size of the map (m).
-        #[arg(long, default_value_t = 0.05)]
-        voxel: f64,
         /// Write the final tether's nodes here as `x,y,z` rows.
         #[arg(long)]
         out: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Which map a command works on.
+#[derive(clap::Args, Debug)]
+pub struct MapArgs {
+    /// The map: `scene:pipe` (the built-in pipe scene's SDF).
+    #[arg(long)]
+    pub map: String,
+    /// Voxel size of the map (m).
+    #[arg(long, default_value_t = 0.05)]
+    pub voxel: f64,
+}
+
+impl MapArgs {
+    pub fn load(&self) -> Result<SdfGrid, String> {
+        load_map(&self.map, self.voxel)
+    }
 }
 
 /// The built-in maps, as grids: `scene:NAME`.
@@ -63,13 +76,12 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
         path,
         delta,
         clearance,
-        voxel,
         out,
         json,
     } = command;
     shared_types::service::require_positive("--delta", delta)?;
     shared_types::service::require_positive("--clearance", clearance)?;
-    let grid = load_map(&map, voxel)?;
+    let grid = map.load()?;
     let field = grid.view();
     let positions = react_tether::points::read_csv(&path)?;
     let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });

@@ -290,3 +290,27 @@ pub fn line_of_sight(
         t = (t + (d - clearance).max(min_step)).min(length);
     }
 }
+
+/// `p` moved out along the distance gradient until it keeps `clearance` from every surface
+/// (at most `steps` Newton steps; a point already clear is returned as is). The gradient of
+/// a distance field has unit length, so each step lands close to the clearance surface.
+pub fn push_out(
+    field: &impl DistanceField,
+    mut p: Vector3<f64>,
+    clearance: f64,
+    steps: usize,
+) -> Vector3<f64> {
+    for _ in 0..steps {
+        let d = field.distance(p);
+        if d >= clearance {
+            break;
+        }
+        let g = field.gradient(p);
+        let n = g.norm();
+        if n < 1e-9 {
+            break;
+        }
+        p += g / n * (clearance - d + 1e-6);
+    }
+    p
+}

@@ -8,12 +8,12 @@
 //! `baseline` mode it ignores the tether: waypoints in order, then the shortest path home.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::SdfRef;
+use react_mapping::sdf::{SdfRef, push_out};
 use react_tether::taut::TautTether;
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
-use crate::recovery::{Recovery, search};
-use crate::shortest::{push_out, shortest_path};
+use crate::recovery::{PUSH_STEPS, Recovery, search};
+use crate::shortest::shortest_path;
 
 /// Which planner runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -238,7 +238,7 @@ impl Planner {
                         .contacts()
                         .iter()
                         .rev()
-                        .map(|v| push_out(field, *v, clearance)),
+                        .map(|v| push_out(field, *v, clearance, PUSH_STEPS)),
                 );
                 // The last leg, from the bend nearest the anchor home, round whatever is in
                 // the way.

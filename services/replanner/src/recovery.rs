@@ -12,10 +12,13 @@
 //! stochastic perturbation, cubic smoothing) and the planner state machine that runs it.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::SdfRef;
+use react_mapping::sdf::{SdfRef, push_out};
 use react_tether::taut::TautTether;
 
-use crate::shortest::{PathError, push_out, shortest_path};
+/// Newton steps that move a tether bend out to a path's larger clearance.
+pub const PUSH_STEPS: usize = 8;
+
+use crate::shortest::{PathError, shortest_path};
 
 /// The outcome of one search.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +51,7 @@ pub fn search(
     for pivot in pivots {
         evaluated += 1;
         // A bend lies on the tether's clearance surface; the vehicle's path may want more.
-        let from = push_out(field, vertices[pivot], clearance);
+        let from = push_out(field, vertices[pivot], clearance, PUSH_STEPS);
         let onward = match shortest_path(field, from, waypoint, clearance) {
             Ok(path) => path,
             Err(e @ PathError::GoalInCollision { .. }) => return Err(e),
@@ -59,7 +62,7 @@ pub fn search(
         let mut path: Vec<Vector3<f64>> = vertices[pivot + 1..vertices.len() - 1]
             .iter()
             .rev()
-            .map(|v| push_out(field, *v, clearance))
+            .map(|v| push_out(field, *v, clearance, PUSH_STEPS))
             .collect();
         path.extend(onward);
         let end = tether.simulate(field, &path);

@@ -162,22 +162,3 @@ pub fn shortest_path(
 pub fn path_length(points: &[Vector3<f64>]) -> f64 {
     points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
-
-/// `p` moved out along the distance gradient until it keeps `clearance` (at most a few
-/// steps): a tether bend, which sits on the tether's clearance surface, as a start for a
-/// path that needs more room.
-pub fn push_out(field: &SdfRef, mut p: Vector3<f64>, clearance: f64) -> Vector3<f64> {
-    for _ in 0..8 {
-        let d = field.distance(p);
-        if d >= clearance {
-            break;
-        }
-        let g = field.gradient(p);
-        let n = g.norm();
-        if n < 1e-9 {
-            break;
-        }
-        p += g / n * (clearance - d + 1e-3);
-    }
-    p
-}

@@ -34,7 +34,7 @@
 //! free; building the SDF with occupancy dilation (issue 3) closes such gaps.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{DistanceField, line_of_sight};
+use react_mapping::sdf::{DistanceField, line_of_sight, push_out};
 use shared_types::{MAX_TETHER_CONTACTS, MAX_TETHER_NODES, TetherPath};
 
 /// Backward passes per update at most; a pass that changes nothing ends the update.
@@ -305,7 +305,7 @@ impl TautTether {
             let mut accepted = None;
             // Halve the step until the tether through the new point keeps its clearance.
             for _ in 0..MAX_HALVINGS {
-                let candidate = project_to_clearance(field, v + pull / magnitude * step, clearance);
+                let candidate = push_out(field, v + pull / magnitude * step, clearance, 4);
                 let gained = na + ne - ((a - candidate).norm() + (e - candidate).norm());
                 if gained > 0.0 && sees(a, candidate) && sees(candidate, e) {
                     accepted = Some(candidate);
@@ -385,25 +385,4 @@ fn closest_to_surface(
         .min_by(|x, y| x.0.total_cmp(&y.0))
         .expect("samples are not empty")
         .1
-}
-
-/// Moves `p` out along the gradient until it is at least `clearance` from the surface.
-fn project_to_clearance(
-    field: &impl DistanceField,
-    mut p: Vector3<f64>,
-    clearance: f64,
-) -> Vector3<f64> {
-    for _ in 0..4 {
-        let d = field.distance(p);
-        if d >= clearance {
-            break;
-        }
-        let g = field.gradient(p);
-        let n = g.norm();
-        if n < 1e-9 {
-            break;
-        }
-        p += g / n * (clearance - d + 1e-6);
-    }
-    p
 }
