@@ -39,12 +39,7 @@ fn main() -> ExitCode {
             clearance: args.clearance,
             delta: args.delta,
         };
-        let bus = Bus::from_env("tether")?;
-        let maps = bus.map_subscriber()?;
-        let states = bus.subscriber(&ROV_STATE)?;
-        let paths = bus.publisher(&TETHER_PATH)?;
-        // The map stays borrowed in shared memory; the model queries it where it lies.
-        let mut map = None;
+        // Everything given on the command line is checked before the bus is touched.
         let mut tether = match &args.resume {
             Some(file) => {
                 let nodes = react_tether::points::read_csv(file)?;
@@ -63,6 +58,12 @@ fn main() -> ExitCode {
             }
             None => TautTether::new(Vector3::from(args.anchor), params),
         };
+        let bus = Bus::from_env("tether")?;
+        let maps = bus.map_subscriber()?;
+        let states = bus.subscriber(&ROV_STATE)?;
+        let paths = bus.publisher(&TETHER_PATH)?;
+        // The map stays borrowed in shared memory; the model queries it where it lies.
+        let mut map = None;
         let mut seq = 0;
         bus.event_loop().wake_on(&maps).wake_on(&states).run(|_| {
             if let Some(view) = maps.receive()? {
