@@ -39,18 +39,9 @@ pub fn inspect(path: &Path) -> Result<Inspection, String> {
         entry.1 = entry.1.min(m.log_time);
         entry.2 = entry.2.max(m.log_time);
     }
-    let start = loaded
-        .messages
-        .iter()
-        .map(|m| m.log_time)
-        .min()
-        .unwrap_or(0);
-    let end = loaded
-        .messages
-        .iter()
-        .map(|m| m.log_time)
-        .max()
-        .unwrap_or(0);
+    // The recording's time range is that of its topics.
+    let start = per_topic.values().map(|t| t.1).min().unwrap_or(0);
+    let end = per_topic.values().map(|t| t.2).max().unwrap_or(0);
     let dropped_of = |topic: &str| -> u64 {
         loaded
             .recorder
