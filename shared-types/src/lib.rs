@@ -7,6 +7,7 @@ pub mod bus;
 pub mod layout;
 pub mod messages;
 pub mod namespace;
+pub mod rng;
 pub mod service;
 pub mod stamp;
 pub mod topics;

@@ -1,7 +1,11 @@
-//! Signed distance fields of the scene: building them (no IPC) and querying a grid in place.
+//! Signed distance fields of the scene: loading scene files, building grids from meshes and
+//! point clouds (no IPC), caching them, and querying a grid in place.
 //!
 //! `react-mapping` publishes a built grid on `map/sdf`; consumers wrap the received slice in
 //! an [`sdf::SdfRef`] and query it where it lies in shared memory.
 
+pub mod build;
+pub mod load;
+pub mod mesh;
 pub mod scene;
 pub mod sdf;

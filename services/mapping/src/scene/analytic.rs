@@ -1,8 +1,5 @@
-//! Built-in scenes as analytic signed distance functions.
-//!
-//! STAND-IN: until the mesh and point-cloud SDF builder lands (issue 3), the built-in `pipe`
-//! scene is described analytically; its distance is exact, so the grid sampled from it is as
-//! good as a mesh-built one for this scene.
+//! Closed-form signed distances of the shapes built-in scenes are made of: the reference the
+//! mesh and point-cloud builders are tested against, and exact fields for unit tests.
 
 use crate::sdf::Bounds;
 
@@ -45,9 +42,31 @@ impl Pipe {
     }
 }
 
+/// An axis-aligned box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cuboid {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl Cuboid {
+    /// Exact signed distance to the box (negative inside).
+    pub fn distance(&self, p: [f64; 3]) -> f64 {
+        let q = [0, 1, 2].map(|a| {
+            let center = 0.5 * (self.min[a] + self.max[a]);
+            let half = 0.5 * (self.max[a] - self.min[a]);
+            (p[a] - center).abs() - half
+        });
+        let outside = q.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
+        let inside = q[0].max(q[1]).max(q[2]).min(0.0);
+        outside + inside
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::Cuboid;
     use crate::sdf::SdfGrid;
     use nalgebra::Vector3;
 
@@ -63,6 +82,17 @@ mod tests {
         assert!((d - (0.3f64.powi(2) + 0.4f64.powi(2)).sqrt()).abs() < 1e-12);
         // Inside, on the axis: nearest surface is the barrel.
         assert!((pipe.distance([0.0, 0.0, 1.5]) + 0.35).abs() < 1e-12);
+    }
+
+    #[test]
+    fn box_distance_matches_closed_forms() {
+        let b = Cuboid {
+            min: [0.0, 0.0, 0.0],
+            max: [1.0, 2.0, 3.0],
+        };
+        assert!((b.distance([0.5, 1.0, 1.5]) + 0.5).abs() < 1e-12);
+        assert!((b.distance([2.0, 1.0, 1.5]) - 1.0).abs() < 1e-12);
+        assert!((b.distance([2.0, 3.0, 1.5]) - 2f64.sqrt()).abs() < 1e-12);
     }
 
     #[test]
