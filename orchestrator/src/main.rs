@@ -8,6 +8,7 @@ mod mcap_read;
 mod path_cli;
 mod recorder;
 mod replay;
+mod sdf_cli;
 mod supervisor;
 mod tether_cli;
 
@@ -100,6 +101,11 @@ enum Command {
     Path(path_cli::PathArgs),
     /// One disentanglement search (Algorithm 3) from a given tether.
     Recover(path_cli::RecoverArgs),
+    /// Signed distance maps: build one from a scene, or query one.
+    Sdf {
+        #[command(subcommand)]
+        what: sdf_cli::SdfCommand,
+    },
     /// The taut-tether model on its own.
     Tether {
         #[command(subcommand)]
@@ -247,6 +253,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         Command::Recover(args) => {
             path_cli::recover(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Sdf { what } => {
+            sdf_cli::run(what)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Tether { what } => {

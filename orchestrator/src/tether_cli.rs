@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_mapping::scene::Pipe;
+use react_mapping::map::BuildOptions;
 use react_mapping::sdf::SdfGrid;
 use react_tether::taut::{TautTether, TetherParams};
 
@@ -39,34 +39,43 @@ pub enum TetherCommand {
 /// Which map a command works on.
 #[derive(clap::Args, Debug)]
 pub struct MapArgs {
-    /// The map: `scene:pipe` (the built-in pipe scene's SDF).
+    /// The map: `scene:NAME`, a scene file (.pcd/.ply/.obj/.stl) or a saved map (.sdf).
     #[arg(long)]
     pub map: String,
-    /// Voxel size of the map (m).
+    /// Voxel size of the map (m), when it is built here.
     #[arg(long, default_value_t = 0.05)]
     pub voxel: f64,
+    /// Free space kept around the scene (m), when the map is built here.
+    #[arg(long, default_value_t = 3.0)]
+    pub margin: f64,
+    /// Scale of a scene file's coordinates.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
 }
 
 impl MapArgs {
     pub fn load(&self) -> Result<SdfGrid, String> {
-        load_map(&self.map, self.voxel)
+        let options = BuildOptions {
+            voxel: self.voxel,
+            margin: self.margin,
+            scale: self.scale,
+            ..BuildOptions::default()
+        };
+        Ok(react_mapping::map::obtain(&self.map, &options, None)
+            .map_err(|e| format!("--map '{}': {e}", self.map))?
+            .grid)
     }
 }
 
-/// The built-in maps, as grids: `scene:NAME`.
+/// A built-in scene's map with the command line's defaults (benchmarks).
 pub fn load_map(spec: &str, voxel: f64) -> Result<SdfGrid, String> {
-    shared_types::service::require_positive("--voxel", voxel)?;
-    match spec {
-        "scene:pipe" => {
-            let pipe = Pipe::BASIN;
-            Ok(SdfGrid::sample(&pipe.bounds().expanded(3.0), voxel, |p| {
-                pipe.distance(p)
-            }))
-        }
-        other => Err(format!(
-            "--map '{other}': the maps available are: scene:pipe"
-        )),
+    MapArgs {
+        map: spec.to_string(),
+        voxel,
+        margin: 3.0,
+        scale: 1.0,
     }
+    .load()
 }
 
 pub fn run(command: TetherCommand) -> Result<(), String> {

@@ -23,6 +23,8 @@ pub const MAX_TETHER_CONTACTS: usize = 256;
 pub const MAX_WAYPOINTS: usize = 4096;
 /// Capacity of a published recovery path.
 pub const MAX_RECOVERY_POINTS: usize = 1024;
+/// Obstacle points one `map/points` message can carry.
+pub const MAX_OBSTACLE_POINTS: usize = 1024;
 /// Capacity of a node id in heartbeats and graph events (UTF-8, zero-padded).
 pub const NODE_ID_BYTES: usize = 48;
 
@@ -146,6 +148,18 @@ fixed_layout! {
         pub points: [[f32; 3]; MAX_RECOVERY_POINTS],
         /// Predicted tether length at the end of the path (m).
         pub predicted_length: f64,
+    }
+}
+
+fixed_layout! {
+    #[layout(type_name = "react::ObstaclePoints", size = 12328, align = 8)]
+    /// `map/points`: newly observed obstacle points (m, world frame) for the mapping service
+    /// to add to the map, which it then republishes: the map grows online.
+    pub struct ObstaclePoints {
+        pub stamp: Stamp,
+        pub count: u32,
+        pub _pad0: [u8; 4],
+        pub points: [[f32; 3]; MAX_OBSTACLE_POINTS],
     }
 }
 

@@ -82,4 +82,5 @@ impl_stamped!(
     GraphCommand,
     GraphEvent,
     RecorderProgress,
+    ObstaclePoints,
 );

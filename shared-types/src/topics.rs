@@ -103,4 +103,13 @@ pub const GRAPH_EVENTS: Topic<GraphEvent> = Topic::new(
     },
 );
 pub const GRAPH_RECORDER: Topic<RecorderProgress> = Topic::new("graph/recorder", Qos::LATCHED);
+/// Obstacle points to add to the map at runtime; the map is republished after each.
+pub const MAP_POINTS: Topic<ObstaclePoints> = Topic::new(
+    "map/points",
+    Qos {
+        history: 0,
+        buffer: 16,
+        ..Qos::LATCHED
+    },
+);
 pub const MAP_SDF: MapTopic = MapTopic { name: "map/sdf" };

@@ -5,7 +5,10 @@
 //! an [`sdf::SdfRef`] and query it where it lies in shared memory.
 
 pub mod build;
+pub mod cache;
 pub mod load;
+pub mod map;
 pub mod mesh;
 pub mod scene;
 pub mod sdf;
+pub mod surface;

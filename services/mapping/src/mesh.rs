@@ -207,3 +207,17 @@ impl TriangleMesh {
         }
     }
 }
+
+/// Writes `mesh` as a Wavefront OBJ file (vertices and triangles only).
+pub fn write_obj(path: &std::path::Path, mesh: &TriangleMesh) -> Result<(), String> {
+    use std::io::Write;
+    let fail = |e: std::io::Error| format!("{}: {e}", path.display());
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(fail)?);
+    for v in &mesh.vertices {
+        writeln!(out, "v {} {} {}", v[0], v[1], v[2]).map_err(fail)?;
+    }
+    for t in &mesh.triangles {
+        writeln!(out, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1).map_err(fail)?;
+    }
+    out.flush().map_err(fail)
+}

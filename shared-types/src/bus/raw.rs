@@ -132,7 +132,8 @@ has_layout!(
     NodeHeartbeat,
     GraphCommand,
     GraphEvent,
-    RecorderProgress
+    RecorderProgress,
+    ObstaclePoints
 );
 
 /// The layout of the map topic: the header, then the `f32` grid.
@@ -160,6 +161,7 @@ pub fn all_topics() -> Vec<AnyTopic> {
         fixed(&topics::GRAPH_COMMAND),
         fixed(&topics::GRAPH_EVENTS),
         fixed(&topics::GRAPH_RECORDER),
+        fixed(&topics::MAP_POINTS),
         AnyTopic {
             name: topics::MAP_SDF.name,
             layout: map_layout,

@@ -1,12 +1,17 @@
-//! `react-mapping`: builds the scene's SDF and publishes it once on `map/sdf` (latched).
+//! `react-mapping`: builds the scene's SDF (or reads a saved one) and publishes it on
+//! `map/sdf` (latched); obstacle points arriving on `map/points` are added to the map, which
+//! is then republished, so the map grows online.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use react_mapping::scene::Pipe;
-use react_mapping::sdf::SdfGrid;
-use shared_types::service::{require_positive, run_main};
-use shared_types::{Bus, Flow, Stamp};
+use react_mapping::build::add_points;
+use react_mapping::map::{BuildOptions, cache_path, obtain};
+use react_mapping::scene::BUILTIN;
+use shared_types::service::run_main;
+use shared_types::topics::MAP_POINTS;
+use shared_types::{Bus, Flow, SdfHeader, Stamp};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -14,41 +19,87 @@ use shared_types::{Bus, Flow, Stamp};
     about = "Publishes the scene's signed distance field on map/sdf"
 )]
 struct Args {
-    /// Built-in scene. Only `pipe` for now (analytic; mesh and point-cloud input is to come).
+    /// The scene: a built-in name (`pipe`, `pipe-rack`, `pipe-network`, also as
+    /// `scene:NAME`), a .pcd/.ply/.obj/.stl file, or a map saved by `react sdf build`.
     #[arg(long, default_value = "pipe")]
     scene: String,
-    /// Voxel edge (m).
-    #[arg(long, default_value_t = 0.05)]
-    voxel: f64,
-    /// Free space kept around the scene's bounding box (m).
-    #[arg(long, default_value_t = 1.0)]
-    margin: f64,
+    #[command(flatten)]
+    options: BuildOptions,
+    /// Reuse builds saved in this directory (one file per hash of inputs and options).
+    #[arg(long)]
+    cache: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
     run_main("react-mapping", || {
         let args = Args::parse();
-        if args.scene != "pipe" {
-            return Err(format!("--scene '{}': the built-in scenes are: pipe", args.scene).into());
-        }
-        require_positive("--voxel", args.voxel)?;
-        if !(args.margin.is_finite() && args.margin >= 0.0) {
-            return Err(format!("--margin {} must not be negative", args.margin).into());
-        }
-        let pipe = Pipe::BASIN;
-        let grid = SdfGrid::sample(&pipe.bounds().expanded(args.margin), args.voxel, |p| {
-            pipe.distance(p)
-        });
-        let bus = Bus::from_env("mapping")?;
-        let map = bus.map_publisher(grid.values.len())?;
-        let header = shared_types::SdfHeader {
-            stamp: Stamp::new(1, 0, 0),
-            ..grid.header()
+        let spec = if BUILTIN.contains(&args.scene.as_str()) {
+            format!("scene:{}", args.scene)
+        } else {
+            args.scene.clone()
         };
-        map.send_with(&header, |values| values.copy_from_slice(&grid.values))?;
-        tracing::info!(dims = ?grid.dims, voxel = args.voxel, "published the map");
+        let reuse = match &args.cache {
+            Some(dir) => {
+                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+                Some(cache_path(dir, &spec, &args.options)?)
+            }
+            None => None,
+        };
+        let map = obtain(&spec, &args.options, reuse.as_deref())?;
+        for warning in &map.warnings {
+            tracing::warn!("{spec}: {warning}");
+        }
+        tracing::info!(
+            dims = ?map.grid.dims,
+            voxel = map.grid.voxel_size,
+            cached = map.cached,
+            build_ms = map.build_seconds * 1e3,
+            "map ready"
+        );
+        let mut grid = map.grid;
+        let bus = Bus::from_env("mapping")?;
+        let publisher = bus.map_publisher(grid.values.len())?;
+        let updates = bus.subscriber(&MAP_POINTS)?;
+        let mut seq = 1;
+        let publish = |grid: &react_mapping::sdf::SdfGrid, seq: u64, cause: u64| {
+            let header = SdfHeader {
+                stamp: Stamp::new(seq, 0, cause),
+                ..grid.header()
+            };
+            publisher.send_with(&header, |values| values.copy_from_slice(&grid.values))
+        };
+        publish(&grid, seq, 0)?;
         bus.set_ready()?;
-        bus.event_loop().serve(&map).run(|_| Ok(Flow::Continue))?;
+        bus.event_loop()
+            .serve(&publisher)
+            .wake_on(&updates)
+            .run(|_| {
+                while let Some(update) = updates.receive()? {
+                    let count = update.count as usize;
+                    if count > update.points.len() {
+                        tracing::warn!(count, "map/points with an out-of-range count: ignored");
+                        continue;
+                    }
+                    let points: Vec<[f64; 3]> = update.points[..count]
+                        .iter()
+                        .map(|p| p.map(f64::from))
+                        .filter(|p| p.iter().all(|c| c.is_finite()))
+                        .collect();
+                    if points.len() < count {
+                        tracing::warn!(
+                            dropped = count - points.len(),
+                            "map/points: non-finite points ignored"
+                        );
+                    }
+                    let added = add_points(&mut grid, &points);
+                    if added > 0 {
+                        seq += 1;
+                        publish(&grid, seq, update.stamp.seq)?;
+                        tracing::info!(added, seq, "added obstacle points and republished");
+                    }
+                }
+                Ok(Flow::Continue)
+            })?;
         Ok(())
     })
 }

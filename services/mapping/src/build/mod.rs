@@ -163,3 +163,35 @@ fn union_bounds(mut all: impl Iterator<Item = Bounds>) -> Option<Bounds> {
         max: [0, 1, 2].map(|k| a.max[k].max(b.max[k])),
     }))
 }
+
+/// Adds obstacle points seen at runtime to `grid`: each voxel's distance becomes the lesser
+/// of its own and its distance to the nearest new point, by the same exact distance
+/// transform the point-cloud builder uses (so to within a voxel of the points). Points
+/// outside the grid are skipped; returns how many were added.
+pub fn add_points(grid: &mut SdfGrid, points: &[[f64; 3]]) -> usize {
+    let spec = GridSpec {
+        origin: grid.origin,
+        voxel: grid.voxel_size,
+        dims: grid.dims,
+    };
+    let mut sites = vec![false; spec.voxel_count()];
+    let mut added = 0;
+    for p in points {
+        if let Some(i) = spec.nearest_voxel(*p) {
+            sites[i] = true;
+            added += 1;
+        }
+    }
+    if added == 0 {
+        return 0;
+    }
+    let squared = edt::squared_distance(&sites, spec.dims.map(|d| d as usize));
+    let h = spec.voxel as f32;
+    parallel::for_each_chunk(&mut grid.values, 1 << 16, |k, values| {
+        let base = k << 16;
+        for (i, v) in values.iter_mut().enumerate() {
+            *v = v.min(squared[base + i].sqrt() * h);
+        }
+    });
+    added
+}

@@ -1,0 +1,168 @@
+//! `react sdf build` and `react sdf query`: what they print, the reuse of saved builds, and
+//! their errors on bad input.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn react(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_react"))
+        .args(args)
+        .output()
+        .expect("run react")
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+fn one_line_error(out: &Output, expected: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains(expected), "{stderr}");
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("react-sdf-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn build_reports_the_grid_reuses_it_and_query_reads_it_back() {
+    let map = temp("pipe.sdf");
+    let map_arg = map.to_str().unwrap();
+    let args = [
+        "sdf",
+        "build",
+        "scene:pipe",
+        "--voxel",
+        "0.05",
+        "--margin",
+        "1",
+        "-o",
+        map_arg,
+        "--json",
+    ];
+    let first = json(&react(&args));
+    // The pipe's box (2.5 x 0.7 x 0.7 m) plus 1 m on every side, in 5 cm voxels.
+    assert_eq!(first["dims"], serde_json::json!([91, 55, 55]));
+    assert_eq!(first["cached"], false);
+    assert_eq!(first["signed"], true);
+    let min = first["bounds"]["min"].as_array().unwrap();
+    assert!((min[0].as_f64().unwrap() + 2.25).abs() < 1e-9);
+    let again = json(&react(&args));
+    assert_eq!(again["cached"], true);
+    // Another voxel size is another build.
+    let other = json(&react(&[
+        "sdf",
+        "build",
+        "scene:pipe",
+        "--voxel",
+        "0.1",
+        "--margin",
+        "1",
+        "-o",
+        map_arg,
+        "--json",
+    ]));
+    assert_eq!(other["cached"], false);
+    json(&react(&args));
+
+    let points = temp("points.csv");
+    std::fs::write(&points, "x,y,z\n0,1,1.5\n0,0,1.5\n2,0,1.5\n").unwrap();
+    let out = react(&[
+        "sdf",
+        "query",
+        map_arg,
+        "--points",
+        points.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let rows: Vec<Vec<f64>> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // Beside the barrel, on the axis inside, and beyond the cap.
+    for (row, want) in rows.iter().zip([0.65, -0.35, 0.75]) {
+        assert_eq!(row.len(), 4);
+        assert!((row[3] - want).abs() < 0.01, "{row:?} vs {want}");
+    }
+}
+
+#[test]
+fn bad_scenes_maps_and_points_are_one_line_errors() {
+    one_line_error(
+        &react(&["sdf", "build", "scene:nope", "-o", "/tmp/x.sdf"]),
+        "unknown scene 'nope'",
+    );
+    one_line_error(
+        &react(&["sdf", "build", "/nonexistent/scan.pcd", "-o", "/tmp/x.sdf"]),
+        "/nonexistent/scan.pcd: no such file",
+    );
+    let broken = temp("broken.pcd");
+    std::fs::write(
+        &broken,
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2\n",
+    )
+    .unwrap();
+    one_line_error(
+        &react(&["sdf", "build", broken.to_str().unwrap(), "-o", "/tmp/x.sdf"]),
+        "broken.pcd: line 7: 2 values, the fields need 3",
+    );
+    one_line_error(
+        &react(&[
+            "sdf",
+            "build",
+            "scene:pipe",
+            "--voxel",
+            "0",
+            "-o",
+            "/tmp/x.sdf",
+        ]),
+        "--voxel",
+    );
+    // A saved map cut short is refused, not half-read.
+    let map = temp("cut.sdf");
+    json(&react(&[
+        "sdf",
+        "build",
+        "scene:pipe",
+        "--voxel",
+        "0.1",
+        "-o",
+        map.to_str().unwrap(),
+        "--json",
+    ]));
+    let bytes = std::fs::read(&map).unwrap();
+    std::fs::write(&map, &bytes[..bytes.len() / 2]).unwrap();
+    let points = temp("p.csv");
+    std::fs::write(&points, "0,1,1.5\n").unwrap();
+    one_line_error(
+        &react(&[
+            "sdf",
+            "query",
+            map.to_str().unwrap(),
+            "--points",
+            points.to_str().unwrap(),
+        ]),
+        "cut.sdf: corrupt map",
+    );
+    std::fs::write(&points, "0,1,1.5\n0,x,1\n").unwrap();
+    one_line_error(
+        &react(&[
+            "sdf",
+            "query",
+            "scene:pipe",
+            "--points",
+            points.to_str().unwrap(),
+        ]),
+        "p.csv:2",
+    );
+}

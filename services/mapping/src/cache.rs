@@ -1,0 +1,147 @@
+//! Saved maps: a built grid in a file with a versioned header and the hash of what it was
+//! built from, so a build whose inputs and parameters hash the same is read back instead.
+//!
+//! Layout: the magic `REACTSDF`, the format version (u32 LE), the build key (u64 LE), then the
+//! [`SavedMap`] encoded with bincode 2 (serde, standard configuration).
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::sdf::SdfGrid;
+
+const MAGIC: &[u8; 8] = b"REACTSDF";
+/// Bumped whenever the layout or the builders' output changes, which voids old caches.
+pub const FORMAT_VERSION: u32 = 1;
+const HEADER_LEN: usize = 8 + 4 + 8;
+
+/// A grid and what it was built from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SavedMap {
+    /// What the map was built from (`scene:pipe`, a file path), for people reading it.
+    pub source: String,
+    pub origin: [f64; 3],
+    pub voxel_size: f64,
+    pub dims: [u32; 3],
+    pub signed: bool,
+    pub values: Vec<f32>,
+}
+
+impl SavedMap {
+    pub fn grid(self) -> SdfGrid {
+        SdfGrid {
+            origin: self.origin,
+            voxel_size: self.voxel_size,
+            dims: self.dims,
+            values: self.values,
+        }
+    }
+}
+
+/// Writes `map` under `key`, atomically: a reader never sees half a file.
+pub fn save(path: &Path, key: u64, map: &SavedMap) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let body =
+        bincode::serde::encode_to_vec(map, bincode::config::standard()).map_err(|e| fail(&e))?;
+    let partial = path.with_extension("partial");
+    let mut file = std::fs::File::create(&partial).map_err(|e| fail(&e))?;
+    file.write_all(MAGIC)
+        .and_then(|_| file.write_all(&FORMAT_VERSION.to_le_bytes()))
+        .and_then(|_| file.write_all(&key.to_le_bytes()))
+        .and_then(|_| file.write_all(&body))
+        .and_then(|_| file.sync_all())
+        .map_err(|e| fail(&e))?;
+    std::fs::rename(&partial, path).map_err(|e| fail(&e))
+}
+
+/// The build key a saved map was written under, if `bytes` is a map file of this version.
+pub fn key_of(bytes: &[u8]) -> Option<u64> {
+    if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
+        return None;
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().ok()?);
+    (version == FORMAT_VERSION).then(|| u64::from_le_bytes(bytes[12..20].try_into().unwrap()))
+}
+
+/// Whether a file starts like a saved map (of any version).
+pub fn is_map_file(path: &Path) -> bool {
+    let mut magic = [0u8; 8];
+    std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+        .is_ok_and(|_| &magic == MAGIC)
+}
+
+/// Reads a saved map, checking its header and that its grid is consistent.
+pub fn load(path: &Path) -> Result<(u64, SavedMap), String> {
+    let fail = |e: String| format!("{}: {e}", path.display());
+    let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+    if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
+        return Err(fail("not a REACT map file (no REACTSDF header)".into()));
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
+    if version != FORMAT_VERSION {
+        return Err(fail(format!(
+            "map format version {version}, this build reads version {FORMAT_VERSION}: \
+             rebuild it with `react sdf build`"
+        )));
+    }
+    let key = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
+    let (map, used): (SavedMap, usize) =
+        bincode::serde::decode_from_slice(&bytes[HEADER_LEN..], bincode::config::standard())
+            .map_err(|e| fail(format!("corrupt map: {e}")))?;
+    if HEADER_LEN + used != bytes.len() {
+        return Err(fail("corrupt map: trailing bytes after the grid".into()));
+    }
+    let voxels: usize = map.dims.iter().map(|&d| d as usize).product();
+    if voxels != map.values.len() || map.dims.iter().any(|&d| d < 2) {
+        return Err(fail(format!(
+            "corrupt map: dims {:?} do not match {} values",
+            map.dims,
+            map.values.len()
+        )));
+    }
+    if !(map.voxel_size > 0.0 && map.voxel_size.is_finite())
+        || map.origin.iter().any(|c| !c.is_finite())
+    {
+        return Err(fail("corrupt map: bad voxel size or origin".into()));
+    }
+    if let Some(i) = map.values.iter().position(|v| v.is_nan()) {
+        return Err(fail(format!("corrupt map: voxel {i} is NaN")));
+    }
+    Ok((key, map))
+}
+
+/// FNV-1a, 64 bits: a hash that is the same on every machine and release (std's is not),
+/// good enough to tell builds apart.
+#[derive(Debug, Clone)]
+pub struct KeyHasher(u64);
+
+impl Default for KeyHasher {
+    fn default() -> Self {
+        KeyHasher(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl KeyHasher {
+    pub fn bytes(&mut self, bytes: &[u8]) -> &mut Self {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+        // Length-delimited, so that ("ab", "c") and ("a", "bc") differ.
+        for b in (bytes.len() as u64).to_le_bytes() {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+        self
+    }
+
+    pub fn number(&mut self, v: f64) -> &mut Self {
+        self.bytes(&v.to_bits().to_le_bytes())
+    }
+
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}

@@ -1,0 +1,244 @@
+//! Getting a map: from a saved map file, or built from a built-in scene or a scene file with
+//! the build options, reusing a saved build whose inputs and parameters hash the same.
+
+use std::path::{Path, PathBuf};
+
+use crate::build::{BuildParams, Source, build};
+use crate::cache::{self, KeyHasher, SavedMap};
+use crate::load::{self, Input};
+use crate::mesh::{Transform, TriangleMesh};
+use crate::scene::Scene;
+use crate::sdf::SdfGrid;
+use crate::surface;
+
+/// How a map is built from a scene.
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct BuildOptions {
+    /// Voxel edge (m).
+    #[arg(long, default_value_t = 0.05)]
+    pub voxel: f64,
+    /// Free space kept around the scene's bounding box (m).
+    #[arg(long, default_value_t = 1.0)]
+    pub margin: f64,
+    /// Scale applied to a scene file's coordinates (the study's pipe scan is used at 0.1).
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Offset added after scaling (m): `X,Y,Z`.
+    #[arg(long, default_value = "0,0,0", allow_hyphen_values = true,
+          value_parser = shared_types::service::parse_vec3)]
+    pub offset: [f64; 3],
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions {
+            voxel: 0.05,
+            margin: 1.0,
+            scale: 1.0,
+            offset: [0.0; 3],
+        }
+    }
+}
+
+impl BuildOptions {
+    pub fn check(&self) -> Result<(), String> {
+        shared_types::service::require_positive("--voxel", self.voxel)?;
+        shared_types::service::require_positive("--scale", self.scale)?;
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return Err(format!("--margin {} must not be negative", self.margin));
+        }
+        Ok(())
+    }
+
+    fn transform(&self) -> Transform {
+        Transform {
+            scale: self.scale,
+            offset: self.offset,
+        }
+    }
+}
+
+/// What a map spec names: `scene:NAME`, a scene file, or a saved map.
+#[derive(Debug, Clone)]
+pub enum MapSource {
+    Scene(String),
+    File(PathBuf),
+    Saved(PathBuf),
+}
+
+impl MapSource {
+    pub fn parse(spec: &str) -> Result<MapSource, String> {
+        if let Some(name) = spec.strip_prefix("scene:") {
+            Scene::builtin(name)?;
+            return Ok(MapSource::Scene(name.to_string()));
+        }
+        let path = PathBuf::from(spec);
+        if cache::is_map_file(&path) {
+            return Ok(MapSource::Saved(path));
+        }
+        if !path.exists() {
+            return Err(format!(
+                "{spec}: no such file (a map is scene:NAME, a .pcd/.ply/.obj/.stl scene or a \
+                 saved .sdf map)"
+            ));
+        }
+        load::Format::of(&path)?;
+        Ok(MapSource::File(path))
+    }
+}
+
+/// A map ready to use, and how it came about.
+#[derive(Debug, Clone)]
+pub struct Map {
+    pub grid: SdfGrid,
+    pub signed: bool,
+    pub source: String,
+    /// Read back from a saved map instead of built.
+    pub cached: bool,
+    /// Seconds spent building (0 when read back).
+    pub build_seconds: f64,
+    pub warnings: Vec<String>,
+    /// Points dropped from a scan for NaN or infinite coordinates.
+    pub dropped_points: usize,
+}
+
+/// The key a build of `source` with `options` is saved under: the scene's content (a file's
+/// bytes, a built-in scene's name), the options and the builders' version.
+pub fn build_key(source: &MapSource, options: &BuildOptions) -> Result<u64, String> {
+    let mut h = KeyHasher::default();
+    h.bytes(&cache::FORMAT_VERSION.to_le_bytes());
+    match source {
+        MapSource::Scene(name) => {
+            h.bytes(b"scene").bytes(name.as_bytes());
+        }
+        MapSource::File(path) => {
+            let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            h.bytes(b"file").bytes(&bytes);
+        }
+        MapSource::Saved(path) => {
+            return Err(format!("{}: a saved map is not rebuilt", path.display()));
+        }
+    }
+    h.number(options.voxel)
+        .number(options.margin)
+        .number(options.scale);
+    for c in options.offset {
+        h.number(c);
+    }
+    Ok(h.finish())
+}
+
+/// The scene's geometry: its meshes, or a scan's points.
+pub enum SceneGeometry {
+    Meshes(Vec<TriangleMesh>),
+    Points(load::Cloud),
+}
+
+pub fn scene_geometry(source: &MapSource, options: &BuildOptions) -> Result<SceneGeometry, String> {
+    match source {
+        MapSource::Scene(name) => Ok(SceneGeometry::Meshes(Scene::builtin(name)?.parts)),
+        MapSource::File(path) => match load::load(path, &options.transform())? {
+            Input::Mesh(m) => Ok(SceneGeometry::Meshes(vec![m])),
+            Input::Cloud(c) => Ok(SceneGeometry::Points(c)),
+        },
+        MapSource::Saved(path) => Err(format!(
+            "{}: a saved map holds a grid, not the scene's geometry",
+            path.display()
+        )),
+    }
+}
+
+/// The map for `spec`: read from a saved map, read back from `reuse` when that file was
+/// saved under the same build key, or built (and then saved to `reuse`, if given).
+pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Result<Map, String> {
+    options.check()?;
+    let source = MapSource::parse(spec)?;
+    if let MapSource::Saved(path) = &source {
+        let (_, saved) = cache::load(path)?;
+        return Ok(Map {
+            signed: saved.signed,
+            source: saved.source.clone(),
+            grid: saved.grid(),
+            cached: true,
+            build_seconds: 0.0,
+            warnings: Vec::new(),
+            dropped_points: 0,
+        });
+    }
+    let key = build_key(&source, options)?;
+    if let Some(path) = reuse.filter(|p| p.exists()) {
+        let bytes_key = std::fs::read(path).ok().and_then(|b| cache::key_of(&b));
+        if bytes_key == Some(key) {
+            let (_, saved) = cache::load(path)?;
+            return Ok(Map {
+                signed: saved.signed,
+                source: saved.source.clone(),
+                grid: saved.grid(),
+                cached: true,
+                build_seconds: 0.0,
+                warnings: Vec::new(),
+                dropped_points: 0,
+            });
+        }
+    }
+    let params = BuildParams {
+        voxel: options.voxel,
+        margin: options.margin,
+    };
+    let geometry = scene_geometry(&source, options)?;
+    let (built, dropped_points) = match &geometry {
+        SceneGeometry::Meshes(parts) => (build(Source::Meshes(parts), params)?, 0),
+        SceneGeometry::Points(cloud) => {
+            (build(Source::Points(&cloud.points), params)?, cloud.dropped)
+        }
+    };
+    let map = Map {
+        signed: built.signed,
+        source: spec.to_string(),
+        grid: built.grid,
+        cached: false,
+        build_seconds: built.build_seconds,
+        warnings: built.warnings,
+        dropped_points,
+    };
+    if let Some(path) = reuse {
+        let saved = SavedMap {
+            source: map.source.clone(),
+            origin: map.grid.origin,
+            voxel_size: map.grid.voxel_size,
+            dims: map.grid.dims,
+            signed: map.signed,
+            values: map.grid.values.clone(),
+        };
+        cache::save(path, key, &saved)?;
+    }
+    Ok(map)
+}
+
+/// Where a build is cached in `dir`: one file per build key.
+pub fn cache_path(dir: &Path, spec: &str, options: &BuildOptions) -> Result<PathBuf, String> {
+    let source = MapSource::parse(spec)?;
+    Ok(dir.join(format!("{:016x}.sdf", build_key(&source, options)?)))
+}
+
+/// The scene's surface as triangles: a mesh scene's own, or one extracted from the map of a
+/// scanned scene.
+pub fn surface_mesh(spec: &str, options: &BuildOptions, map: &Map) -> Result<TriangleMesh, String> {
+    match scene_geometry(&MapSource::parse(spec)?, options)? {
+        SceneGeometry::Meshes(parts) => {
+            let mut mesh = TriangleMesh::default();
+            for part in &parts {
+                mesh.append(part);
+            }
+            Ok(mesh)
+        }
+        SceneGeometry::Points(_) => {
+            let iso = if map.signed {
+                0.0
+            } else {
+                0.5 * map.grid.voxel_size as f32
+            };
+            Ok(surface::extract(&map.grid, iso))
+        }
+    }
+}
