@@ -4,6 +4,7 @@
 mod idle;
 mod latency;
 mod path;
+mod sdf;
 mod tether;
 
 use std::process::ExitCode;
@@ -38,6 +39,17 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// SDF map builds (pipe mesh and scan, 5 and 2.5 cm) and the trilinear query time.
+    Sdf {
+        /// The scan to build from (FC-Planner's pipe, used at 0.1 scale).
+        #[arg(long, default_value = "../shared/data/fc-planner-pipe/pipe.pcd")]
+        scan: std::path::PathBuf,
+        /// Builds per case.
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        #[arg(long)]
+        json: bool,
+    },
     /// The far side of `bench bus` (started by it).
     #[command(hide = true)]
     Peer {
@@ -56,6 +68,11 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
         BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
         BenchCommand::Tether { json } => tether::run(json),
         BenchCommand::Path { json } => path::run(json),
+        BenchCommand::Sdf {
+            scan,
+            repeats,
+            json,
+        } => sdf::run(&scan, repeats.max(1), json),
         BenchCommand::Peer {
             namespace,
             plain,

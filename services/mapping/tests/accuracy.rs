@@ -75,6 +75,11 @@ fn the_mesh_built_sdf_is_within_half_a_voxel_of_the_closed_form() {
             built.warnings
         );
         let (worst, wrong_sign) = compare(&shape, &built.grid);
+        eprintln!(
+            "mesh-built {}: max error {:.2} voxels",
+            shape.name,
+            worst / VOXEL
+        );
         assert!(
             worst <= 0.5 * VOXEL,
             "{}: max error {worst:.4} m",
@@ -115,6 +120,11 @@ fn the_point_cloud_sdf_is_within_one_and_a_half_voxels_of_the_closed_form() {
         let built = build(Source::Points(&points), params).unwrap();
         assert!(built.signed, "{}: {:?}", shape.name, built.warnings);
         let (worst, wrong_sign) = compare(&shape, &built.grid);
+        eprintln!(
+            "point-cloud {}: max error {:.2} voxels",
+            shape.name,
+            worst / VOXEL
+        );
         assert!(
             worst <= 1.5 * VOXEL,
             "{}: max error {worst:.4} m",

@@ -71,15 +71,23 @@ impl MeshField {
         ))
     }
 
-    /// Signed distance at `p` (m) to the union of the parts: the minimum over parts, skipping
-    /// those whose box is already farther than the best so far.
+    /// Signed distance at `p` (m) to the union of the parts: the minimum over parts, nearest
+    /// box first, skipping those whose box is already farther than the best so far.
     pub fn distance(&self, p: [f64; 3]) -> f64 {
         let q = Vector::new(p[0] as f32, p[1] as f32, p[2] as f32);
+        let mut order: Vec<(f64, usize)> = self
+            .parts
+            .iter()
+            .enumerate()
+            .map(|(i, part)| (box_distance(&part.bounds, p), i))
+            .collect();
+        order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let mut best = f64::INFINITY;
-        for part in &self.parts {
-            if box_distance(&part.bounds, p) >= best {
-                continue;
+        for (lower_bound, i) in order {
+            if lower_bound >= best {
+                break;
             }
+            let part = &self.parts[i];
             let projection = part.mesh.project_local_point(q, false);
             let gap = (q - projection.point).length() as f64;
             let d = if part.signed && projection.is_inside {
