@@ -160,7 +160,7 @@ fn query_times() -> Result<QueryTimes, String> {
     let points: Vec<Vector3<f64>> = (0..10_000)
         .map(|_| Vector3::from([0, 1, 2].map(|a| rng.range(bounds.min[a], bounds.max[a]))))
         .collect();
-    let mut time = |f: &dyn Fn(Vector3<f64>) -> f64| {
+    let time = |f: &dyn Fn(Vector3<f64>) -> f64| {
         let mut per_query = Vec::new();
         let mut sink = 0.0;
         for _ in 0..101 {
