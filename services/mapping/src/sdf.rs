@@ -219,6 +219,12 @@ pub trait DistanceField {
     /// The spacing below which the field carries no detail (a grid's voxel).
     fn resolution(&self) -> f64;
 
+    /// Whether a sphere of `radius` at `p` touches or enters an obstacle (a point inside one
+    /// always collides): the vehicle-against-scene test.
+    fn collides(&self, p: Vector3<f64>, radius: f64) -> bool {
+        self.distance(p) < radius
+    }
+
     /// Gradient of the distance (unit length away from surfaces), by central differences at
     /// half the resolution.
     fn gradient(&self, p: Vector3<f64>) -> Vector3<f64> {

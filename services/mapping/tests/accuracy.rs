@@ -6,6 +6,7 @@ use react_mapping::build::{BuildParams, Source, build};
 use react_mapping::mesh::TriangleMesh;
 use react_mapping::scene::primitives::{cuboid, cylinder};
 use react_mapping::scene::{Cuboid, Pipe};
+use react_mapping::sdf::{DistanceField, line_of_sight};
 use shared_types::rng::SplitMix64;
 
 const VOXEL: f64 = 0.05;
@@ -132,4 +133,29 @@ fn the_point_cloud_sdf_is_within_one_and_a_half_voxels_of_the_closed_form() {
         );
         assert_eq!(wrong_sign, 0, "{}", shape.name);
     }
+}
+
+#[test]
+fn collision_and_line_of_sight_on_the_mesh_built_pipe() {
+    let shape = &shapes()[0];
+    let params = BuildParams {
+        voxel: VOXEL,
+        margin: 1.0,
+    };
+    let built = build(Source::Meshes(std::slice::from_ref(&shape.mesh)), params).unwrap();
+    let field = built.grid.view();
+    // 0.65 m from the barrel's surface: a 0.6 m sphere is clear, a 0.7 m one touches.
+    let beside = Vector3::new(0.0, 1.0, 1.5);
+    assert!(!field.collides(beside, 0.6));
+    assert!(field.collides(beside, 0.7));
+    assert!(
+        field.collides(Vector3::new(0.0, 0.0, 1.5), 0.0),
+        "inside the pipe"
+    );
+    // Across the pipe there is no line of sight; along its side, 0.3 m clear, there is.
+    let (a, b) = (Vector3::new(0.0, -1.0, 1.5), Vector3::new(0.0, 1.0, 1.5));
+    assert!(!line_of_sight(&field, a, b, 0.1, 0.01));
+    let (c, d) = (Vector3::new(-1.5, 0.7, 1.5), Vector3::new(1.5, 0.7, 1.5));
+    assert!(line_of_sight(&field, c, d, 0.3, 0.01));
+    assert!(!line_of_sight(&field, c, d, 0.4, 0.01));
 }

@@ -340,3 +340,72 @@ fn the_transform_scales_then_offsets() {
     let got = cloud(load(&path, &t).unwrap());
     assert_same_points(&got, &[[2.0, 1.0, 3.5]]);
 }
+
+/// Random damage to valid files of every format — cuts, flipped bytes, inserted bytes —
+/// gives an error or a result, never a panic. (The bounded-time fuzzing of issue 9 goes
+/// further; this runs in every test pass.)
+#[test]
+fn damaged_files_never_panic_a_parser() {
+    let want = block();
+    let mut planes = Vec::new();
+    for axis in 0..3 {
+        for p in points() {
+            planes.extend_from_slice(&(p[axis] as f32).to_le_bytes());
+        }
+    }
+    let packed = lzf::compress(&planes).unwrap();
+    let mut pcd = pcd_header("binary_compressed", "x y z", "4 4 4", "F F F", 500).into_bytes();
+    pcd.extend_from_slice(&(packed.len() as u32).to_le_bytes());
+    pcd.extend_from_slice(&(planes.len() as u32).to_le_bytes());
+    pcd.extend_from_slice(&packed);
+    let ascii_pcd =
+        (pcd_header("ascii", "x y z", "4 4 4", "F F F", 2) + "1 2 3\n4 5 6\n").into_bytes();
+    let mut obj = String::new();
+    for v in &want.vertices {
+        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+    }
+    for t in &want.triangles {
+        obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    let triangles: Vec<stl_io::Triangle> = (0..want.triangles.len())
+        .map(|t| stl_io::Triangle {
+            normal: stl_io::Normal::new([0.0; 3]),
+            vertices: want
+                .corners(t)
+                .map(|c| stl_io::Vertex::new(c.map(|v| v as f32))),
+        })
+        .collect();
+    let mut stl = Vec::new();
+    stl_io::write_stl(&mut stl, triangles.iter()).unwrap();
+    let samples: Vec<(Format, Vec<u8>)> = vec![
+        (Format::Pcd, pcd),
+        (Format::Pcd, ascii_pcd),
+        (Format::Ply, ply_binary(&want, false)),
+        (Format::Ply, ply_ascii(&want).into_bytes()),
+        (Format::Obj, obj.into_bytes()),
+        (Format::Stl, stl),
+    ];
+    let mut rng = shared_types::rng::SplitMix64::new(99);
+    for (format, good) in &samples {
+        for round in 0..1500 {
+            let mut bytes = good.clone();
+            match round % 3 {
+                0 => bytes.truncate(rng.below(bytes.len())),
+                1 => {
+                    for _ in 0..1 + rng.below(8) {
+                        let i = rng.below(bytes.len());
+                        bytes[i] = rng.next_u64() as u8;
+                    }
+                }
+                _ => {
+                    let i = rng.below(bytes.len());
+                    let junk: Vec<u8> = (0..1 + rng.below(16))
+                        .map(|_| rng.next_u64() as u8)
+                        .collect();
+                    bytes.splice(i..i, junk);
+                }
+            }
+            let _ = parse(*format, &bytes);
+        }
+    }
+}

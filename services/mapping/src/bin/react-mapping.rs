@@ -38,14 +38,15 @@ fn main() -> ExitCode {
         } else {
             args.scene.clone()
         };
+        let scene_error = |e: String| format!("--scene '{}': {e}", args.scene);
         let reuse = match &args.cache {
             Some(dir) => {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-                Some(cache_path(dir, &spec, &args.options)?)
+                Some(cache_path(dir, &spec, &args.options).map_err(scene_error)?)
             }
             None => None,
         };
-        let map = obtain(&spec, &args.options, reuse.as_deref())?;
+        let map = obtain(&spec, &args.options, reuse.as_deref()).map_err(scene_error)?;
         for warning in &map.warnings {
             tracing::warn!("{spec}: {warning}");
         }

@@ -36,6 +36,11 @@ impl Field {
     }
 }
 
+/// Bounds that keep every size computed from a header far from overflow: a field of at
+/// most 4096 values of 8 bytes, at most 2³² points.
+const MAX_COUNT: usize = 4096;
+const MAX_POINTS: usize = u32::MAX as usize;
+
 struct Header {
     fields: Vec<Field>,
     points: usize,
@@ -58,8 +63,8 @@ pub fn parse(bytes: &[u8]) -> Result<Cloud, ParseError> {
     let [x, y, z] = xyz;
     let raw = match header.data.as_str() {
         "ascii" => return parse_ascii(&header, body, [x, y, z]),
-        "binary" => body.to_vec(),
-        "binary_compressed" => decompress_fields(&header, body)?,
+        "binary" => body,
+        "binary_compressed" => return parse_compressed(&header, body, [x, y, z]),
         other => {
             return Err(ParseError::at(
                 header.data_line,
@@ -220,7 +225,7 @@ fn finish_header(
             b'F' => matches!(field.size, 4 | 8),
             _ => matches!(field.size, 1 | 2 | 4 | 8),
         };
-        if !valid || field.count == 0 {
+        if !valid || field.count == 0 || field.count > MAX_COUNT {
             return Err(format!(
                 "field '{}': TYPE {} with SIZE {} and COUNT {} is not supported",
                 field.name, field.kind as char, field.size, field.count
@@ -229,9 +234,14 @@ fn finish_header(
     }
     let points = match (points, width, height) {
         (Some(p), _, _) => p,
-        (None, Some(w), Some(h)) => w * h,
+        (None, Some(w), Some(h)) => w.saturating_mul(h),
         _ => return Err("the header gives neither POINTS nor WIDTH and HEIGHT".into()),
     };
+    if points > MAX_POINTS {
+        return Err(format!(
+            "{points} points: more than the {MAX_POINTS} a scan may hold"
+        ));
+    }
     Ok(Header {
         fields,
         points,
@@ -289,9 +299,9 @@ fn parse_ascii(header: &Header, body: &[u8], xyz: [usize; 3]) -> Result<Cloud, P
 }
 
 /// `binary_compressed`: two little-endian u32 sizes, then LZF data that decompresses to the
-/// fields one after another (all of field 0, then all of field 1, ...); rebuilt here as
-/// point-major records, the `binary` layout.
-fn decompress_fields(header: &Header, body: &[u8]) -> Result<Vec<u8>, ParseError> {
+/// fields one after another (all of field 0, then all of field 1, ...); PCL leaves padding
+/// fields (named `_`) out of these planes.
+fn parse_compressed(header: &Header, body: &[u8], xyz: [usize; 3]) -> Result<Cloud, ParseError> {
     let word = |at: usize| -> Result<usize, ParseError> {
         body.get(at..at + 4)
             .map(|b| u32::from_le_bytes(b.try_into().unwrap()) as usize)
@@ -304,39 +314,31 @@ fn decompress_fields(header: &Header, body: &[u8]) -> Result<Vec<u8>, ParseError
             body.len().saturating_sub(8)
         ))
     })?;
-    let record: usize = header.fields.iter().map(Field::bytes).sum();
-    // PCL leaves padding fields (named `_`) out of the compressed planes.
-    let planes: usize = header
-        .fields
-        .iter()
-        .filter(|f| f.name != "_")
-        .map(Field::bytes)
-        .sum();
-    if raw_len != planes * header.points {
+    // Where each field's plane starts.
+    let mut plane_start = vec![0; header.fields.len()];
+    let mut planes = 0;
+    for (i, field) in header.fields.iter().enumerate() {
+        plane_start[i] = planes;
+        if field.name != "_" {
+            planes += field.bytes() * header.points;
+        }
+    }
+    if raw_len != planes {
         return Err(ParseError::new(format!(
-            "the compressed data unpacks to {raw_len} bytes, {} points of {planes} bytes need {}",
-            header.points,
-            planes * header.points
+            "the compressed data unpacks to {raw_len} bytes, {} points need {planes}",
+            header.points
         )));
     }
-    let fields_major = super::lzf::decompress(packed, raw_len)
+    let data = super::lzf::decompress(packed, raw_len)
         .map_err(|e| ParseError::new(format!("binary_compressed: {e}")))?;
-    let mut records = vec![0u8; record * header.points];
-    let mut block = 0;
-    let mut offset = 0;
-    for field in &header.fields {
-        let bytes = field.bytes();
-        if field.name == "_" {
-            offset += bytes;
-            continue;
-        }
-        for i in 0..header.points {
-            let from = block + i * bytes;
-            records[i * record + offset..i * record + offset + bytes]
-                .copy_from_slice(&fields_major[from..from + bytes]);
-        }
-        block += bytes * header.points;
-        offset += bytes;
+    let mut cloud = Cloud::default();
+    for i in 0..header.points {
+        let p = xyz.map(|f| {
+            let field = &header.fields[f];
+            let at = plane_start[f] + i * field.bytes();
+            field.decode(&data[at..at + field.size])
+        });
+        cloud.push(p);
     }
-    Ok(records)
+    Ok(cloud)
 }
