@@ -2,6 +2,7 @@
 
 mod bench;
 mod cleanup;
+mod coverage_cli;
 mod graph;
 mod inspect;
 mod mcap_read;
@@ -101,6 +102,11 @@ enum Command {
     Path(path_cli::PathArgs),
     /// One disentanglement search (Algorithm 3) from a given tether.
     Recover(path_cli::RecoverArgs),
+    /// Coverage plans: make one offline, or evaluate what camera poses see.
+    Coverage {
+        #[command(subcommand)]
+        what: coverage_cli::CoverageCommand,
+    },
     /// Signed distance maps: build one from a scene, or query one.
     Sdf {
         #[command(subcommand)]
@@ -253,6 +259,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         Command::Recover(args) => {
             path_cli::recover(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Coverage { what } => {
+            coverage_cli::run(what)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Sdf { what } => {

@@ -1,3 +1,4 @@
-//! The simulated world of the REACT graph: vehicle dynamics (no IPC here).
+//! The simulated world of the REACT graph: vehicle dynamics and camera coverage (no IPC here).
 
+pub mod camera;
 pub mod dynamics;

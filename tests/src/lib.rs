@@ -356,7 +356,7 @@ run = "react-mapping"
 [[node]]
 id = "coverage"
 run = "react-coverage"
-args = ["--home={sim_start}", "helix", "--turns", "2", "--points-per-turn", "8"]
+args = ["--home={sim_start}", "--source", "helix", "--turns", "2", "--points-per-turn", "8"]
 
 [[node]]
 id = "sim"

@@ -1,4 +1,9 @@
 //! Coverage-path sources: each turns its inputs into the ordered inspection waypoints that the
-//! planner follows. No IPC here; `react-coverage` publishes what these compute.
+//! planner follows. No IPC here; `react-coverage` publishes what these compute, and
+//! `react coverage plan` saves it.
 
+pub mod fc_planner;
 pub mod helix;
+pub mod plan;
+pub mod sources;
+pub mod viewpoints;

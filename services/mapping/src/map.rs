@@ -242,3 +242,55 @@ pub fn surface_mesh(spec: &str, options: &BuildOptions, map: &Map) -> Result<Tri
         }
     }
 }
+
+/// The scene's surface for coverage, refined to edges of at most `max_edge`: a built-in
+/// scene's visible surface, a mesh file's triangles, or a scan's surface extracted from its
+/// map (`map`, or one built here with `options`).
+pub fn coverage_surface(
+    source: &MapSource,
+    options: &BuildOptions,
+    map: Option<&Map>,
+    max_edge: f64,
+) -> Result<TriangleMesh, String> {
+    match source {
+        MapSource::Scene(name) => Ok(Scene::builtin(name)?.surface(max_edge)),
+        _ => match scene_geometry(source, options)? {
+            SceneGeometry::Meshes(parts) => {
+                let mut mesh = TriangleMesh::default();
+                for part in &parts {
+                    mesh.append(&part.refined(max_edge));
+                }
+                Ok(mesh)
+            }
+            SceneGeometry::Points(cloud) => {
+                let built;
+                let map = match map {
+                    Some(map) => map,
+                    None => {
+                        let params = BuildParams {
+                            voxel: options.voxel,
+                            margin: options.margin,
+                        };
+                        let grid = build(Source::Points(&cloud.points), params)?;
+                        built = Map {
+                            signed: grid.signed,
+                            source: String::new(),
+                            grid: grid.grid,
+                            cached: false,
+                            build_seconds: grid.build_seconds,
+                            warnings: grid.warnings,
+                            dropped_points: cloud.dropped,
+                        };
+                        &built
+                    }
+                };
+                let iso = if map.signed {
+                    0.0
+                } else {
+                    0.5 * map.grid.voxel_size as f32
+                };
+                Ok(surface::extract(&map.grid, iso).refined(max_edge))
+            }
+        },
+    }
+}

@@ -221,3 +221,36 @@ pub fn write_obj(path: &std::path::Path, mesh: &TriangleMesh) -> Result<(), Stri
     }
     out.flush().map_err(fail)
 }
+
+impl TriangleMesh {
+    /// The mesh with every triangle split (at the midpoint of its longest edge, repeatedly)
+    /// until no edge is longer than `max_edge`: for coverage, where a triangle counts as seen
+    /// by its centroid, long thin triangles would stand for too much surface. The result
+    /// need not be conforming (split edges are not shared), which coverage does not need.
+    pub fn refined(&self, max_edge: f64) -> TriangleMesh {
+        let mut out = TriangleMesh::default();
+        let mut stack: Vec<[[f64; 3]; 3]> =
+            (0..self.triangles.len()).map(|t| self.corners(t)).collect();
+        while let Some(tri) = stack.pop() {
+            let length = |i: usize| {
+                let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            };
+            let longest = (0..3)
+                .max_by(|&i, &j| length(i).total_cmp(&length(j)))
+                .unwrap();
+            if length(longest) <= max_edge {
+                let base = out.vertices.len() as u32;
+                out.vertices.extend_from_slice(&tri);
+                out.triangles.push([base, base + 1, base + 2]);
+                continue;
+            }
+            let (a, b, c) = (tri[longest], tri[(longest + 1) % 3], tri[(longest + 2) % 3]);
+            let m = [0, 1, 2].map(|k| 0.5 * (a[k] + b[k]));
+            // Both halves keep the winding of the original.
+            stack.push([a, m, c]);
+            stack.push([m, b, c]);
+        }
+        out
+    }
+}

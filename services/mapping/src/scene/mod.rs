@@ -57,6 +57,41 @@ impl Scene {
         })
     }
 
+    /// The visible surface, for coverage: every part refined to edges of at most `max_edge`,
+    /// without the triangles buried inside another part (where a tee's branch enters its
+    /// main), which no camera could ever see.
+    pub fn surface(&self, max_edge: f64) -> TriangleMesh {
+        let fields: Vec<crate::build::MeshField> = self
+            .parts
+            .iter()
+            .map(|p| {
+                crate::build::MeshField::new(std::slice::from_ref(p))
+                    .expect("built-in parts are closed")
+                    .0
+            })
+            .collect();
+        let mut surface = TriangleMesh::default();
+        for (i, part) in self.parts.iter().enumerate() {
+            let refined = part.refined(max_edge);
+            let mut kept = TriangleMesh::default();
+            for t in 0..refined.triangles.len() {
+                let [a, b, c] = refined.corners(t);
+                let centroid = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
+                let buried = fields
+                    .iter()
+                    .enumerate()
+                    .any(|(j, f)| j != i && f.distance(centroid) < -1e-4);
+                if !buried {
+                    let base = kept.vertices.len() as u32;
+                    kept.vertices.extend_from_slice(&[a, b, c]);
+                    kept.triangles.push([base, base + 1, base + 2]);
+                }
+            }
+            surface.append(&kept);
+        }
+        surface
+    }
+
     /// All parts in one mesh (parts keep their own vertices).
     pub fn mesh(&self) -> TriangleMesh {
         let mut mesh = TriangleMesh::default();
@@ -131,6 +166,24 @@ mod tests {
         }
         // Straight pipes, elbows and tees of several diameters.
         assert!(scene.parts.len() > 30, "{} parts", scene.parts.len());
+    }
+
+    #[test]
+    fn the_surface_is_refined_and_drops_what_is_buried() {
+        let pipe = Scene::builtin("pipe").unwrap();
+        let surface = pipe.surface(0.1);
+        assert!((surface.area() - pipe.mesh().area()).abs() < 1e-9);
+        for t in 0..surface.triangles.len() {
+            let [a, b, c] = surface.corners(t).map(Vector3::from);
+            for (p, q) in [(a, b), (b, c), (c, a)] {
+                assert!((p - q).norm() <= 0.1 + 1e-12);
+            }
+        }
+        // A tee: the branch's end inside the main is not part of the surface.
+        let network = Scene::builtin("pipe-network").unwrap();
+        let all: f64 = network.parts.iter().map(|p| p.area()).sum();
+        let visible = network.surface(0.2).area();
+        assert!(visible < all - 0.01, "{visible} of {all}");
     }
 
     #[test]

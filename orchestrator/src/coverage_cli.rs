@@ -1,0 +1,127 @@
+//! `react coverage`: make a coverage plan offline, or evaluate what a sequence of camera
+//! poses sees of a scene.
+
+use std::path::PathBuf;
+
+use react_coverage::plan::{read_csv, write_csv};
+use react_coverage::sources::{PlanArgs, plan};
+use react_coverage::viewpoints::pose_of;
+use react_mapping::map::{BuildOptions, MapSource, coverage_surface};
+use react_sim::camera::{Camera, CoverageModel, CoverageTally};
+
+#[derive(clap::Subcommand, Debug)]
+pub enum CoverageCommand {
+    /// Make a coverage plan and save it as `x,y,z,yaw,pitch` rows.
+    Plan {
+        #[command(flatten)]
+        args: Box<PlanArgs>,
+        /// The plan file to write (CSV; the `csv` source reads it back).
+        #[arg(short, long)]
+        output: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The share of a scene's triangles a sequence of camera poses sees.
+    Eval {
+        /// The scene: `scene:NAME`, a mesh, or a scan (its surface extracted from its SDF).
+        #[arg(long)]
+        mesh: String,
+        /// Camera poses: `x,y,z,yaw,pitch` rows (radians; pitch positive looking down).
+        #[arg(long)]
+        poses: PathBuf,
+        #[command(flatten)]
+        camera: Camera,
+        /// Let surfaces hide what lies behind them (ray casts).
+        #[arg(long)]
+        occlusion: bool,
+        /// Edge length the surface is refined to (m).
+        #[arg(long, default_value_t = 0.1)]
+        resolution: f64,
+        /// Scale of a scene file's coordinates.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+pub fn run(command: CoverageCommand) -> Result<(), String> {
+    match command {
+        CoverageCommand::Plan { args, output, json } => {
+            let made = plan(&args)?;
+            write_csv(&output, &made.waypoints)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "output": output,
+                        "source": clap::ValueEnum::to_possible_value(&args.source)
+                            .map(|v| v.get_name().to_string()),
+                        "count": made.waypoints.len(),
+                        "tour_length": made.tour_length,
+                        "predicted_coverage": made.predicted_coverage,
+                        "planning_ms": made.planning_seconds * 1e3,
+                        "details": made.details,
+                    })
+                );
+            } else {
+                println!(
+                    "{}: {} waypoints, tour {:.2} m{}, planned in {:.0} ms",
+                    output.display(),
+                    made.waypoints.len(),
+                    made.tour_length,
+                    made.predicted_coverage
+                        .map(|c| format!(", predicted coverage {:.2} %", c * 100.0))
+                        .unwrap_or_default(),
+                    made.planning_seconds * 1e3
+                );
+            }
+            Ok(())
+        }
+        CoverageCommand::Eval {
+            mesh,
+            poses,
+            camera,
+            occlusion,
+            resolution,
+            scale,
+            json,
+        } => {
+            shared_types::service::require_positive("--resolution", resolution)?;
+            let options = BuildOptions {
+                scale,
+                ..BuildOptions::default()
+            };
+            let source = MapSource::parse(&mesh).map_err(|e| format!("--mesh {e}"))?;
+            let surface = coverage_surface(&source, &options, None, resolution)?;
+            let model = CoverageModel::new(&surface, camera, occlusion)?;
+            let plan = read_csv(&poses)?;
+            let mut tally = CoverageTally::new(&model);
+            for w in &plan {
+                tally.add(&model, &pose_of(w));
+            }
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "triangles": model.triangle_count(),
+                        "seen": tally.count(),
+                        "coverage": tally.fraction(),
+                        "area_coverage": tally.area_fraction(&model),
+                        "poses": plan.len(),
+                    })
+                );
+            } else {
+                println!(
+                    "{} of {} triangles seen ({:.2} %, {:.2} % of the area) from {} poses",
+                    tally.count(),
+                    model.triangle_count(),
+                    tally.fraction() * 100.0,
+                    tally.area_fraction(&model) * 100.0,
+                    plan.len()
+                );
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,156 @@
+//! Every coverage source behind one set of options, shared by the `react-coverage` service
+//! and `react coverage plan`, so that a plan made offline and one made in the graph are the
+//! same plan.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain};
+use shared_types::Waypoint;
+use shared_types::service::parse_vec3;
+
+use crate::fc_planner::{self, Decimation};
+use crate::helix::{self, Helix};
+use crate::plan;
+use crate::viewpoints::{self, ViewpointOptions};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SourceKind {
+    /// A coverage planner for any scene mesh: viewpoints, set cover, tour.
+    Viewpoints,
+    /// A helix around a straight pipe axis (the paper's basin test).
+    Helix,
+    /// FC-Planner's trajectory file, decimated into waypoints.
+    FcPlanner,
+    /// A saved plan: `x,y,z,yaw[,pitch]` rows.
+    Csv,
+}
+
+/// Which source, and its options.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PlanArgs {
+    #[arg(long, value_enum)]
+    pub source: SourceKind,
+    /// Where the tether is deployed; the mission starts and ends here (m, NED).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-3,0,0.5")]
+    pub home: [f64; 3],
+    /// The scene to cover (viewpoints): `scene:NAME`, a mesh, or a scan (its surface is
+    /// extracted from its SDF).
+    #[arg(long, default_value = "scene:pipe")]
+    pub scene: String,
+    /// The input file of the fc-planner and csv sources.
+    #[arg(long)]
+    pub file: Option<PathBuf>,
+    /// Scale of the scene file's or trajectory file's coordinates.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Offset added after scaling (m).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,0,0")]
+    pub offset: [f64; 3],
+    /// Voxel of the map the viewpoints planner keeps its clearance on (m).
+    #[arg(long, default_value_t = 0.05)]
+    pub voxel: f64,
+    /// Edge length the scene's surface is refined to for coverage (m).
+    #[arg(long, default_value_t = 0.1)]
+    pub resolution: f64,
+    #[command(flatten)]
+    pub helix: Helix,
+    #[command(flatten)]
+    pub viewpoints: ViewpointOptions,
+    #[command(flatten)]
+    pub decimation: Decimation,
+}
+
+/// A plan and what is known of it.
+#[derive(Debug, Clone)]
+pub struct SourcePlan {
+    pub waypoints: Vec<Waypoint>,
+    /// From the deployment point through every waypoint (m).
+    pub tour_length: f64,
+    /// Share of the scene's triangles seen along the plan (viewpoints only).
+    pub predicted_coverage: Option<f64>,
+    pub planning_seconds: f64,
+    /// Source-specific figures for `--json`.
+    pub details: serde_json::Value,
+}
+
+pub fn plan(args: &PlanArgs) -> Result<SourcePlan, String> {
+    let started = Instant::now();
+    let file = || {
+        args.file.clone().ok_or_else(|| {
+            let name = clap::ValueEnum::to_possible_value(&args.source)
+                .map(|v| v.get_name().to_string())
+                .unwrap_or_default();
+            format!("--source {name} needs --file")
+        })
+    };
+    let (waypoints, predicted_coverage, details, tour_length) = match args.source {
+        SourceKind::Helix => (
+            helix::waypoints(&args.helix)?,
+            None,
+            serde_json::json!({}),
+            None,
+        ),
+        SourceKind::Csv => (plan::read_csv(&file()?)?, None, serde_json::json!({}), None),
+        SourceKind::FcPlanner => {
+            shared_types::service::require_positive("--scale", args.scale)?;
+            shared_types::service::require_positive("--spacing", args.decimation.spacing)?;
+            let samples = fc_planner::read(&file()?, args.scale, args.offset)?;
+            let waypoints = fc_planner::decimate(&samples, &args.decimation);
+            let details = serde_json::json!({
+                "samples": samples.len(),
+                "duration_s": samples.last().unwrap().time - samples[0].time,
+                "trajectory_length": fc_planner::length(&samples),
+            });
+            (waypoints, None, details, None)
+        }
+        SourceKind::Viewpoints => {
+            shared_types::service::require_positive("--resolution", args.resolution)?;
+            let options = BuildOptions {
+                voxel: args.voxel,
+                // Room for a deployment point a few metres off the structure.
+                margin: 3.0,
+                scale: args.scale,
+                offset: args.offset,
+            };
+            let map = obtain(&args.scene, &options, None).map_err(|e| format!("--scene {e}"))?;
+            let surface = coverage_surface(
+                &MapSource::parse(&args.scene)?,
+                &options,
+                Some(&map),
+                args.resolution,
+            )?;
+            let field = map.grid.view();
+            let plan = viewpoints::plan(&surface, &field, args.home, &args.viewpoints)?;
+            let details = serde_json::json!({
+                "viewpoints": plan.viewpoints,
+                "candidates": plan.candidates,
+                "surface_triangles": surface.triangles.len(),
+                "return_length": plan.return_length,
+            });
+            (
+                plan.waypoints,
+                Some(plan.predicted_coverage),
+                details,
+                Some(plan.tour_length),
+            )
+        }
+    };
+    if waypoints.is_empty() {
+        return Err("the plan has no waypoints".into());
+    }
+    if waypoints.len() > shared_types::MAX_WAYPOINTS {
+        return Err(format!(
+            "{} waypoints exceed the capacity of {}",
+            waypoints.len(),
+            shared_types::MAX_WAYPOINTS
+        ));
+    }
+    Ok(SourcePlan {
+        tour_length: tour_length.unwrap_or_else(|| plan::path_length(args.home, &waypoints)),
+        waypoints,
+        predicted_coverage,
+        planning_seconds: started.elapsed().as_secs_f64(),
+        details,
+    })
+}

@@ -1,0 +1,327 @@
+//! The `viewpoints` source: a coverage planner for any scene mesh.
+//!
+//! 1. Candidate viewpoints at the inspection distance along the surface normals (farther
+//!    where the vehicle's clearance demands), each looking back at its surface point.
+//! 2. What each candidate sees, by the sim's camera model (range, facing, field of view,
+//!    occlusion by ray casts), computed on all cores.
+//! 3. A small covering set, by greedy set cover.
+//! 4. A short tour from the deployment point: nearest neighbour, then 2-opt, on leg costs
+//!    that are straight lines where the vehicle's clearance allows and shortest paths around
+//!    the structure where it does not; those detours become transit waypoints, so every leg
+//!    of the plan is clear.
+
+use nalgebra::Vector3;
+use react_mapping::mesh::TriangleMesh;
+use react_mapping::sdf::{SdfRef, line_of_sight};
+use react_replanner::shortest::shortest_path;
+use react_sim::camera::{Camera, CoverageModel, CoverageTally, Pose};
+use shared_types::Waypoint;
+
+/// The planner's options (also the `viewpoints` source's command line).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ViewpointOptions {
+    /// Distance from the surface at which viewpoints are placed (m).
+    #[arg(long, default_value_t = 1.0)]
+    pub distance: f64,
+    /// Clearance the vehicle keeps from every surface, at viewpoints and along legs (m).
+    #[arg(long, default_value_t = 0.5)]
+    pub clearance: f64,
+    /// Share of the surface's triangles to cover before the set cover stops.
+    #[arg(long, default_value_t = 0.999)]
+    pub target: f64,
+    /// Candidate viewpoints to choose from (spread over the surface by area).
+    #[arg(long, default_value_t = 1200)]
+    pub candidates: usize,
+    /// Ignore occlusion (faster; for convex scenes it changes nothing).
+    #[arg(long)]
+    pub no_occlusion: bool,
+    #[command(flatten)]
+    pub camera: Camera,
+}
+
+impl ViewpointOptions {
+    pub fn check(&self) -> Result<(), String> {
+        shared_types::service::require_positive("--distance", self.distance)?;
+        shared_types::service::require_positive("--clearance", self.clearance)?;
+        if !(self.target > 0.0 && self.target <= 1.0) {
+            return Err(format!("--target {}: must be in (0, 1]", self.target));
+        }
+        if self.candidates == 0 {
+            return Err("--candidates must be at least 1".into());
+        }
+        self.camera.check()
+    }
+}
+
+/// A plan and what it is predicted to achieve.
+#[derive(Debug, Clone)]
+pub struct ViewpointPlan {
+    /// Viewpoints in tour order, with transit waypoints where a leg must go around.
+    pub waypoints: Vec<Waypoint>,
+    pub viewpoints: usize,
+    pub candidates: usize,
+    /// Share of the surface's triangles the waypoints see, by the camera model.
+    pub predicted_coverage: f64,
+    /// From the deployment point through every waypoint (m).
+    pub tour_length: f64,
+    /// From the last waypoint back to the deployment point (m).
+    pub return_length: f64,
+}
+
+pub fn plan(
+    surface: &TriangleMesh,
+    field: &SdfRef,
+    home: [f64; 3],
+    options: &ViewpointOptions,
+) -> Result<ViewpointPlan, String> {
+    options.check()?;
+    let home = Vector3::from(home);
+    if field.distance(home) < options.clearance {
+        return Err(format!(
+            "the deployment point {home:?} is {:.2} m from a surface, within the clearance {} m",
+            field.distance(home),
+            options.clearance
+        ));
+    }
+    let model = CoverageModel::new(surface, options.camera, !options.no_occlusion)?;
+    let candidates = candidates(surface, field, options);
+    if candidates.is_empty() {
+        return Err("no candidate viewpoint keeps the clearance".into());
+    }
+    let sets = visibility(&model, &candidates);
+    let chosen = greedy_cover(&sets, model.triangle_count(), options.target);
+    let stops: Vec<Vector3<f64>> = chosen.iter().map(|&c| candidates[c].position).collect();
+    let order = tour(field, home, &stops, options.clearance)?;
+    // Expand the legs into waypoints: transit points where a leg must go around.
+    let mut waypoints = Vec::new();
+    let mut at = home;
+    let mut tour_length = 0.0;
+    for &i in &order {
+        let pose = candidates[chosen[i]];
+        let leg = leg(field, at, pose.position, options.clearance)?;
+        tour_length += polyline_length(&leg);
+        for p in &leg[1..leg.len() - 1] {
+            waypoints.push(Waypoint {
+                position: [p.x, p.y, p.z],
+                yaw: pose.yaw,
+                pitch: 0.0,
+            });
+        }
+        waypoints.push(Waypoint {
+            position: [pose.position.x, pose.position.y, pose.position.z],
+            yaw: pose.yaw,
+            pitch: pose.pitch,
+        });
+        at = pose.position;
+    }
+    let return_length = polyline_length(&leg(field, at, home, options.clearance)?);
+    let mut tally = CoverageTally::new(&model);
+    for w in &waypoints {
+        tally.add(&model, &pose_of(w));
+    }
+    Ok(ViewpointPlan {
+        viewpoints: chosen.len(),
+        candidates: candidates.len(),
+        predicted_coverage: tally.fraction(),
+        tour_length,
+        return_length,
+        waypoints,
+    })
+}
+
+/// The camera pose a waypoint stands for.
+pub fn pose_of(w: &Waypoint) -> Pose {
+    Pose {
+        position: Vector3::from(w.position),
+        yaw: w.yaw,
+        pitch: w.pitch,
+    }
+}
+
+/// Candidates spread over the surface by area: one per `area / count` of surface, at the
+/// inspection distance along the normal, or farther (up to twice) to keep the clearance.
+fn candidates(surface: &TriangleMesh, field: &SdfRef, options: &ViewpointOptions) -> Vec<Pose> {
+    let total = surface.area();
+    let step = total / options.candidates as f64;
+    let mut owed = 0.0;
+    let mut out = Vec::new();
+    for t in 0..surface.triangles.len() {
+        let [a, b, c] = surface.corners(t).map(Vector3::from);
+        let cross = (b - a).cross(&(c - a));
+        owed += cross.norm() * 0.5;
+        if owed < step {
+            continue;
+        }
+        owed -= step;
+        let Some(normal) = cross.try_normalize(1e-12) else {
+            continue;
+        };
+        let centroid = (a + b + c) / 3.0;
+        for factor in [1.0, 1.25, 1.5, 2.0] {
+            let p = centroid + normal * options.distance * factor;
+            let bounds = field.bounds();
+            let inside = (0..3).all(|k| p[k] >= bounds.min[k] && p[k] <= bounds.max[k]);
+            if inside && field.distance(p) >= options.clearance {
+                out.push(Pose::looking_at(p, centroid));
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// What each candidate sees, split across all cores.
+fn visibility(model: &CoverageModel, candidates: &[Pose]) -> Vec<Vec<u32>> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = candidates.len().div_ceil(threads).max(1);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = candidates
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || part.iter().map(|p| model.seen_by(p)).collect::<Vec<_>>())
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a visibility worker panicked"))
+            .collect()
+    })
+}
+
+/// Greedy set cover: take the candidate that sees the most triangles not yet seen, until
+/// `target` of all triangles are seen or nothing more can be.
+fn greedy_cover(sets: &[Vec<u32>], triangles: usize, target: f64) -> Vec<usize> {
+    let mut covered = vec![false; triangles];
+    let mut count = 0;
+    let mut chosen = Vec::new();
+    let goal = (target * triangles as f64).ceil() as usize;
+    while count < goal {
+        let gain = |s: &Vec<u32>| s.iter().filter(|&&t| !covered[t as usize]).count();
+        let Some((best, g)) = sets
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (i, gain(s)))
+            .max_by_key(|&(i, g)| (g, std::cmp::Reverse(i)))
+        else {
+            break;
+        };
+        if g == 0 {
+            break;
+        }
+        for &t in &sets[best] {
+            covered[t as usize] = true;
+        }
+        count += g;
+        chosen.push(best);
+    }
+    chosen
+}
+
+/// A clear leg from `a` to `b`: the straight segment, or the shortest path around.
+fn leg(
+    field: &SdfRef,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    clearance: f64,
+) -> Result<Vec<Vector3<f64>>, String> {
+    if line_of_sight(field, a, b, clearance, field.voxel_size() * 0.5) {
+        return Ok(vec![a, b]);
+    }
+    // Shortest paths are pulled taut onto their clearance surface, and their chords may dip
+    // up to half a voxel into it: plan them that much wider, so the plan keeps the
+    // clearance it promises.
+    shortest_path(field, a, b, clearance + field.voxel_size() * 0.5)
+        .map_err(|e| format!("no clear way from {a:?} to {b:?}: {e}"))
+}
+
+fn polyline_length(points: &[Vector3<f64>]) -> f64 {
+    points.windows(2).map(|p| (p[1] - p[0]).norm()).sum()
+}
+
+/// The order to visit `stops` in from `home` and back: nearest neighbour, then 2-opt, on
+/// clear leg lengths.
+fn tour(
+    field: &SdfRef,
+    home: Vector3<f64>,
+    stops: &[Vector3<f64>],
+    clearance: f64,
+) -> Result<Vec<usize>, String> {
+    let nodes: Vec<Vector3<f64>> = std::iter::once(home).chain(stops.iter().copied()).collect();
+    let n = nodes.len();
+    let cost = leg_costs(field, &nodes, clearance);
+    // Nearest neighbour from home (node 0).
+    let mut route = vec![0];
+    let mut left: Vec<usize> = (1..n).collect();
+    while !left.is_empty() {
+        let last = *route.last().unwrap();
+        let (k, _) = left
+            .iter()
+            .enumerate()
+            .min_by(|a, b| cost[last][*a.1].total_cmp(&cost[last][*b.1]))
+            .unwrap();
+        route.push(left.swap_remove(k));
+    }
+    if route.windows(2).any(|p| cost[p[0]][p[1]].is_infinite()) {
+        return Err("some viewpoints cannot be reached with the clearance".into());
+    }
+    // 2-opt on the closed tour (home fixed first): reverse route[i..=j] while it shortens.
+    let at = |route: &[usize], i: usize| route[i % route.len()];
+    let mut improved = true;
+    while improved {
+        improved = false;
+        for i in 1..n - 1 {
+            for j in i + 1..n {
+                let (a, b) = (at(&route, i - 1), at(&route, i));
+                let (c, d) = (at(&route, j), at(&route, j + 1));
+                let delta = cost[a][c] + cost[b][d] - cost[a][b] - cost[c][d];
+                if delta < -1e-9 {
+                    route[i..=j].reverse();
+                    improved = true;
+                }
+            }
+        }
+    }
+    Ok(route[1..].iter().map(|&i| i - 1).collect())
+}
+
+/// Clear leg lengths between all pairs, rows split across all cores.
+fn leg_costs(field: &SdfRef, nodes: &[Vector3<f64>], clearance: f64) -> Vec<Vec<f64>> {
+    let n = nodes.len();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let rows: Vec<usize> = (0..n).collect();
+    let chunk = n.div_ceil(threads).max(1);
+    let upper: Vec<Vec<f64>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = rows
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|&i| {
+                            (0..n)
+                                .map(|j| {
+                                    if j <= i {
+                                        return 0.0;
+                                    }
+                                    leg(field, nodes[i], nodes[j], clearance)
+                                        .map_or(f64::INFINITY, |p| polyline_length(&p))
+                                })
+                                .collect::<Vec<f64>>()
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a leg worker panicked"))
+            .collect()
+    });
+    let mut cost = vec![vec![0.0; n]; n];
+    for i in 0..n {
+        for j in i + 1..n {
+            cost[i][j] = upper[i][j];
+            cost[j][i] = upper[i][j];
+        }
+    }
+    cost
+}

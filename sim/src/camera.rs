@@ -1,0 +1,256 @@
+//! Camera coverage: which triangles of the scene mesh a camera pose sees, and how much of
+//! the scene a sequence of poses has seen.
+//!
+//! A triangle counts as seen when its centroid is within range, the triangle faces the
+//! camera, the centroid projects inside the field of view, and (with occlusion on) no other
+//! surface lies between the camera and the centroid (a ray cast against the scene's BVH).
+
+use nalgebra::Vector3;
+use parry3d::math::Vector;
+use parry3d::query::{Ray, RayCast};
+use parry3d::shape::TriMesh;
+use react_mapping::mesh::TriangleMesh;
+
+/// A pinhole camera looking along the body +x axis.
+#[derive(Debug, Clone, Copy, PartialEq, clap::Args)]
+pub struct Camera {
+    /// Horizontal field of view (degrees).
+    #[arg(long, default_value_t = 70.0)]
+    pub hfov: f64,
+    /// Image width over height (4:3 is 1.333…); written `W:H` on the command line.
+    #[arg(long, default_value = "4:3", value_parser = parse_aspect)]
+    pub aspect: f64,
+    /// Farthest distance at which a surface still counts as inspected (m).
+    #[arg(long, default_value_t = 2.0)]
+    pub range: f64,
+}
+
+impl Default for Camera {
+    /// The BlueROV2's camera as the paper models it: 70° horizontal, 4:3, 2 m range.
+    fn default() -> Self {
+        Camera {
+            hfov: 70.0,
+            aspect: 4.0 / 3.0,
+            range: 2.0,
+        }
+    }
+}
+
+pub fn parse_aspect(text: &str) -> Result<f64, String> {
+    let value = match text.split_once(':') {
+        Some((w, h)) => match (w.trim().parse::<f64>(), h.trim().parse::<f64>()) {
+            (Ok(w), Ok(h)) if h > 0.0 => w / h,
+            _ => f64::NAN,
+        },
+        None => text.trim().parse().unwrap_or(f64::NAN),
+    };
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(format!("'{text}' is not an aspect ratio like 4:3"))
+    }
+}
+
+impl Camera {
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.hfov > 0.0 && self.hfov < 180.0) {
+            return Err(format!(
+                "--hfov {}: must be between 0 and 180 degrees",
+                self.hfov
+            ));
+        }
+        if !(self.range > 0.0 && self.range.is_finite()) {
+            return Err(format!("--range {}: must be positive", self.range));
+        }
+        Ok(())
+    }
+
+    /// Tangents of the half fields of view: horizontal and vertical.
+    fn half_tangents(&self) -> (f64, f64) {
+        let h = (self.hfov.to_radians() * 0.5).tan();
+        (h, h / self.aspect)
+    }
+}
+
+/// Where a camera is and where it looks: yaw about +z (down), pitch positive looking down.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub position: Vector3<f64>,
+    pub yaw: f64,
+    pub pitch: f64,
+}
+
+impl Pose {
+    /// Forward, right and down axes of the camera in the world (NED).
+    pub fn axes(&self) -> [Vector3<f64>; 3] {
+        let (sy, cy) = self.yaw.sin_cos();
+        let (sp, cp) = self.pitch.sin_cos();
+        let forward = Vector3::new(cp * cy, cp * sy, sp);
+        let right = Vector3::new(-sy, cy, 0.0);
+        [forward, right, forward.cross(&right)]
+    }
+
+    /// The pose at `position` looking at `target` (yaw and pitch from the direction).
+    pub fn looking_at(position: Vector3<f64>, target: Vector3<f64>) -> Pose {
+        let d = (target - position).normalize();
+        Pose {
+            position,
+            yaw: d.y.atan2(d.x),
+            pitch: d.z.clamp(-1.0, 1.0).asin(),
+        }
+    }
+}
+
+/// The scene's triangles prepared for visibility queries.
+pub struct CoverageModel {
+    camera: Camera,
+    centroids: Vec<Vector3<f64>>,
+    /// Unit normals (outward).
+    normals: Vec<Vector3<f64>>,
+    areas: Vec<f64>,
+    occluders: Option<TriMesh>,
+}
+
+impl CoverageModel {
+    /// With `occlusion`, other surfaces hide what lies behind them (ray casts on a BVH).
+    pub fn new(mesh: &TriangleMesh, camera: Camera, occlusion: bool) -> Result<Self, String> {
+        camera.check()?;
+        let mut centroids = Vec::with_capacity(mesh.triangles.len());
+        let mut normals = Vec::with_capacity(mesh.triangles.len());
+        let mut areas = Vec::with_capacity(mesh.triangles.len());
+        for t in 0..mesh.triangles.len() {
+            let [a, b, c] = mesh.corners(t).map(Vector3::from);
+            let cross = (b - a).cross(&(c - a));
+            centroids.push((a + b + c) / 3.0);
+            areas.push(cross.norm() * 0.5);
+            normals.push(cross.try_normalize(1e-15).unwrap_or_else(Vector3::zeros));
+        }
+        let occluders = if occlusion {
+            let vertices = mesh
+                .vertices
+                .iter()
+                .map(|v| Vector::new(v[0] as f32, v[1] as f32, v[2] as f32))
+                .collect();
+            Some(
+                TriMesh::new(vertices, mesh.triangles.clone())
+                    .map_err(|e| format!("the scene mesh: {e}"))?,
+            )
+        } else {
+            None
+        };
+        Ok(CoverageModel {
+            camera,
+            centroids,
+            normals,
+            areas,
+            occluders,
+        })
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.centroids.len()
+    }
+
+    pub fn total_area(&self) -> f64 {
+        self.areas.iter().sum()
+    }
+
+    pub fn area(&self, triangle: usize) -> f64 {
+        self.areas[triangle]
+    }
+
+    /// Whether `pose` sees triangle `t`.
+    pub fn sees(&self, pose: &Pose, t: usize) -> bool {
+        let (tan_h, tan_v) = self.camera.half_tangents();
+        let [forward, right, down] = pose.axes();
+        let v = self.centroids[t] - pose.position;
+        let distance = v.norm();
+        if distance > self.camera.range || distance < 1e-9 {
+            return false;
+        }
+        if self.normals[t].dot(&v) >= 0.0 {
+            return false; // Facing away (or seen edge-on).
+        }
+        let ahead = v.dot(&forward);
+        if ahead <= 0.0 || v.dot(&right).abs() > tan_h * ahead || v.dot(&down).abs() > tan_v * ahead
+        {
+            return false;
+        }
+        match &self.occluders {
+            None => true,
+            Some(mesh) => {
+                let direction = v / distance;
+                let origin = pose.position;
+                let ray = Ray::new(
+                    Vector::new(origin.x as f32, origin.y as f32, origin.z as f32),
+                    Vector::new(direction.x as f32, direction.y as f32, direction.z as f32),
+                );
+                // Anything hit clearly before the centroid hides it.
+                let before = (distance - 1e-3 - distance * 1e-4) as f32;
+                mesh.cast_local_ray(&ray, before, false).is_none()
+            }
+        }
+    }
+
+    /// The triangles `pose` sees.
+    pub fn seen_by(&self, pose: &Pose) -> Vec<u32> {
+        (0..self.triangle_count())
+            .filter(|&t| self.sees(pose, t))
+            .map(|t| t as u32)
+            .collect()
+    }
+}
+
+/// Triangles seen so far by a sequence of poses.
+#[derive(Debug, Clone)]
+pub struct CoverageTally {
+    seen: Vec<bool>,
+    count: usize,
+    area: f64,
+}
+
+impl CoverageTally {
+    pub fn new(model: &CoverageModel) -> Self {
+        CoverageTally {
+            seen: vec![false; model.triangle_count()],
+            count: 0,
+            area: 0.0,
+        }
+    }
+
+    /// Adds what `pose` sees; returns how many triangles were new.
+    pub fn add(&mut self, model: &CoverageModel, pose: &Pose) -> usize {
+        let mut new = 0;
+        for t in 0..self.seen.len() {
+            if !self.seen[t] && model.sees(pose, t) {
+                self.seen[t] = true;
+                self.area += model.area(t);
+                new += 1;
+            }
+        }
+        self.count += new;
+        new
+    }
+
+    pub fn seen(&self) -> &[bool] {
+        &self.seen
+    }
+
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// Share of the triangles seen, in [0, 1].
+    pub fn fraction(&self) -> f64 {
+        if self.seen.is_empty() {
+            0.0
+        } else {
+            self.count as f64 / self.seen.len() as f64
+        }
+    }
+
+    /// Share of the surface area seen, in [0, 1].
+    pub fn area_fraction(&self, model: &CoverageModel) -> f64 {
+        self.area / model.total_area().max(1e-12)
+    }
+}

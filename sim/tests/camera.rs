@@ -1,0 +1,117 @@
+//! The camera coverage model against closed forms: the footprint of the field of view on a
+//! wall, range, facing, and the shadow of an occluder.
+
+use nalgebra::Vector3;
+use react_mapping::mesh::TriangleMesh;
+use react_mapping::scene::primitives::cuboid;
+use react_sim::camera::{Camera, CoverageModel, CoverageTally, Pose};
+
+/// A 4 x 4 m wall in the plane x = 1 (normal -x, facing a camera at the origin), in
+/// triangles of 2 cm.
+fn wall(x: f64) -> TriangleMesh {
+    TriangleMesh {
+        vertices: vec![
+            [x, -2.0, -2.0],
+            [x, 2.0, -2.0],
+            [x, 2.0, 2.0],
+            [x, -2.0, 2.0],
+        ],
+        // Counter-clockwise seen from -x: normal -x.
+        triangles: vec![[0, 3, 2], [0, 2, 1]],
+    }
+    .refined(0.02)
+}
+
+fn seen_area(model: &CoverageModel, pose: &Pose) -> f64 {
+    model
+        .seen_by(pose)
+        .iter()
+        .map(|&t| model.area(t as usize))
+        .sum()
+}
+
+const AHEAD: Pose = Pose {
+    position: Vector3::new(0.0, 0.0, 0.0),
+    yaw: 0.0,
+    pitch: 0.0,
+};
+
+#[test]
+fn the_footprint_on_a_wall_is_the_field_of_view_rectangle() {
+    let camera = Camera::default();
+    let model = CoverageModel::new(&wall(1.0), camera, true).unwrap();
+    // At 1 m, 70° horizontally and 4:3: 2 tan 35° by 2 tan 35° · 3/4.
+    let w = 2.0 * 35f64.to_radians().tan();
+    let expected = w * w * 0.75;
+    let got = seen_area(&model, &AHEAD);
+    assert!(
+        (got - expected).abs() < 0.02 * expected,
+        "{got} vs {expected}"
+    );
+    // Looking down by 30°, the footprint moves down (+z) the wall: its centre is at z = tan 30°.
+    let tilted = Pose {
+        pitch: 30f64.to_radians(),
+        ..AHEAD
+    };
+    let seen = model.seen_by(&tilted);
+    let mean_z: f64 = seen
+        .iter()
+        .map(|&t| {
+            let c = TriangleMesh::corners(&wall(1.0), t as usize);
+            (c[0][2] + c[1][2] + c[2][2]) / 3.0
+        })
+        .sum::<f64>()
+        / seen.len() as f64;
+    assert!(mean_z > 0.4, "footprint centre at z = {mean_z}");
+}
+
+#[test]
+fn out_of_range_and_backfaces_are_not_seen() {
+    let camera = Camera::default();
+    // The wall at 3 m is beyond the 2 m range.
+    let far = CoverageModel::new(&wall(3.0), camera, true).unwrap();
+    assert!(far.seen_by(&AHEAD).is_empty());
+    // From behind the wall (it faces -x, the camera looks at it from +x).
+    let model = CoverageModel::new(&wall(1.0), camera, true).unwrap();
+    let behind = Pose {
+        position: Vector3::new(2.0, 0.0, 0.0),
+        yaw: std::f64::consts::PI,
+        pitch: 0.0,
+    };
+    assert!(model.seen_by(&behind).is_empty());
+    // Looking away.
+    let away = Pose {
+        yaw: std::f64::consts::PI,
+        ..AHEAD
+    };
+    assert!(model.seen_by(&away).is_empty());
+}
+
+#[test]
+fn an_occluder_casts_its_shadow_only_with_occlusion_on() {
+    // A 0.2 m cube halfway to the wall hides a 0.4 m square of it (similar triangles).
+    let mut scene = wall(1.0);
+    let cube = cuboid(Vector3::new(0.4, -0.1, -0.1), Vector3::new(0.6, 0.1, 0.1));
+    scene.append(&cube.refined(0.02));
+    let camera = Camera::default();
+    let open = CoverageModel::new(&scene, camera, false).unwrap();
+    let occluded = CoverageModel::new(&scene, camera, true).unwrap();
+    let wall_only = |m: &CoverageModel| -> f64 {
+        m.seen_by(&AHEAD)
+            .iter()
+            .filter(|&&t| {
+                let c = scene.corners(t as usize);
+                (c[0][0] - 1.0).abs() < 1e-9
+            })
+            .map(|&t| m.area(t as usize))
+            .sum()
+    };
+    let shadow = wall_only(&open) - wall_only(&occluded);
+    // The near face at x = 0.4 projects to 0.5 m on the wall, the far face at 0.6 to 0.33 m:
+    // the shadow is the larger, 0.5 x 0.5 m.
+    assert!((shadow - 0.25).abs() < 0.03, "shadow {shadow} m²");
+    // The cube's own front face is seen either way.
+    let mut tally = CoverageTally::new(&occluded);
+    tally.add(&occluded, &AHEAD);
+    assert!(tally.count() > 0 && tally.fraction() < 1.0);
+}
