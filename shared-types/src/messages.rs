@@ -190,7 +190,7 @@ fixed_layout! {
 }
 
 fixed_layout! {
-    #[layout(type_name = "react::MissionStatus", size = 48, align = 8)]
+    #[layout(type_name = "react::MissionStatus", size = 56, align = 8)]
     /// `mission/status`: mission progress, published by the planner.
     ///
     /// The orchestrator stops the graph when `phase` becomes [`MissionStatus::PHASE_DONE`].
@@ -200,6 +200,25 @@ fixed_layout! {
         pub waypoint_index: u32,
         pub waypoint_count: u32,
         pub recovery_events: u32,
+        /// [`WaypointList::digest`] of the plan the planner follows: proof of what it
+        /// received, whoever published it.
+        pub plan_digest: u64,
+    }
+}
+
+impl WaypointList {
+    /// A digest of the plan (count, home and the waypoints in use, byte for byte).
+    pub fn digest(&self) -> u64 {
+        let count = (self.count as usize).min(MAX_WAYPOINTS);
+        let mut h = crate::digest::Fnv1a::default();
+        h.bytes(&self.count.to_le_bytes());
+        for c in self.home {
+            h.number(c);
+        }
+        for w in &self.waypoints[..count] {
+            h.bytes(crate::layout::PlainBytes::as_bytes(w));
+        }
+        h.finish()
     }
 }
 

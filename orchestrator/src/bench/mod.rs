@@ -1,6 +1,7 @@
 //! `react bench`: measurements that go into the README, each printed with the command that
 //! produced it. Timing lives here, never in tests.
 
+mod coverage;
 mod idle;
 mod latency;
 mod path;
@@ -39,6 +40,14 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The viewpoints coverage planner on the pipe and pipe-rack scenes.
+    Coverage {
+        /// Plans per scene.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        #[arg(long)]
+        json: bool,
+    },
     /// SDF map builds (pipe mesh and scan, 5 and 2.5 cm) and the trilinear query time.
     Sdf {
         /// The scan to build from (FC-Planner's pipe, used at 0.1 scale).
@@ -68,6 +77,7 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
         BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
         BenchCommand::Tether { json } => tether::run(json),
         BenchCommand::Path { json } => path::run(json),
+        BenchCommand::Coverage { repeats, json } => coverage::run(repeats.max(1), json),
         BenchCommand::Sdf {
             scan,
             repeats,

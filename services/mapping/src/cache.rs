@@ -112,36 +112,5 @@ pub fn load(path: &Path) -> Result<(u64, SavedMap), String> {
     Ok((key, map))
 }
 
-/// FNV-1a, 64 bits: a hash that is the same on every machine and release (std's is not),
-/// good enough to tell builds apart.
-#[derive(Debug, Clone)]
-pub struct KeyHasher(u64);
-
-impl Default for KeyHasher {
-    fn default() -> Self {
-        KeyHasher(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl KeyHasher {
-    pub fn bytes(&mut self, bytes: &[u8]) -> &mut Self {
-        for &b in bytes {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-        // Length-delimited, so that ("ab", "c") and ("a", "bc") differ.
-        for b in (bytes.len() as u64).to_le_bytes() {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-        self
-    }
-
-    pub fn number(&mut self, v: f64) -> &mut Self {
-        self.bytes(&v.to_bits().to_le_bytes())
-    }
-
-    pub fn finish(&self) -> u64 {
-        self.0
-    }
-}
+/// The build key's hash.
+pub type KeyHasher = shared_types::digest::Fnv1a;

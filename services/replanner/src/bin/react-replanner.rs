@@ -91,6 +91,7 @@ fn main() -> ExitCode {
         let (mut seq, mut status_seq, mut recovery_seq) = (0, 0, 0);
         let mut last_phase = MissionStatus::PHASE_WAITING;
         let mut rejected_states = 0u64;
+        let mut plan_digest = 0;
         let mut ready = false;
         bus.event_loop()
             .wake_on(&maps)
@@ -117,7 +118,8 @@ fn main() -> ExitCode {
                         plan.waypoints[..count].to_vec(),
                         plan.home,
                     ));
-                    tracing::info!(count, mode = ?args.mode, "received the coverage plan");
+                    plan_digest = plan.digest();
+                    tracing::info!(count, digest = plan_digest, mode = ?args.mode, "received the coverage plan");
                 }
                 if !ready && map.is_some() && planner.is_some() {
                     ready = true;
@@ -209,6 +211,7 @@ fn main() -> ExitCode {
                         waypoint_index: step.waypoint_index as u32,
                         waypoint_count: planner.waypoint_count() as u32,
                         recovery_events: planner.recovery_events(),
+                        plan_digest,
                     })?;
                     tracing::info!(phase, "mission phase changed");
                 }
