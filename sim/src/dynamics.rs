@@ -139,6 +139,20 @@ pub fn step(
     external: &Vector3<f64>,
     dt: f64,
 ) -> VehicleState {
+    let mut next = step_unwrapped(p, s, tau, external, dt);
+    next.eta[3] = wrap_angle(next.eta[3]);
+    next
+}
+
+/// As [`step`], with yaw left continuous: what a predictive controller linearises, since a
+/// wrapped yaw jumps by 2π.
+pub fn step_unwrapped(
+    p: &Params,
+    s: &VehicleState,
+    tau: &[f64; 4],
+    external: &Vector3<f64>,
+    dt: f64,
+) -> VehicleState {
     let add = |a: &VehicleState, k: &VehicleState, h: f64| VehicleState {
         eta: a.eta + k.eta * h,
         nu: a.nu + k.nu * h,
@@ -147,12 +161,10 @@ pub fn step(
     let k2 = derivative(p, &add(s, &k1, dt / 2.0), tau, external);
     let k3 = derivative(p, &add(s, &k2, dt / 2.0), tau, external);
     let k4 = derivative(p, &add(s, &k3, dt), tau, external);
-    let mut next = VehicleState {
+    VehicleState {
         eta: s.eta + (k1.eta + k2.eta * 2.0 + k3.eta * 2.0 + k4.eta) * (dt / 6.0),
         nu: s.nu + (k1.nu + k2.nu * 2.0 + k3.nu * 2.0 + k4.nu) * (dt / 6.0),
-    };
-    next.eta[3] = wrap_angle(next.eta[3]);
-    next
+    }
 }
 
 /// Wraps an angle to (-π, π].

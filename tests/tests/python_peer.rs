@@ -1,0 +1,77 @@
+//! A service in another language: the graph runs with the Python coverage source of
+//! `examples/python-coverage/` in place of `react-coverage`, and the replanner follows exactly
+//! the plan the Python process published.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use react_e2e::*;
+use shared_types::{MissionStatus, PlainBytes, WaypointList};
+
+fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+#[test]
+fn the_python_coverage_source_drives_the_mission_with_exactly_its_plan() {
+    // CI installs the bindings (.ci/run); a machine without them fails here, loudly.
+    let import = Command::new("python3")
+        .args(["-c", "import iceoryx2"])
+        .output()
+        .expect("python3 is needed for this test");
+    assert!(
+        import.status.success(),
+        "python3 cannot import iceoryx2 (python3 -m pip install iceoryx2==0.10.0): {}",
+        String::from_utf8_lossy(&import.stderr)
+    );
+    let dir = TempDir::new("python-peer");
+    let id = run_id("python");
+    let record = dir.path().join("py.mcap");
+    let out = Command::new(react())
+        .current_dir(repo_root())
+        .args([
+            "run",
+            "examples/python-coverage/graph.toml",
+            "--run-id",
+            &id,
+            "--json",
+        ])
+        .arg("--record")
+        .arg(&record)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["outcome"], "MissionDone", "{report}");
+
+    let rec = Recording::read(&record);
+    let plans: Vec<WaypointList> = rec.decode("mission/waypoints");
+    assert_eq!(plans.len(), 1, "one plan, published once");
+    let plan = &plans[0];
+    // The default helix of the pipe mission, as the Rust source makes it: 2 turns of 8 and
+    // both ends.
+    assert_eq!(plan.count, 17);
+    assert_eq!(plan.home, [-3.0, 0.0, 0.5]);
+    let statuses: Vec<MissionStatus> = rec.decode("mission/status");
+    assert!(!statuses.is_empty());
+    for status in &statuses {
+        assert_eq!(
+            status.plan_digest,
+            plan.digest(),
+            "the replanner follows a plan other than the one published"
+        );
+        assert_eq!(status.waypoint_count, plan.count);
+    }
+    assert_eq!(statuses.last().unwrap().phase, MissionStatus::PHASE_DONE);
+    // Every waypoint was approached, in order.
+    let references: Vec<shared_types::PlannerReference> = rec.decode("planner/reference");
+    let mut indices: Vec<u32> = references.iter().map(|r| r.waypoint_index).collect();
+    indices.dedup();
+    assert_eq!(indices, (0..=plan.count).collect::<Vec<_>>());
+    let _ = WaypointList::from_bytes(&rec.on("mission/waypoints")[0].data).unwrap();
+    assert!(leftover_files(&id).is_empty());
+}
