@@ -102,7 +102,7 @@ pub struct Mpc {
 
 impl Mpc {
     pub fn new(params: Params, config: MpcConfig) -> Result<Self, String> {
-        if config.horizon < 2 || !(config.dt > 0.0) {
+        if config.horizon < 2 || config.dt.is_nan() || config.dt <= 0.0 {
             return Err(format!(
                 "MPC horizon {} and step {} s are unusable",
                 config.horizon, config.dt
@@ -293,15 +293,13 @@ impl Mpc {
                 vals.push(1.0);
                 if k == 0 {
                     let x0 = state_vector(state);
-                    for j in 0..NX {
-                        rhs[i] += a_k[i][j] * x0[j];
-                    }
+                    rhs[i] += a_k[i].iter().zip(&x0).map(|(a, x)| a * x).sum::<f64>();
                 } else {
-                    for j in 0..NX {
-                        if a_k[i][j] != 0.0 {
+                    for (j, &a) in a_k[i].iter().enumerate() {
+                        if a != 0.0 {
                             rows.push(row0 + i);
                             cols.push(xi(k) + j);
-                            vals.push(-a_k[i][j]);
+                            vals.push(-a);
                         }
                     }
                 }
