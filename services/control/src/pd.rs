@@ -1,5 +1,6 @@
-//! STAND-IN for the MPC (issue 6): a saturated PD position and heading controller with
-//! buoyancy feed-forward, on the same BlueROV2 parameters the MPC will use.
+//! A saturated PD position and heading controller with buoyancy feed-forward, on the same
+//! BlueROV2 parameters as the MPC: `react-control --controller pd`, a simple reference to
+//! compare the MPC with.
 
 use nalgebra::Vector3;
 use react_sim::dynamics::{Params, VehicleState, wrap_angle};

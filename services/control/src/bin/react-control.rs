@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use nalgebra::{Vector3, Vector4};
+use react_control::mpc::{Mpc, MpcConfig, approach};
 use react_control::pd::{self, Gains};
 use react_sim::dynamics::{Params, VehicleState};
 use shared_types::service::run_main;
@@ -14,11 +15,25 @@ use shared_types::{Bus, ClockMode, Flow, PlannerReference, RovState, Stamp};
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Publishes body-frame forces on control/wrench")]
-struct Args {}
+struct Args {
+    /// The controller: the MPC, or the simpler PD controller.
+    #[arg(long, value_enum, default_value_t = Controller::Mpc)]
+    controller: Controller,
+    /// Cruise speed towards the planner's reference (m/s).
+    #[arg(long, default_value_t = 0.5)]
+    speed: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Controller {
+    Mpc,
+    Pd,
+}
 
 fn main() -> ExitCode {
     run_main("react-control", || {
-        Args::parse();
+        let args = Args::parse();
+        shared_types::service::require_positive("--speed", args.speed)?;
         let clock = ClockMode::from_env()?;
         let bus = Bus::from_env("control")?;
         let states = bus.subscriber(&ROV_STATE)?;
@@ -26,6 +41,7 @@ fn main() -> ExitCode {
         let wrenches = bus.publisher(&CONTROL_WRENCH)?;
         let params = Params::BLUEROV2;
         let gains = Gains::default();
+        let mut mpc = Mpc::new(params, MpcConfig::default())?;
         let mut state: Option<RovState> = None;
         let mut reference: Option<PlannerReference> = None;
         let mut answered = 0;
@@ -55,14 +71,30 @@ fn main() -> ExitCode {
                     eta: Vector4::new(s.position[0], s.position[1], s.position[2], s.yaw),
                     nu: Vector4::new(s.velocity[0], s.velocity[1], s.velocity[2], s.yaw_rate),
                 };
-                let force =
-                    pd::command(&params, &gains, &vehicle, Vector3::from(r.position), r.yaw);
+                let target = Vector3::from(r.position);
+                let (force, status) = match args.controller {
+                    Controller::Pd => (pd::command(&params, &gains, &vehicle, target, r.yaw), 0),
+                    Controller::Mpc => {
+                        let reference =
+                            approach(vehicle.position(), target, r.yaw, args.speed, mpc.config());
+                        let command = mpc.solve(&vehicle, &reference);
+                        if command.status != react_control::mpc::Status::Solved {
+                            tracing::warn!(
+                                seq = s.stamp.seq,
+                                failures = mpc.failures,
+                                "MPC failed: holding position"
+                            );
+                        }
+                        (command.force, command.status.code())
+                    }
+                };
                 seq += 1;
                 answered = s.stamp.seq;
                 wrenches.send(&shared_types::Wrench {
                     stamp: Stamp::new(seq, s.stamp.mission_time_ns, s.stamp.seq),
                     force,
                     solve_time_ns: started.elapsed().as_nanos() as u64,
+                    status,
                     ..shared_types::Wrench::zeroed()
                 })?;
                 Ok(Flow::Continue)
