@@ -104,7 +104,7 @@ fixed_layout! {
 }
 
 fixed_layout! {
-    #[layout(type_name = "react::PlannerReference", size = 96, align = 8)]
+    #[layout(type_name = "react::PlannerReference", size = 104, align = 8)]
     /// `planner/reference`: the target the controller tracks.
     pub struct PlannerReference {
         pub stamp: Stamp,
@@ -121,6 +121,8 @@ fixed_layout! {
         /// Count of recovery events so far.
         pub recovery_events: u32,
         pub _pad0: [u8; 4],
+        /// Camera tilt the waypoint asks for (rad, positive looking down).
+        pub camera_pitch: f64,
     }
 }
 

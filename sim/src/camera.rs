@@ -101,9 +101,21 @@ impl Pose {
     }
 }
 
+/// Triangles near each other, with the sphere that holds their centroids: a pose skips a
+/// whole cluster that is out of range or behind the camera.
+struct Cluster {
+    center: Vector3<f64>,
+    radius: f64,
+    triangles: Vec<u32>,
+}
+
+/// Edge of the cells triangles are clustered by (m).
+const CLUSTER_CELL: f64 = 0.5;
+
 /// The scene's triangles prepared for visibility queries.
 pub struct CoverageModel {
     camera: Camera,
+    clusters: Vec<Cluster>,
     centroids: Vec<Vector3<f64>>,
     /// Unit normals (outward).
     normals: Vec<Vector3<f64>>,
@@ -138,8 +150,10 @@ impl CoverageModel {
         } else {
             None
         };
+        let clusters = clusters(&centroids);
         Ok(CoverageModel {
             camera,
+            clusters,
             centroids,
             normals,
             areas,
@@ -194,11 +208,59 @@ impl CoverageModel {
 
     /// The triangles `pose` sees.
     pub fn seen_by(&self, pose: &Pose) -> Vec<u32> {
-        (0..self.triangle_count())
-            .filter(|&t| self.sees(pose, t))
-            .map(|t| t as u32)
-            .collect()
+        let mut seen = Vec::new();
+        self.visit(pose, |_| false, |t| seen.push(t as u32));
+        seen.sort_unstable();
+        seen
     }
+
+    /// Calls `hit` for every triangle `pose` sees, except those `skip` rules out; clusters
+    /// out of range or behind the camera are passed over whole.
+    fn visit(&self, pose: &Pose, skip: impl Fn(usize) -> bool, mut hit: impl FnMut(usize)) {
+        let forward = pose.axes()[0];
+        for cluster in &self.clusters {
+            let offset = cluster.center - pose.position;
+            if offset.norm() - cluster.radius > self.camera.range
+                || offset.dot(&forward) < -cluster.radius
+            {
+                continue;
+            }
+            for &t in &cluster.triangles {
+                let t = t as usize;
+                if !skip(t) && self.sees(pose, t) {
+                    hit(t);
+                }
+            }
+        }
+    }
+}
+
+/// Triangles grouped by the cell of their centroid.
+fn clusters(centroids: &[Vector3<f64>]) -> Vec<Cluster> {
+    let mut cells: std::collections::BTreeMap<[i64; 3], Vec<u32>> = Default::default();
+    for (t, c) in centroids.iter().enumerate() {
+        let key = [0, 1, 2].map(|a| (c[a] / CLUSTER_CELL).floor() as i64);
+        cells.entry(key).or_default().push(t as u32);
+    }
+    cells
+        .into_values()
+        .map(|triangles| {
+            let center = triangles
+                .iter()
+                .map(|&t| centroids[t as usize])
+                .sum::<Vector3<f64>>()
+                / triangles.len() as f64;
+            let radius = triangles
+                .iter()
+                .map(|&t| (centroids[t as usize] - center).norm())
+                .fold(0.0, f64::max);
+            Cluster {
+                center,
+                radius,
+                triangles,
+            }
+        })
+        .collect()
 }
 
 /// Triangles seen so far by a sequence of poses.
@@ -220,16 +282,15 @@ impl CoverageTally {
 
     /// Adds what `pose` sees; returns how many triangles were new.
     pub fn add(&mut self, model: &CoverageModel, pose: &Pose) -> usize {
-        let mut new = 0;
-        for t in 0..self.seen.len() {
-            if !self.seen[t] && model.sees(pose, t) {
-                self.seen[t] = true;
-                self.area += model.area(t);
-                new += 1;
-            }
+        let mut hits = Vec::new();
+        let seen = &self.seen;
+        model.visit(pose, |t| seen[t], |t| hits.push(t));
+        for &t in &hits {
+            self.seen[t] = true;
+            self.area += model.area(t);
         }
-        self.count += new;
-        new
+        self.count += hits.len();
+        hits.len()
     }
 
     pub fn seen(&self) -> &[bool] {

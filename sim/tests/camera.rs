@@ -39,7 +39,8 @@ const AHEAD: Pose = Pose {
 #[test]
 fn the_footprint_on_a_wall_is_the_field_of_view_rectangle() {
     let camera = Camera::default();
-    let model = CoverageModel::new(&wall(1.0), camera, true).unwrap();
+    let plate = wall(1.0);
+    let model = CoverageModel::new(&plate, camera, true).unwrap();
     // At 1 m, 70° horizontally and 4:3: 2 tan 35° by 2 tan 35° · 3/4.
     let w = 2.0 * 35f64.to_radians().tan();
     let expected = w * w * 0.75;
@@ -57,7 +58,7 @@ fn the_footprint_on_a_wall_is_the_field_of_view_rectangle() {
     let mean_z: f64 = seen
         .iter()
         .map(|&t| {
-            let c = TriangleMesh::corners(&wall(1.0), t as usize);
+            let c = plate.corners(t as usize);
             (c[0][2] + c[1][2] + c[2][2]) / 3.0
         })
         .sum::<f64>()
@@ -114,4 +115,37 @@ fn an_occluder_casts_its_shadow_only_with_occlusion_on() {
     let mut tally = CoverageTally::new(&occluded);
     tally.add(&occluded, &AHEAD);
     assert!(tally.count() > 0 && tally.fraction() < 1.0);
+}
+
+/// Worked by hand: a 2 x 2 m plate at x = 1 in 4 x 4 squares of 0.5 m, each split into two
+/// triangles along its diagonal, seen from the origin looking along +x. The field of view
+/// reaches |y| ≤ tan 35° = 0.7002 and |z| ≤ 0.7002 · 3/4 = 0.5252 on the plate. Centroids sit
+/// at a third and two thirds across each square: the lower triangles at y ∈ {−0.667,
+/// −0.167, 0.333, 0.833} (3 inside) and z ∈ {−0.833, −0.333, 0.167, 0.667} (2 inside), the
+/// upper ones at y ∈ {−0.833, −0.333, 0.167, 0.667} (3) and z ∈ {−0.667, −0.167, 0.333,
+/// 0.833} (2): 6 + 6 = 12 of 32 triangles, exactly 0.375.
+#[test]
+fn a_plate_seen_from_a_known_pose_gives_the_hand_computed_fraction() {
+    let h = 0.5;
+    let mut plate = TriangleMesh::default();
+    for i in 0..4 {
+        for j in 0..4 {
+            let (y0, z0) = (-1.0 + i as f64 * h, -1.0 + j as f64 * h);
+            let base = plate.vertices.len() as u32;
+            plate.vertices.extend_from_slice(&[
+                [1.0, y0, z0],
+                [1.0, y0 + h, z0],
+                [1.0, y0 + h, z0 + h],
+                [1.0, y0, z0 + h],
+            ]);
+            // Wound to face -x, towards the camera.
+            plate.triangles.push([base, base + 2, base + 1]);
+            plate.triangles.push([base, base + 3, base + 2]);
+        }
+    }
+    let model = CoverageModel::new(&plate, Camera::default(), true).unwrap();
+    let mut tally = CoverageTally::new(&model);
+    tally.add(&model, &AHEAD);
+    assert_eq!(tally.count(), 12);
+    assert_eq!(tally.fraction(), 0.375);
 }

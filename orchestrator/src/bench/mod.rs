@@ -6,6 +6,7 @@ mod idle;
 mod latency;
 mod path;
 mod sdf;
+mod sim;
 mod tether;
 
 use std::process::ExitCode;
@@ -48,6 +49,11 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// MPC solve time, sim step time (with coverage and physical tether), mission speed.
+    Sim {
+        #[arg(long)]
+        json: bool,
+    },
     /// SDF map builds (pipe mesh and scan, 5 and 2.5 cm) and the trilinear query time.
     Sdf {
         /// The scan to build from (FC-Planner's pipe, used at 0.1 scale).
@@ -77,6 +83,7 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
         BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
         BenchCommand::Tether { json } => tether::run(json),
         BenchCommand::Path { json } => path::run(json),
+        BenchCommand::Sim { json } => sim::run(json),
         BenchCommand::Coverage { repeats, json } => coverage::run(repeats.max(1), json),
         BenchCommand::Sdf {
             scan,

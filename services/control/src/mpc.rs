@@ -155,9 +155,14 @@ impl Mpc {
             nominal.push(next);
         }
         let qp = self.build(state, &nominal, &inputs, &r);
+        // Millinewton accuracy is plenty for thrust commands; the looser gap and feasibility
+        // tolerances save about a third of the interior-point iterations.
         let settings = DefaultSettings {
             verbose: false,
             max_iter: 50,
+            tol_gap_abs: 1e-5,
+            tol_gap_rel: 1e-5,
+            tol_feas: 1e-6,
             ..DefaultSettings::default()
         };
         let Ok(mut solver) = DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &qp.cones, settings)

@@ -60,6 +60,8 @@ pub enum Mode {
 pub struct Step {
     pub position: Vector3<f64>,
     pub yaw: f64,
+    /// Camera tilt (rad, positive down): the waypoint's while inspecting, level otherwise.
+    pub camera_pitch: f64,
     /// A `PlannerReference::MODE_*` code.
     pub mode: u32,
     pub waypoint_index: usize,
@@ -209,9 +211,15 @@ impl Planner {
         mode: u32,
         recovery: Option<Recovery>,
     ) -> Step {
+        let camera_pitch = self
+            .waypoints
+            .get(self.index)
+            .filter(|_| mode == PlannerReference::MODE_NORMAL)
+            .map_or(0.0, |w| w.pitch);
         Step {
             position,
             yaw,
+            camera_pitch,
             mode,
             waypoint_index: self.index.min(self.waypoints.len()),
             recovery,

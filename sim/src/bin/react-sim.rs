@@ -3,16 +3,29 @@
 //! lockstep: state k goes out, and the sim steps when the wrench with `cause_seq` k arrives;
 //! if none arrives within the resend interval (a downstream node restarting), state k is sent
 //! again. realtime: the sim steps every `dt` of wall time with the newest wrench.
+//!
+//! With `--scene`, the vehicle touches the scene (reported in `rov/state` flags, pushed back
+//! by contact forces) and its camera's coverage goes out on `sim/coverage`; with
+//! `--tether-length` too, the physical tether holds it back once taut at that length, and
+//! its true path goes out on `sim/tether_truth`.
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
 use nalgebra::Vector3;
-use react_sim::dynamics::{self, Params, VehicleState};
+use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain};
+use react_mapping::scene::BUILTIN;
+use react_sim::camera::{Camera, CoverageModel, CoverageTally};
+use react_sim::dynamics::{Params, VehicleState};
+use react_sim::world::{PhysicalTether, World};
+use react_tether::taut::TetherParams;
 use shared_types::service::{parse_vec3, run_main};
-use shared_types::topics::{CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, ROV_STATE};
-use shared_types::{Bus, ClockMode, Flow, GraphCommand, RovState, Stamp, WakeReason};
+use shared_types::topics::{
+    CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, PLANNER_REFERENCE, ROV_STATE, SIM_COVERAGE,
+    SIM_TETHER_TRUTH,
+};
+use shared_types::{Bus, ClockMode, Coverage, Flow, GraphCommand, RovState, Stamp, WakeReason};
 
 /// How long lockstep waits for the wrench of a tick before sending the state again.
 const RESEND_AFTER: Duration = Duration::from_millis(500);
@@ -33,33 +46,126 @@ struct Args {
     /// Step (s).
     #[arg(long, default_value_t = 0.05)]
     dt: f64,
+    /// The scene, for contact and camera coverage: a built-in name, `scene:NAME`, a mesh or
+    /// a scan (as `react-mapping --scene` takes it). Without it the vehicle is in open water.
+    #[arg(long)]
+    scene: Option<String>,
+    /// Voxel of the sim's map of the scene (m).
+    #[arg(long, default_value_t = 0.05)]
+    voxel: f64,
+    /// Scale of a scene file's coordinates.
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+    /// Physical tether length L_phys (m): once the taut tether reaches it, it holds the
+    /// vehicle back. Unset, the tether exerts no force (as in the paper's simulation).
+    #[arg(long)]
+    tether_length: Option<f64>,
+    /// Tether deployment point (m, NED); the start position if not given.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
+    anchor: Option<[f64; 3]>,
+    #[command(flatten)]
+    camera: Camera,
+    /// Let surfaces hide what lies behind them in the coverage (ray casts).
+    #[arg(long)]
+    no_occlusion: bool,
 }
 
 struct Sim {
-    params: Params,
-    state: VehicleState,
+    world: World,
     tick: u64,
-    dt: f64,
 }
 
 impl Sim {
     fn message(&self) -> RovState {
-        let mission_time_ns = ((self.tick - 1) as f64 * self.dt * 1e9).round() as u64;
+        let dt = self.world.dt;
+        let state = &self.world.state;
+        let last = self.world.last();
+        let mission_time_ns = ((self.tick - 1) as f64 * dt * 1e9).round() as u64;
+        let mut flags = 0;
+        if last.collision {
+            flags |= RovState::FLAG_COLLISION;
+        }
+        if last.tether_taut {
+            flags |= RovState::FLAG_TETHER_TAUT;
+        }
         RovState {
             stamp: Stamp::new(self.tick, mission_time_ns, self.tick),
-            position: self.state.position().into(),
-            yaw: self.state.eta[3],
-            velocity: self.state.nu.xyz().into(),
-            yaw_rate: self.state.nu[3],
+            position: state.position().into(),
+            yaw: state.eta[3],
+            velocity: state.nu.xyz().into(),
+            yaw_rate: state.nu[3],
+            tether_force: last.tether_force.into(),
+            flags,
             ..RovState::zeroed()
         }
     }
 
-    fn advance(&mut self, force: [f64; 4]) {
-        let tau = self.params.saturate(force);
-        self.state = dynamics::step(&self.params, &self.state, &tau, &Vector3::zeros(), self.dt);
+    fn advance(&mut self, force: [f64; 4], camera_pitch: f64) {
+        let report = self.world.step(force, camera_pitch);
+        if report.collision && self.world.collisions.is_power_of_two() {
+            tracing::warn!(
+                tick = self.tick,
+                steps_in_contact = self.world.collisions,
+                "the vehicle touches the scene"
+            );
+        }
         self.tick += 1;
     }
+
+    fn coverage(&self) -> Option<Coverage> {
+        let (seen, total) = self.world.coverage_counts();
+        (total > 0).then(|| Coverage {
+            stamp: Stamp::new(self.tick, self.message().stamp.mission_time_ns, self.tick),
+            seen_triangles: seen as u32,
+            total_triangles: total as u32,
+            fraction: seen as f64 / total as f64,
+        })
+    }
+}
+
+/// The world the arguments describe, checked before the bus is touched.
+fn world(args: &Args) -> Result<World, String> {
+    let mut world = World::new(
+        Params::BLUEROV2,
+        VehicleState::at_rest(args.start, args.yaw),
+        args.dt,
+    );
+    let Some(scene) = &args.scene else {
+        if args.tether_length.is_some() {
+            return Err("--tether-length needs --scene (the tether wraps around it)".into());
+        }
+        return Ok(world);
+    };
+    let spec = if BUILTIN.contains(&scene.as_str()) {
+        format!("scene:{scene}")
+    } else {
+        scene.clone()
+    };
+    let options = BuildOptions {
+        voxel: args.voxel,
+        // Room for a deployment point a few metres off the structure.
+        margin: 3.0,
+        scale: args.scale,
+        ..BuildOptions::default()
+    };
+    let scene_error = |e: String| format!("--scene '{scene}': {e}");
+    let map = obtain(&spec, &options, None).map_err(scene_error)?;
+    let source = MapSource::parse(&spec).map_err(scene_error)?;
+    let surface = coverage_surface(&source, &options, Some(&map), 0.1).map_err(scene_error)?;
+    let model = CoverageModel::new(&surface, args.camera, !args.no_occlusion)?;
+    let tally = CoverageTally::new(&model);
+    world.coverage = Some((model, tally));
+    if let Some(length) = args.tether_length {
+        shared_types::service::require_positive("--tether-length", length)?;
+        let anchor = Vector3::from(args.anchor.unwrap_or(args.start));
+        let params = TetherParams {
+            clearance: 0.2,
+            delta: 0.05,
+        };
+        world.tether = Some(PhysicalTether::new(anchor, length, params));
+    }
+    world.map = Some(map.grid);
+    Ok(world)
 }
 
 fn main() -> ExitCode {
@@ -69,16 +175,33 @@ fn main() -> ExitCode {
             return Err(format!("--dt {} must be in (0, 1] s", args.dt).into());
         }
         let clock = ClockMode::from_env()?;
+        let mut sim = Sim {
+            world: world(&args)?,
+            tick: 1,
+        };
         let bus = Bus::from_env("sim")?;
         let commands = bus.subscriber(&GRAPH_COMMAND)?;
         let wrenches = bus.subscriber(&CONTROL_WRENCH)?;
         let recorder = bus.subscriber(&GRAPH_RECORDER)?;
+        let references = bus.subscriber(&PLANNER_REFERENCE)?;
         let states = bus.publisher(&ROV_STATE)?;
-        let mut sim = Sim {
-            params: Params::BLUEROV2,
-            state: VehicleState::at_rest(args.start, args.yaw),
-            tick: 1,
-            dt: args.dt,
+        let coverage = bus.publisher(&SIM_COVERAGE)?;
+        let truth = bus.publisher(&SIM_TETHER_TRUTH)?;
+        let mut camera_pitch = 0.0;
+        // After a step: the state, and what the camera and the physical tether did.
+        let publish = |sim: &Sim| -> Result<(), shared_types::BusError> {
+            states.send(&sim.message())?;
+            if let Some(c) = sim.coverage() {
+                coverage.send(&c)?;
+            }
+            if let Some(tether) = &sim.world.tether {
+                truth.send_with(|path| {
+                    path.stamp =
+                        Stamp::new(sim.tick, sim.message().stamp.mission_time_ns, sim.tick);
+                    tether.model.fill(path);
+                })?;
+            }
+            Ok(())
         };
         let mut started = false;
         let mut latest_force = [0.0; 4];
@@ -115,6 +238,11 @@ fn main() -> ExitCode {
             }
             match clock {
                 ClockMode::Lockstep => {
+                    while let Some(reference) = references.receive()? {
+                        if reference.stamp.cause_seq == sim.tick {
+                            camera_pitch = reference.camera_pitch;
+                        }
+                    }
                     while let Some(wrench) = wrenches.receive()? {
                         if wrench.stamp.cause_seq == sim.tick {
                             pending_force = Some(wrench.force);
@@ -125,9 +253,9 @@ fn main() -> ExitCode {
                     let mut stepped = false;
                     if let Some(force) = pending_force.filter(|_| recorder_keeps_up) {
                         pending_force = None;
-                        sim.advance(force);
+                        sim.advance(force, camera_pitch);
                         stepped = true;
-                        states.send(&sim.message())?;
+                        publish(&sim)?;
                     }
                     if stepped || pending_force.is_some() {
                         wake.set_deadline(Instant::now() + RESEND_AFTER);
@@ -144,9 +272,12 @@ fn main() -> ExitCode {
                     if let Some(wrench) = wrenches.latest()? {
                         latest_force = wrench.force;
                     }
+                    if let Some(reference) = references.latest()? {
+                        camera_pitch = reference.camera_pitch;
+                    }
                     if wake.reason == WakeReason::Tick {
-                        sim.advance(latest_force);
-                        states.send(&sim.message())?;
+                        sim.advance(latest_force, camera_pitch);
+                        publish(&sim)?;
                     }
                 }
             }

@@ -173,6 +173,7 @@ fn main() -> ExitCode {
                     r.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);
                     r.position = step.position.into();
                     r.yaw = step.yaw;
+                    r.camera_pitch = step.camera_pitch;
                     r.mode = step.mode;
                     r.waypoint_index = step.waypoint_index as u32;
                     r.tether_length = message.length;

@@ -1,0 +1,167 @@
+//! The simulated world one step at a time: the vehicle's dynamics, the physical tether that
+//! holds it back once taut at its length, contact with the scene, and what the camera has
+//! seen. The `react-sim` process only wires topics to this.
+
+use nalgebra::Vector3;
+use react_mapping::sdf::SdfGrid;
+use react_tether::taut::{TautTether, TetherParams};
+
+use crate::camera::{CoverageModel, CoverageTally, Pose};
+use crate::dynamics::{self, Params, VehicleState};
+
+/// The physical tether: the taut-tether model fed with the true trajectory, and a cable of
+/// `length` that pulls back along its last segment, stiffly, once the taut path is longer.
+pub struct PhysicalTether {
+    pub model: TautTether,
+    pub length: f64,
+    /// Cable stiffness (N/m) and damping along the cable (N·s/m).
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+impl PhysicalTether {
+    pub const STIFFNESS: f64 = 2000.0;
+    pub const DAMPING: f64 = 300.0;
+
+    pub fn new(anchor: Vector3<f64>, length: f64, params: TetherParams) -> Self {
+        PhysicalTether {
+            model: TautTether::new(anchor, params),
+            length,
+            stiffness: Self::STIFFNESS,
+            damping: Self::DAMPING,
+        }
+    }
+
+    /// The world-frame force on a vehicle at the tether's end moving at `velocity`: zero
+    /// while slack, else a spring-damper towards the last bend (or the anchor).
+    pub fn force(&self, velocity: Vector3<f64>) -> Vector3<f64> {
+        let excess = self.model.length() - self.length;
+        let vertices = self.model.vertices();
+        if excess <= 0.0 || vertices.len() < 2 {
+            return Vector3::zeros();
+        }
+        let end = vertices[vertices.len() - 1];
+        let toward = vertices[vertices.len() - 2] - end;
+        let Some(direction) = toward.try_normalize(1e-9) else {
+            return Vector3::zeros();
+        };
+        // Damp only motion that pays out more cable; the cable cannot push.
+        let paying_out = (-velocity.dot(&direction)).max(0.0);
+        direction * (self.stiffness * excess + self.damping * paying_out)
+    }
+}
+
+/// Contact with the scene: the vehicle as a sphere, pushed out by a stiff penalty force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Radius of the sphere the vehicle fits in (m).
+    pub radius: f64,
+    pub stiffness: f64,
+}
+
+impl Default for Contact {
+    /// The BlueROV2's frame is 0.46 x 0.34 x 0.25 m: a sphere of 0.3 m holds it.
+    fn default() -> Self {
+        Contact {
+            radius: 0.3,
+            stiffness: 5000.0,
+        }
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    pub tether_force: Vector3<f64>,
+    pub tether_taut: bool,
+    pub collision: bool,
+    /// Triangles the camera saw for the first time.
+    pub newly_seen: usize,
+}
+
+pub struct World {
+    pub params: Params,
+    pub state: VehicleState,
+    pub dt: f64,
+    pub map: Option<SdfGrid>,
+    pub tether: Option<PhysicalTether>,
+    pub contact: Contact,
+    pub coverage: Option<(CoverageModel, CoverageTally)>,
+    /// Steps in which the vehicle touched the scene.
+    pub collisions: u64,
+    last: StepReport,
+}
+
+impl World {
+    pub fn new(params: Params, state: VehicleState, dt: f64) -> Self {
+        World {
+            params,
+            state,
+            dt,
+            map: None,
+            tether: None,
+            contact: Contact::default(),
+            coverage: None,
+            collisions: 0,
+            last: StepReport::default(),
+        }
+    }
+
+    /// What the last step did (forces and flags as the state message reports them).
+    pub fn last(&self) -> &StepReport {
+        &self.last
+    }
+
+    /// One step under the body-frame command `force` (saturated to the limits), with the
+    /// camera tilted `camera_pitch` (rad, positive down) for the coverage of this step.
+    pub fn step(&mut self, force: [f64; 4], camera_pitch: f64) -> StepReport {
+        let tau = self.params.saturate(force);
+        let (sin, cos) = self.state.eta[3].sin_cos();
+        let nu = self.state.nu;
+        let velocity = Vector3::new(nu[0] * cos - nu[1] * sin, nu[0] * sin + nu[1] * cos, nu[2]);
+        let mut report = StepReport::default();
+        let mut external = Vector3::zeros();
+        if let Some(tether) = &self.tether {
+            report.tether_force = tether.force(velocity);
+            report.tether_taut = report.tether_force != Vector3::zeros();
+            external += report.tether_force;
+        }
+        if let Some(map) = &self.map {
+            let field = map.view();
+            let p = self.state.position();
+            let d = field.distance(p);
+            if d < self.contact.radius {
+                report.collision = true;
+                let n = field
+                    .gradient(p)
+                    .try_normalize(1e-9)
+                    .unwrap_or_else(Vector3::zeros);
+                external += n * self.contact.stiffness * (self.contact.radius - d);
+            }
+        }
+        if report.collision {
+            self.collisions += 1;
+        }
+        self.state = dynamics::step(&self.params, &self.state, &tau, &external, self.dt);
+        if let (Some(tether), Some(map)) = (&mut self.tether, &self.map) {
+            tether.model.update(&map.view(), self.state.position());
+        }
+        if let Some((model, tally)) = &mut self.coverage {
+            let pose = Pose {
+                position: self.state.position(),
+                yaw: self.state.eta[3],
+                pitch: camera_pitch,
+            };
+            report.newly_seen = tally.add(model, &pose);
+        }
+        self.last = report;
+        report
+    }
+
+    /// Triangles seen so far and in all (0, 0 without a coverage model).
+    pub fn coverage_counts(&self) -> (usize, usize) {
+        self.coverage
+            .as_ref()
+            .map_or((0, 0), |(m, t)| (t.count(), m.triangle_count()))
+    }
+}
