@@ -1,9 +1,12 @@
 //! Lockstep is deterministic: two runs of the built-in pipe mission with the same graph and
 //! seed produce bit-identical `rov/state` streams (apart from the wall-clock send time each
-//! message is stamped with), and the same camera coverage.
+//! message is stamped with) up to the tick the mission ends, which is the same tick, and the
+//! same camera coverage. (After that tick the sim steps on until the graph's STOP reaches
+//! it, which is wall-clock timing; and a state the sim sent again because a wrench was late
+//! is the same state twice.)
 
 use react_e2e::*;
-use shared_types::{Coverage, PlainBytes, RovState};
+use shared_types::{Coverage, MissionStatus, PlainBytes, RovState};
 
 fn mission(name: &str, dir: &TempDir) -> Recording {
     let id = run_id(name);
@@ -25,10 +28,23 @@ fn mission(name: &str, dir: &TempDir) -> Recording {
     Recording::read(&record)
 }
 
-/// The states' bytes with the send time (wall clock) cleared.
-fn states(rec: &Recording) -> Vec<Vec<u8>> {
-    rec.decode::<RovState>("rov/state")
+/// The tick whose state the planner declared the mission done on.
+fn done_tick(rec: &Recording) -> u64 {
+    rec.decode::<MissionStatus>("mission/status")
+        .iter()
+        .find(|s| s.phase == MissionStatus::PHASE_DONE)
+        .expect("the mission ended")
+        .stamp
+        .cause_seq
+}
+
+/// The states up to `last`, once each, as bytes with the send time (wall clock) cleared.
+fn states(rec: &Recording, last: u64) -> Vec<Vec<u8>> {
+    let mut states = rec.decode::<RovState>("rov/state");
+    states.dedup_by_key(|s| s.stamp.seq);
+    states
         .into_iter()
+        .filter(|s| s.stamp.seq <= last)
         .map(|mut s| {
             s.stamp.send_time_ns = 0;
             s.as_bytes().to_vec()
@@ -40,17 +56,24 @@ fn states(rec: &Recording) -> Vec<Vec<u8>> {
 fn two_lockstep_runs_of_the_same_graph_and_seed_are_bit_identical() {
     let dir = TempDir::new("determinism");
     let (a, b) = (mission("det-a", &dir), mission("det-b", &dir));
-    let (sa, sb) = (states(&a), states(&b));
+    let done = done_tick(&a);
+    assert_eq!(done, done_tick(&b), "the missions ended on different ticks");
+    let (sa, sb) = (states(&a, done), states(&b, done));
     assert!(sa.len() > 1000, "{} states", sa.len());
+    assert_eq!(sa.len() as u64, done, "a tick is missing");
     assert_eq!(sa.len(), sb.len());
     for (k, (x, y)) in sa.iter().zip(&sb).enumerate() {
         assert!(x == y, "rov/state {} differs", k + 1);
     }
-    let coverage = |rec: &Recording| -> Vec<(u32, u32)> {
-        rec.decode::<Coverage>("sim/coverage")
+    let coverage = |rec: &Recording| -> Vec<(u64, u32, u32)> {
+        let mut c: Vec<(u64, u32, u32)> = rec
+            .decode::<Coverage>("sim/coverage")
             .iter()
-            .map(|c| (c.seen_triangles, c.total_triangles))
-            .collect()
+            .filter(|c| c.stamp.seq <= done)
+            .map(|c| (c.stamp.seq, c.seen_triangles, c.total_triangles))
+            .collect();
+        c.dedup();
+        c
     };
     let (ca, cb) = (coverage(&a), coverage(&b));
     assert!(!ca.is_empty());

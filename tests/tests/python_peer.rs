@@ -12,23 +12,47 @@ fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// A `PATH` on which `python3` imports iceoryx2: the system's if it can, else a virtual
+/// environment under `target/` with the bindings from PyPI, made once, so the README's test
+/// command needs nothing installed by hand.
+fn python_path() -> String {
+    let path = std::env::var("PATH").unwrap_or_default();
+    let imports = |python: &str| {
+        Command::new(python)
+            .args(["-c", "import iceoryx2"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if imports("python3") {
+        return path;
+    }
+    let venv = bin_dir().join("python-venv");
+    let python = venv.join("bin/python3");
+    if !imports(python.to_str().unwrap()) {
+        let made = Command::new("python3")
+            .args(["-m", "venv"])
+            .arg(&venv)
+            .status()
+            .expect("python3 is needed for this test");
+        assert!(made.success(), "python3 -m venv {} failed", venv.display());
+        let installed = Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "iceoryx2==0.10.0"])
+            .status()
+            .unwrap();
+        assert!(installed.success(), "pip install iceoryx2==0.10.0 failed");
+    }
+    format!("{}:{path}", venv.join("bin").display())
+}
+
 #[test]
 fn the_python_coverage_source_drives_the_mission_with_exactly_its_plan() {
-    // CI installs the bindings (.ci/run); a machine without them fails here, loudly.
-    let import = Command::new("python3")
-        .args(["-c", "import iceoryx2"])
-        .output()
-        .expect("python3 is needed for this test");
-    assert!(
-        import.status.success(),
-        "python3 cannot import iceoryx2 (python3 -m pip install iceoryx2==0.10.0): {}",
-        String::from_utf8_lossy(&import.stderr)
-    );
+    let path = python_path();
     let dir = TempDir::new("python-peer");
     let id = run_id("python");
     let record = dir.path().join("py.mcap");
     let out = Command::new(react())
         .current_dir(repo_root())
+        .env("PATH", &path)
         .args([
             "run",
             "examples/python-coverage/graph.toml",

@@ -1,8 +1,9 @@
 //! The `pipe-network` scene: a procedurally generated network of straight pipes, elbows and
 //! tees of several diameters, about 7.4 x 6.7 x 4.1 m.
 //!
-//! It stands in for FC-Planner's pipe structure at 1/10 scale, the scene of the paper's
-//! simulation study, so that the study runs without data files. Pipes run on a lattice of about 0.5 m
+//! STAND-IN for FC-Planner's pipe structure at 1/10 scale, the scene of the paper's
+//! simulation study (GPL data that may not ship), so that the study runs without data files;
+//! the real scan and trajectory load as they are. Pipes run on a lattice of about 0.5 m
 //! and never share a lattice point (except where a tee branches off), so they only meet at
 //! tees; the three trunks span the full extent.
 
