@@ -170,22 +170,38 @@ fn candidates(surface: &TriangleMesh, field: &SdfRef, options: &ViewpointOptions
     out
 }
 
-/// What each candidate sees, split across all cores.
+/// What each candidate sees, split across all cores, with a progress bar on a terminal.
 fn visibility(model: &CoverageModel, candidates: &[Pose]) -> Vec<Vec<u32>> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let chunk = candidates.len().div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
+    let bar = indicatif::ProgressBar::new(candidates.len() as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "viewpoints [{elapsed_precise}] {wide_bar} {pos}/{len}",
+    ) {
+        bar.set_style(style);
+    }
+    let sets = std::thread::scope(|scope| {
         let handles: Vec<_> = candidates
             .chunks(chunk)
             .map(|part| {
-                scope.spawn(move || part.iter().map(|p| model.seen_by(p)).collect::<Vec<_>>())
+                let bar = &bar;
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|p| {
+                            bar.inc(1);
+                            model.seen_by(p)
+                        })
+                        .collect::<Vec<_>>()
+                })
             })
             .collect();
         handles
             .into_iter()
             .flat_map(|h| h.join().expect("a visibility worker panicked"))
             .collect()
-    })
+    });
+    bar.finish_and_clear();
+    sets
 }
 
 /// Greedy set cover: take the candidate that sees the most triangles not yet seen, until
