@@ -113,7 +113,7 @@ pub fn run(json: bool) -> Result<(), String> {
         full_step.p50, full_step.p99
     );
     println!(
-        "whole lockstep pipe mission (react run pipe, every process): {:.1} s of mission in {:.2} s of wall time, {:.0}x real time",
+        "whole lockstep pipe mission ({LONG_TURNS}-turn helix, every process, recorded): {:.1} s of mission in {:.2} s of wall time, {:.0}x real time",
         mission["mission_s"].as_f64().unwrap_or(0.0),
         mission["wall_s"].as_f64().unwrap_or(0.0),
         mission["speedup"].as_f64().unwrap_or(0.0)
@@ -121,13 +121,30 @@ pub fn run(json: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// Runs the built-in pipe mission and reads its span from the recording.
+/// Helix turns of the long mission: the built-in pipe mission's helix wound 28 times instead
+/// of twice, some 700 s of mission.
+const LONG_TURNS: u32 = 28;
+
+/// Runs the built-in pipe mission with a helix of `LONG_TURNS` turns and reads its span from
+/// the recording.
 fn mission_speed() -> Result<serde_json::Value, String> {
     let exe = std::env::current_exe().map_err(|e| format!("cannot find react: {e}"))?;
-    let record =
-        std::env::temp_dir().join(format!("react-bench-mission-{}.mcap", std::process::id()));
+    let (_, text) = crate::graph::source_text(std::path::Path::new("pipe"))?;
+    let long = text.replace(
+        r#""--turns", "2""#,
+        &format!(r#""--turns", "{LONG_TURNS}""#),
+    );
+    if long == text {
+        return Err("the built-in pipe graph no longer has a two-turn helix to lengthen".into());
+    }
+    let dir = std::env::temp_dir();
+    let graph = dir.join(format!("react-bench-mission-{}.toml", std::process::id()));
+    std::fs::write(&graph, long).map_err(|e| format!("{}: {e}", graph.display()))?;
+    let record = dir.join(format!("react-bench-mission-{}.mcap", std::process::id()));
     let out = std::process::Command::new(&exe)
-        .args(["run", "pipe", "--json", "--record"])
+        .arg("run")
+        .arg(&graph)
+        .args(["--json", "--record"])
         .arg(&record)
         .output()
         .map_err(|e| format!("react run pipe: {e}"))?;
@@ -141,6 +158,7 @@ fn mission_speed() -> Result<serde_json::Value, String> {
     // the map builds before every node is ready, does not count).
     let loaded = crate::mcap_read::load(&record)?;
     let _ = std::fs::remove_file(&record);
+    let _ = std::fs::remove_file(&graph);
     let states: Vec<&crate::mcap_read::RecordedMessage> = loaded
         .messages
         .iter()

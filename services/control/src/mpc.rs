@@ -163,6 +163,7 @@ impl Mpc {
             tol_gap_abs: 1e-5,
             tol_gap_rel: 1e-5,
             tol_feas: 1e-6,
+            equilibrate_enable: false,
             ..DefaultSettings::default()
         };
         let Ok(mut solver) = DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &qp.cones, settings)
