@@ -166,6 +166,15 @@ pub const SPIN_ENV: &str = "REACT_SPIN_US";
 /// Environment variable carrying the graph's seed.
 pub const SEED_ENV: &str = "REACT_SEED";
 
+/// The graph's seed from the environment (0 when unset or not a number), for seeded
+/// randomness that a run id and seed reproduce.
+pub fn seed_from_env() -> u64 {
+    std::env::var(SEED_ENV)
+        .ok()
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or(0)
+}
+
 /// How the mission clock advances.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]

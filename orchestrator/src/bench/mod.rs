@@ -4,7 +4,9 @@
 mod coverage;
 mod idle;
 mod latency;
+mod mission;
 mod path;
+mod recovery;
 mod sdf;
 mod sim;
 mod tether;
@@ -49,6 +51,11 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The replanner's latency over the recovery events of a long pipe mission.
+    Recovery {
+        #[arg(long)]
+        json: bool,
+    },
     /// MPC solve time, sim step time (with coverage and physical tether), mission speed.
     Sim {
         #[arg(long)]
@@ -84,6 +91,7 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
         BenchCommand::Tether { json } => tether::run(json),
         BenchCommand::Path { json } => path::run(json),
         BenchCommand::Sim { json } => sim::run(json),
+        BenchCommand::Recovery { json } => recovery::run(json),
         BenchCommand::Coverage { repeats, json } => coverage::run(repeats.max(1), json),
         BenchCommand::Sdf {
             scan,

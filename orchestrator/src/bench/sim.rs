@@ -123,47 +123,14 @@ pub fn run(json: bool) -> Result<(), String> {
 
 /// Helix turns of the long mission: the built-in pipe mission's helix wound 28 times instead
 /// of twice, some 700 s of mission.
-const LONG_TURNS: u32 = 28;
+pub const LONG_TURNS: u32 = 28;
 
-/// Runs the built-in pipe mission with a helix of `LONG_TURNS` turns and reads its span from
-/// the recording.
+/// Runs the long mission and times its loop.
 fn mission_speed() -> Result<serde_json::Value, String> {
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find react: {e}"))?;
-    let (_, text) = crate::graph::source_text(std::path::Path::new("pipe"))?;
-    let long = text.replace(
-        r#""--turns", "2""#,
-        &format!(r#""--turns", "{LONG_TURNS}""#),
-    );
-    if long == text {
-        return Err("the built-in pipe graph no longer has a two-turn helix to lengthen".into());
-    }
-    let dir = std::env::temp_dir();
-    let graph = dir.join(format!("react-bench-mission-{}.toml", std::process::id()));
-    std::fs::write(&graph, long).map_err(|e| format!("{}: {e}", graph.display()))?;
-    let record = dir.join(format!("react-bench-mission-{}.mcap", std::process::id()));
-    let out = std::process::Command::new(&exe)
-        .arg("run")
-        .arg(&graph)
-        .args(["--json", "--record"])
-        .arg(&record)
-        .output()
-        .map_err(|e| format!("react run pipe: {e}"))?;
-    if !out.status.success() {
-        return Err(format!(
-            "react run pipe: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
-    }
+    let loaded = super::mission::run_long_pipe_mission(LONG_TURNS)?;
     // The mission loop itself: from the first vehicle state to the last (start-up, such as
     // the map builds before every node is ready, does not count).
-    let loaded = crate::mcap_read::load(&record)?;
-    let _ = std::fs::remove_file(&record);
-    let _ = std::fs::remove_file(&graph);
-    let states: Vec<&crate::mcap_read::RecordedMessage> = loaded
-        .messages
-        .iter()
-        .filter(|m| m.topic == "rov/state")
-        .collect();
+    let states = super::mission::on(&loaded, "rov/state");
     let (Some(first), Some(last)) = (states.first(), states.last()) else {
         return Err("the mission recorded no rov/state".into());
     };

@@ -3,4 +3,5 @@
 
 pub mod planner;
 pub mod recovery;
+pub mod refine;
 pub mod shortest;

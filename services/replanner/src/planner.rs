@@ -12,7 +12,8 @@ use react_mapping::sdf::{SdfRef, push_out};
 use react_tether::taut::TautTether;
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
-use crate::recovery::{PUSH_STEPS, Recovery, search};
+use crate::recovery::{PUSH_STEPS, Recovery, search, search_refined};
+use crate::refine::RefineParams;
 use crate::shortest::shortest_path;
 
 /// Which planner runs.
@@ -34,6 +35,8 @@ pub struct PlannerConfig {
     pub clearance: f64,
     /// Distance at which a waypoint or path point counts as reached (m).
     pub tolerance: f64,
+    /// How recovery paths are refined; `None` follows Algorithm 3's raw paths.
+    pub refine: Option<RefineParams>,
 }
 
 /// What the planner is doing.
@@ -142,13 +145,14 @@ impl Planner {
                         && tether.length() > self.config.l_max;
                     let found = over
                         .then(|| {
-                            search(
-                                field,
-                                tether,
-                                target,
-                                self.config.l_max,
-                                self.path_clearance(),
-                            )
+                            let (l_max, clearance) = (self.config.l_max, self.path_clearance());
+                            match &self.config.refine {
+                                Some(params) => {
+                                    search_refined(field, tether, target, l_max, clearance, params)
+                                        .map(|(found, _)| found)
+                                }
+                                None => search(field, tether, target, l_max, clearance),
+                            }
                         })
                         .and_then(Result::ok);
                     if let Some(found) = found {

@@ -8,8 +8,8 @@
 //! within L_max wins — the least backtracking that works. If none does, the limit becomes
 //! soft, as in the paper's basin test: the shortest path straight to the waypoint.
 //!
-//! Not yet here (the rest of issue 5): the refinement of the chosen path (centroid offset,
-//! stochastic perturbation, cubic smoothing) and the planner state machine that runs it.
+//! [`search_refined`] then refines the chosen path ([`crate::refine`]) and keeps the refined
+//! one only if the tether model still ends within L_max along it.
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
@@ -18,6 +18,7 @@ use react_tether::taut::TautTether;
 /// Newton steps that move a tether bend out to a path's larger clearance.
 pub const PUSH_STEPS: usize = 8;
 
+use crate::refine::{RefineParams, refine};
 use crate::shortest::{PathError, shortest_path};
 
 /// The outcome of one search.
@@ -86,4 +87,34 @@ pub fn search(
         soft_limit: true,
         evaluated,
     })
+}
+
+/// [`search`], then the refinement of the chosen path: offset, perturbation and smoothing,
+/// collision-checked. The refined path replaces the raw one when the tether simulated along
+/// it still ends within L_max (or, under the soft limit, no longer than along the raw one).
+pub fn search_refined(
+    field: &SdfRef,
+    tether: &TautTether,
+    waypoint: Vector3<f64>,
+    l_max: f64,
+    clearance: f64,
+    params: &RefineParams,
+) -> Result<(Recovery, bool), PathError> {
+    let mut found = search(field, tether, waypoint, l_max, clearance)?;
+    let refined = refine(field, &found.path, clearance, params);
+    if refined.attempt.is_none() {
+        return Ok((found, false));
+    }
+    let length = tether.simulate(field, &refined.path[1..]).length();
+    let acceptable = if found.soft_limit {
+        length <= found.predicted_length + 1e-9
+    } else {
+        length <= l_max
+    };
+    if !acceptable {
+        return Ok((found, false));
+    }
+    found.path = refined.path;
+    found.predicted_length = length;
+    Ok((found, true))
 }

@@ -43,6 +43,7 @@ fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
         l_max,
         clearance: 0.3,
         tolerance: 0.1,
+        refine: None,
     };
     let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
     let mut tether = TautTether::new(

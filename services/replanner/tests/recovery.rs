@@ -151,3 +151,65 @@ fn a_waypoint_inside_the_pipe_is_refused() {
         "{err}"
     );
 }
+
+/// The refinement of the chosen path: same ends, collision-free with the clearance, its
+/// sharpest turn well below the raw path's, the tether still within L_max, and reproducible by its seed.
+#[test]
+fn the_refined_recovery_path_is_smooth_clear_and_still_unwinds() {
+    use react_replanner::recovery::search_refined;
+    use react_replanner::refine::{RefineParams, is_clear, max_curvature, refine};
+    let grid = pipe_grid();
+    let field = grid.view();
+    let tether = wrapped_tether(&grid);
+    let waypoint = Vector3::new(0.0, -1.5, 1.5);
+    let (l_max, clearance) = (3.0, 0.45);
+    let started = std::time::Instant::now();
+    let raw = search(&field, &tether, waypoint, l_max, clearance).unwrap();
+    let searched = started.elapsed();
+    let params = RefineParams::default();
+    let (refined, used) =
+        search_refined(&field, &tether, waypoint, l_max, clearance, &params).unwrap();
+    eprintln!(
+        "search {searched:?}, search and refinement {:?}",
+        started.elapsed() - searched
+    );
+    assert!(used, "the refinement found no clear path");
+    assert_eq!(refined.pivot, raw.pivot);
+    assert_eq!(refined.path[0], raw.path[0]);
+    assert_eq!(refined.path.last(), raw.path.last());
+    assert!(is_clear(&field, &refined.path, clearance));
+    assert!(
+        refined.predicted_length <= l_max,
+        "{}",
+        refined.predicted_length
+    );
+    let (before, after) = (max_curvature(&raw.path), max_curvature(&refined.path));
+    eprintln!(
+        "raw: {} points, sharpest turn {before:.2} /m; refined: {} points, sharpest turn {after:.2} /m",
+        raw.path.len(),
+        refined.path.len()
+    );
+    // Round the pipe the path must still curve (at 0.9 m from its axis, about 1.1 /m): the
+    // refinement takes off the corners, not the curve.
+    assert!(
+        after < 0.8 * before,
+        "not smoother: {after} against {before} /m"
+    );
+    // Closest approach: the offset keeps the refined path off the clearance surface.
+    let closest = refined.path[1..]
+        .iter()
+        .map(|p| field.distance(*p))
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest >= clearance, "{closest}");
+
+    // The perturbation is seeded: the same seed gives the same path, another another one.
+    let again = refine(&field, &raw.path, clearance, &params);
+    let other = refine(
+        &field,
+        &raw.path,
+        clearance,
+        &RefineParams { seed: 8, ..params },
+    );
+    assert_eq!(again.path, refined.path);
+    assert_ne!(other.path, refined.path);
+}

@@ -9,6 +9,7 @@ use clap::Parser;
 use nalgebra::Vector3;
 use react_mapping::sdf::SdfRef;
 use react_replanner::planner::{Planner, PlannerConfig, PlannerKind};
+use react_replanner::refine::RefineParams;
 use react_tether::taut::{TautTether, TetherParams};
 use shared_types::service::{require_positive, run_main};
 use shared_types::topics::{
@@ -36,6 +37,10 @@ struct Args {
     /// Distance at which a waypoint counts as reached (m).
     #[arg(long, default_value_t = 0.15)]
     tolerance: f64,
+    /// Follow Algorithm 3's raw recovery paths, without the refinement (offset,
+    /// perturbation, smoothing).
+    #[arg(long)]
+    no_refine: bool,
 }
 
 /// The tether of a `tether/path` message as the model's vertices: anchor, bends, vehicle.
@@ -73,6 +78,10 @@ fn main() -> ExitCode {
             l_max: args.lmax,
             clearance: args.clearance,
             tolerance: args.tolerance,
+            refine: (!args.no_refine).then(|| RefineParams {
+                seed: shared_types::namespace::seed_from_env(),
+                ..RefineParams::default()
+            }),
         };
         let bus = Bus::from_env("replanner")?;
         let maps = bus.map_subscriber()?;
