@@ -310,7 +310,8 @@ def helix_waypoints(axis_start, axis_end, radius, turns, points_per_turn, turn):
         # Straight above or below the axis the heading is free: keep the last one.
         if horizontal > 0.2:
             last_yaw = math.atan2(look[1], look[0])
-        points.append((position, last_yaw, math.atan2(-look[2], horizontal)))
+        # Pitch positive looking down (+z in NED), as the camera model takes it.
+        points.append((position, last_yaw, math.atan2(look[2], horizontal)))
     return points
 
 

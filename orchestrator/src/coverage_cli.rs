@@ -40,6 +40,10 @@ pub enum CoverageCommand {
         /// Scale of a scene file's coordinates.
         #[arg(long, default_value_t = 1.0)]
         scale: f64,
+        /// Offset added after scaling (m).
+        #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3,
+              default_value = "0,0,0")]
+        offset: [f64; 3],
         #[arg(long)]
         json: bool,
     },
@@ -85,11 +89,14 @@ pub fn run(command: CoverageCommand) -> Result<(), String> {
             occlusion,
             resolution,
             scale,
+            offset,
             json,
         } => {
             shared_types::service::require_positive("--resolution", resolution)?;
             let options = BuildOptions {
+                margin: react_mapping::map::PLANNING_MARGIN,
                 scale,
+                offset,
                 ..BuildOptions::default()
             };
             let source = MapSource::parse(&mesh).map_err(|e| format!("--mesh {e}"))?;

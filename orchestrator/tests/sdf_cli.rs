@@ -166,3 +166,68 @@ fn bad_scenes_maps_and_points_are_one_line_errors() {
         "p.csv:2",
     );
 }
+
+#[test]
+fn grids_too_large_and_crafted_maps_are_refused() {
+    one_line_error(
+        &react(&[
+            "sdf",
+            "build",
+            "scene:pipe",
+            "--voxel",
+            "1e-9",
+            "-o",
+            "/tmp/never.sdf",
+        ]),
+        "more than",
+    );
+    // A saved map whose dims multiply past usize and wrap round to its (empty) values.
+    let map = temp("crafted.sdf");
+    json(&react(&[
+        "sdf",
+        "build",
+        "scene:pipe",
+        "--voxel",
+        "0.2",
+        "-o",
+        map.to_str().unwrap(),
+        "--json",
+    ]));
+    let mut bytes = std::fs::read(&map).unwrap();
+    // Header (20 bytes), then the source string (varint length + bytes), the origin (3 f64),
+    // the voxel (f64), then dims: overwrite them with 2^22, 2^21, 2^21 as bincode varints.
+    let source_len = bytes[20] as usize;
+    let dims_at = 20 + 1 + source_len + 4 * 8;
+    let varint = |v: u32| {
+        let mut out = vec![252u8];
+        out.extend_from_slice(&v.to_le_bytes());
+        out
+    };
+    let old_dims_len: usize = (0..3)
+        .scan(dims_at, |at, _| {
+            let len = if bytes[*at] < 251 { 1 } else { 5 };
+            *at += len;
+            Some(len)
+        })
+        .sum();
+    let mut new_dims = varint(1 << 22);
+    new_dims.extend(varint(1 << 21));
+    new_dims.extend(varint(1 << 21));
+    bytes.splice(dims_at..dims_at + old_dims_len, new_dims);
+    std::fs::write(&map, &bytes).unwrap();
+    let points = temp("crafted.csv");
+    std::fs::write(&points, "0,1,1.5\n").unwrap();
+    let out = react(&[
+        "sdf",
+        "query",
+        map.to_str().unwrap(),
+        "--points",
+        points.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("dims [4194304, 2097152, 2097152] do not match"),
+        "{stderr}"
+    );
+}

@@ -76,9 +76,30 @@ fn the_python_coverage_source_drives_the_mission_with_exactly_its_plan() {
     let plans: Vec<WaypointList> = rec.decode("mission/waypoints");
     assert_eq!(plans.len(), 1, "one plan, published once");
     let plan = &plans[0];
-    // The default helix of the pipe mission, as the Rust source makes it: 2 turns of 8 and
-    // both ends.
-    assert_eq!(plan.count, 17);
+    // The helix of the pipe mission exactly as the Rust source makes it.
+    let helix = react_coverage::helix::Helix {
+        axis_start: [-1.5, 0.0, 1.5],
+        axis_end: [1.5, 0.0, 1.5],
+        radius: 1.0,
+        turns: 2.0,
+        points_per_turn: 8,
+        turn: react_coverage::helix::Turn::Clockwise,
+    };
+    let rust = react_coverage::helix::waypoints(&helix).unwrap();
+    assert_eq!(plan.count as usize, rust.len());
+    for (python, rust) in plan.waypoints.iter().zip(&rust) {
+        for (a, b) in python.position.iter().zip(rust.position) {
+            assert!((a - b).abs() < 1e-12, "{python:?} against {rust:?}");
+        }
+        assert!(
+            (python.yaw - rust.yaw).abs() < 1e-12,
+            "{python:?} against {rust:?}"
+        );
+        assert!(
+            (python.pitch - rust.pitch).abs() < 1e-12,
+            "{python:?} against {rust:?}"
+        );
+    }
     assert_eq!(plan.home, [-3.0, 0.0, 0.5]);
     let statuses: Vec<MissionStatus> = rec.decode("mission/status");
     assert!(!statuses.is_empty());

@@ -102,7 +102,7 @@ pub struct Mpc {
 
 impl Mpc {
     pub fn new(params: Params, config: MpcConfig) -> Result<Self, String> {
-        if config.horizon < 2 || config.dt.is_nan() || config.dt <= 0.0 {
+        if config.horizon < 20 || config.dt.is_nan() || config.dt <= 0.0 {
             return Err(format!(
                 "MPC horizon {} and step {} s are unusable",
                 config.horizon, config.dt
@@ -235,7 +235,8 @@ impl Mpc {
             let factor = if k == n { c.terminal_factor } else { 1.0 };
             // The reference yaw on the continuous branch nearest the vehicle's.
             let yaw = psi0 + wrap_angle(rk.yaw - psi0);
-            let (s, co) = yaw.sin_cos();
+            // The reference velocity in the body frame the vehicle is predicted to have then.
+            let (s, co) = nominal[k].eta[3].sin_cos();
             let body_velocity = [
                 co * rk.velocity.x + s * rk.velocity.y,
                 -s * rk.velocity.x + co * rk.velocity.y,

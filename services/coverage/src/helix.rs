@@ -80,7 +80,8 @@ pub fn waypoints(helix: &Helix) -> Result<Vec<Waypoint>, String> {
             Waypoint {
                 position: position.into(),
                 yaw: last_yaw,
-                pitch: (-look.z).atan2(horizontal),
+                // Positive looking down (+z in NED), as the camera model takes it.
+                pitch: look.z.atan2(horizontal),
             }
         })
         .collect();
@@ -142,8 +143,9 @@ mod tests {
         assert!(beside.yaw.cos().abs() < 1e-9);
         assert_eq!(facing_east.signum(), -beside.position[1].signum());
         assert!(beside.pitch.abs() < 1e-9);
-        // Above the pipe it looks straight down: pitch is nose-up positive in NED.
-        assert!((points[0].pitch + std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        // Above the pipe (smaller z in NED) it looks straight down: pitch is positive down.
+        assert!(points[0].position[2] < 1.5);
+        assert!((points[0].pitch - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
     }
 
     #[test]

@@ -108,8 +108,7 @@ pub fn plan(args: &PlanArgs) -> Result<SourcePlan, String> {
             shared_types::service::require_positive("--resolution", args.resolution)?;
             let options = BuildOptions {
                 voxel: args.voxel,
-                // Room for a deployment point a few metres off the structure.
-                margin: 3.0,
+                margin: react_mapping::map::PLANNING_MARGIN,
                 scale: args.scale,
                 offset: args.offset,
             };

@@ -93,8 +93,11 @@ pub fn load(path: &Path) -> Result<(u64, SavedMap), String> {
     if HEADER_LEN + used != bytes.len() {
         return Err(fail("corrupt map: trailing bytes after the grid".into()));
     }
-    let voxels: usize = map.dims.iter().map(|&d| d as usize).product();
-    if voxels != map.values.len() || map.dims.iter().any(|&d| d < 2) {
+    let voxels = map
+        .dims
+        .iter()
+        .try_fold(1usize, |n, &d| n.checked_mul(d as usize));
+    if voxels != Some(map.values.len()) || map.dims.iter().any(|&d| d < 2) {
         return Err(fail(format!(
             "corrupt map: dims {:?} do not match {} values",
             map.dims,

@@ -11,6 +11,12 @@ use crate::scene::Scene;
 use crate::sdf::SdfGrid;
 use crate::surface;
 
+/// Free space the planning maps of the coverage planner and the sim keep around a scene
+/// (m): room for a deployment point a few metres off the structure. A scan's surface is
+/// extracted from a map with this margin wherever coverage is counted, so every count is
+/// over the same triangles.
+pub const PLANNING_MARGIN: f64 = 3.0;
+
 /// How a map is built from a scene.
 #[derive(clap::Args, Debug, Clone, PartialEq)]
 pub struct BuildOptions {

@@ -31,11 +31,11 @@ pub struct SdfGrid {
 }
 
 impl SdfGrid {
-    /// Samples `distance` at every voxel centre of a grid covering `bounds`.
+    /// Samples `distance` at every voxel centre of a grid covering `bounds` (analytic fields
+    /// in tests and benchmarks; panics on a grid too large to hold).
     pub fn sample(bounds: &Bounds, voxel_size: f64, distance: impl Fn([f64; 3]) -> f64) -> SdfGrid {
-        let dims = [0, 1, 2]
-            .map(|a| (((bounds.max[a] - bounds.min[a]) / voxel_size).ceil() as u32).max(1) + 1);
-        let origin = bounds.min;
+        let spec = crate::build::GridSpec::covering(bounds, voxel_size).expect("a grid that fits");
+        let (dims, origin) = (spec.dims, spec.origin);
         let mut values = Vec::with_capacity(dims.iter().map(|&d| d as usize).product());
         for k in 0..dims[2] {
             for j in 0..dims[1] {

@@ -409,3 +409,26 @@ fn damaged_files_never_panic_a_parser() {
         }
     }
 }
+
+/// Headers that promise more than the file holds are refused at once, not believed: no
+/// hang, no giant allocation.
+#[test]
+fn lying_headers_are_refused_without_hanging_or_allocating() {
+    // An element with no properties and an absurd count holds no data.
+    let empty_element = b"ply\nformat ascii 1.0\nelement junk 18446744073709551615\n\
+        element vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n";
+    let cloud = parse(Format::Ply, empty_element).unwrap();
+    assert!(matches!(cloud, Input::Cloud(c) if c.points.len() == 1));
+    // A vertex count far beyond the data.
+    let too_many = b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n\
+        property float x\nproperty float y\nproperty float z\nend_header\n\x00\x00\x00\x00";
+    let e = parse(Format::Ply, too_many).unwrap_err();
+    assert!(e.message.contains("more than the file holds"), "{e}");
+    // binary_compressed promising 4 GB from a handful of bytes.
+    let mut pcd =
+        pcd_header("binary_compressed", "x y z", "4 4 4", "F F F", 357_913_941).into_bytes();
+    pcd.extend_from_slice(&4u32.to_le_bytes());
+    pcd.extend_from_slice(&(357_913_941u32 * 12).to_le_bytes());
+    pcd.extend_from_slice(&[0, 1, 2, 3]);
+    assert!(parse(Format::Pcd, &pcd).is_err());
+}

@@ -56,6 +56,9 @@ struct Args {
     /// Scale of a scene file's coordinates.
     #[arg(long, default_value_t = 1.0)]
     scale: f64,
+    /// Offset added to a scene file's coordinates after scaling (m).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,0,0")]
+    offset: [f64; 3],
     /// Physical tether length L_phys (m): once the taut tether reaches it, it holds the
     /// vehicle back. Unset, the tether exerts no force (as in the paper's simulation).
     #[arg(long)]
@@ -143,10 +146,9 @@ fn world(args: &Args) -> Result<World, String> {
     };
     let options = BuildOptions {
         voxel: args.voxel,
-        // Room for a deployment point a few metres off the structure.
-        margin: 3.0,
+        margin: react_mapping::map::PLANNING_MARGIN,
         scale: args.scale,
-        ..BuildOptions::default()
+        offset: args.offset,
     };
     let scene_error = |e: String| format!("--scene '{scene}': {e}");
     let map = obtain(&spec, &options, None).map_err(scene_error)?;

@@ -75,27 +75,34 @@ fn main() -> ExitCode {
             .serve(&publisher)
             .wake_on(&updates)
             .run(|_| {
+                // Everything that arrived since the last wake-up, added in one pass.
+                let (mut points, mut last_seq) = (Vec::new(), None);
                 while let Some(update) = updates.receive()? {
                     let count = update.count as usize;
                     if count > update.points.len() {
                         tracing::warn!(count, "map/points with an out-of-range count: ignored");
                         continue;
                     }
-                    let points: Vec<[f64; 3]> = update.points[..count]
-                        .iter()
-                        .map(|p| p.map(f64::from))
-                        .filter(|p| p.iter().all(|c| c.is_finite()))
-                        .collect();
-                    if points.len() < count {
+                    let before = points.len();
+                    points.extend(
+                        update.points[..count]
+                            .iter()
+                            .map(|p| p.map(f64::from))
+                            .filter(|p| p.iter().all(|c| c.is_finite())),
+                    );
+                    if points.len() - before < count {
                         tracing::warn!(
-                            dropped = count - points.len(),
+                            dropped = count - (points.len() - before),
                             "map/points: non-finite points ignored"
                         );
                     }
+                    last_seq = Some(update.stamp.seq);
+                }
+                if let Some(cause) = last_seq {
                     let added = add_points(&mut grid, &points);
                     if added > 0 {
                         seq += 1;
-                        publish(&grid, seq, update.stamp.seq)?;
+                        publish(&grid, seq, cause)?;
                         tracing::info!(added, seq, "added obstacle points and republished");
                     }
                 }

@@ -23,15 +23,26 @@ pub struct GridSpec {
 }
 
 impl GridSpec {
-    /// The grid covering `bounds` with voxels of `voxel` (m), at least two per axis.
-    pub fn covering(bounds: &Bounds, voxel: f64) -> GridSpec {
-        let dims =
-            [0, 1, 2].map(|a| (((bounds.max[a] - bounds.min[a]) / voxel).ceil() as u32).max(1) + 1);
-        GridSpec {
+    /// The grid covering `bounds` with voxels of `voxel` (m), at least two per axis; refused
+    /// when it would hold more than [`MAX_VOXELS`] (a typo in a voxel size or a scale).
+    pub fn covering(bounds: &Bounds, voxel: f64) -> Result<GridSpec, String> {
+        let counts =
+            [0, 1, 2].map(|a| ((bounds.max[a] - bounds.min[a]) / voxel).ceil().max(1.0) + 1.0);
+        let total: f64 = counts.iter().product();
+        if !(voxel > 0.0 && total.is_finite() && total <= MAX_VOXELS as f64) {
+            return Err(format!(
+                "a grid of {voxel} m voxels over {:.1} x {:.1} x {:.1} m would hold {total:.3e} \
+                 voxels, more than {MAX_VOXELS}: use a coarser --voxel or a smaller --margin",
+                bounds.max[0] - bounds.min[0],
+                bounds.max[1] - bounds.min[1],
+                bounds.max[2] - bounds.min[2],
+            ));
+        }
+        Ok(GridSpec {
             origin: bounds.min,
             voxel,
-            dims,
-        }
+            dims: counts.map(|c| c as u32),
+        })
     }
 
     pub fn voxel_count(&self) -> usize {
@@ -101,15 +112,8 @@ pub fn build(source: Source<'_>, params: BuildParams) -> Result<Built, String> {
         Source::Points(points) => union_bounds(points.iter().map(|&p| Bounds { min: p, max: p })),
     }
     .ok_or("the scene is empty")?;
-    let spec = GridSpec::covering(&bounds.expanded(params.margin), params.voxel);
+    let spec = GridSpec::covering(&bounds.expanded(params.margin), params.voxel)?;
     let voxels = spec.voxel_count();
-    if voxels > MAX_VOXELS {
-        return Err(format!(
-            "the grid would hold {voxels} voxels (dims {:?}), more than {MAX_VOXELS}: use a \
-             coarser --voxel or a smaller --margin",
-            spec.dims
-        ));
-    }
     let (values, signed, warnings) = match source {
         Source::Meshes(parts) => {
             let (field, warnings) = MeshField::new(parts)?;

@@ -6,7 +6,9 @@
 
 /// Decompresses `input` into exactly `expected_len` bytes.
 pub fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>, String> {
-    let mut out = Vec::with_capacity(expected_len);
+    // A header may promise any size: reserve no more than LZF could expand this input to
+    // (a 2-byte back reference yields at most 264 bytes), and let the data prove the rest.
+    let mut out = Vec::with_capacity(expected_len.min(input.len().saturating_mul(132)));
     let mut ip = 0;
     let truncated = || "the compressed data ends inside a block".to_string();
     while ip < input.len() {

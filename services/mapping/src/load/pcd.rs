@@ -73,7 +73,9 @@ pub fn parse(bytes: &[u8]) -> Result<Cloud, ParseError> {
         }
     };
     let record: usize = header.fields.iter().map(Field::bytes).sum();
-    let need = record * header.points;
+    let need = record
+        .checked_mul(header.points)
+        .ok_or_else(|| ParseError::new("POINTS times the record size overflows"))?;
     if raw.len() < need {
         return Err(ParseError::new(format!(
             "the data holds {} bytes, {} points of {record} bytes need {need}",
@@ -320,7 +322,11 @@ fn parse_compressed(header: &Header, body: &[u8], xyz: [usize; 3]) -> Result<Clo
     for (i, field) in header.fields.iter().enumerate() {
         plane_start[i] = planes;
         if field.name != "_" {
-            planes += field.bytes() * header.points;
+            planes = field
+                .bytes()
+                .checked_mul(header.points)
+                .and_then(|b| b.checked_add(planes))
+                .ok_or_else(|| ParseError::new("POINTS times the field sizes overflows"))?;
         }
     }
     if raw_len != planes {

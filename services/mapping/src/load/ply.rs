@@ -96,23 +96,32 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
-    fn next(&mut self, scalar: Scalar, what: &str) -> Result<f64, ParseError> {
+    /// The next value; `what` names it, and is only formatted for an error.
+    fn next(&mut self, scalar: Scalar, what: &dyn Fn() -> String) -> Result<f64, ParseError> {
         if self.format == Format::Ascii {
             let (token, line) = *self
                 .tokens
                 .get(self.at)
-                .ok_or_else(|| ParseError::new(format!("the file ends before {what}")))?;
+                .ok_or_else(|| ParseError::new(format!("the file ends before {}", what())))?;
             self.at += 1;
-            return token
-                .parse()
-                .map_err(|_| ParseError::at(line, format!("{what}: '{token}' is not a number")));
+            return token.parse().map_err(|_| {
+                ParseError::at(line, format!("{}: '{token}' is not a number", what()))
+            });
         }
         let b = self
             .bytes
             .get(self.at..self.at + scalar.size())
-            .ok_or_else(|| ParseError::new(format!("the file ends before {what}")))?;
+            .ok_or_else(|| ParseError::new(format!("the file ends before {}", what())))?;
         self.at += scalar.size();
         Ok(scalar.decode(b, self.format))
+    }
+
+    /// Values (ASCII tokens or bytes) not read yet: an upper bound on the elements left.
+    fn remaining(&self) -> usize {
+        match self.format {
+            Format::Ascii => self.tokens.len().saturating_sub(self.at),
+            _ => self.bytes.len().saturating_sub(self.at),
+        }
     }
 }
 
@@ -148,10 +157,20 @@ pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
             return Err(ParseError::new("the vertex element lacks x, y or z"));
         }
         has_faces |= is_face && element.count > 0;
+        if element.properties.is_empty() {
+            continue; // Holds no data, however many it counts.
+        }
+        // Every element takes at least one value: a count beyond what is left is a lie.
+        if element.count > reader.remaining() {
+            return Err(ParseError::new(format!(
+                "element {} counts {}, more than the file holds",
+                element.name, element.count
+            )));
+        }
         for index in 0..element.count {
             let mut p = [0.0; 3];
             for (k, property) in element.properties.iter().enumerate() {
-                let what = format!("{} {index} property '{}'", element.name, property.name);
+                let what = || format!("{} {index} property '{}'", element.name, property.name);
                 match property.list {
                     None => {
                         let v = reader.next(property.value, &what)?;
@@ -162,7 +181,10 @@ pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
                     Some(count_type) => {
                         let n = reader.next(count_type, &what)?;
                         if !(0.0..=1e6).contains(&n) {
-                            return Err(ParseError::new(format!("{what}: list of {n} entries")));
+                            return Err(ParseError::new(format!(
+                                "{}: list of {n} entries",
+                                what()
+                            )));
                         }
                         let mut polygon = Vec::with_capacity(n as usize);
                         for _ in 0..n as usize {
@@ -172,7 +194,7 @@ pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
                             matches!(property.name.as_str(), "vertex_indices" | "vertex_index");
                         if is_face && is_indices {
                             push_fan(&polygon, &mut triangles)
-                                .map_err(|m| ParseError::new(format!("{what}: {m}")))?;
+                                .map_err(|m| ParseError::new(format!("{}: {m}", what())))?;
                         }
                     }
                 }
