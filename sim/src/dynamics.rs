@@ -49,6 +49,21 @@ impl Params {
         [m - a[0], m - a[1], m - a[2], self.izz - a[3]]
     }
 
+    /// The vehicle as it really is when the model is off by `factor` (0.1 is 10 %): mass,
+    /// added mass and damping all scaled by 1 + factor, buoyancy and limits unchanged. The
+    /// sim's plant for model-mismatch runs, while the controller keeps the nominal model.
+    pub fn mismatched(&self, factor: f64) -> Params {
+        let k = 1.0 + factor;
+        Params {
+            mass: self.mass * k,
+            izz: self.izz * k,
+            added_mass: self.added_mass.map(|v| v * k),
+            linear_damping: self.linear_damping.map(|v| v * k),
+            quadratic_damping: self.quadratic_damping.map(|v| v * k),
+            ..*self
+        }
+    }
+
     /// Clamps a command to the thrust limits.
     pub fn saturate(&self, tau: [f64; 4]) -> [f64; 4] {
         let mut out = tau;
@@ -89,23 +104,45 @@ pub fn derivative(
     tau: &[f64; 4],
     external: &Vector3<f64>,
 ) -> VehicleState {
+    derivative_in_current(p, s, tau, external, &Vector3::zeros())
+}
+
+/// As [`derivative`], in water moving at `current` (world frame, m/s): damping acts on the
+/// velocity relative to the water, so a vehicle left alone drifts with the current.
+pub fn derivative_in_current(
+    p: &Params,
+    s: &VehicleState,
+    tau: &[f64; 4],
+    external: &Vector3<f64>,
+    current: &Vector3<f64>,
+) -> VehicleState {
     let [u, v, w, r] = [s.nu[0], s.nu[1], s.nu[2], s.nu[3]];
     let psi = s.eta[3];
     let (sin, cos) = psi.sin_cos();
+    // The current in the body frame, and the velocity through the water.
+    let current_body = [
+        cos * current.x + sin * current.y,
+        -sin * current.x + cos * current.y,
+        current.z,
+        0.0,
+    ];
     let eta_dot = Vector4::new(u * cos - v * sin, u * sin + v * cos, w, r);
 
     let m = p.mass;
     let [xa, ya, _, _] = p.added_mass;
-    // Coriolis and centripetal terms of rigid body and added mass, planar part.
+    // Coriolis and centripetal terms, planar part: the rigid body's on the velocity over
+    // ground, the added mass's (and the Munk moment) on the velocity through the water.
+    let (ur, vr) = (u - current_body[0], v - current_body[1]);
     let coriolis = [
-        -m * r * v + ya * r * v,
-        m * r * u - xa * r * u,
+        -m * r * v + ya * r * vr,
+        m * r * u - xa * r * ur,
         0.0,
-        (xa - ya) * u * v,
+        (xa - ya) * ur * vr,
     ];
     let nu = [u, v, w, r];
     let damping: [f64; 4] = std::array::from_fn(|i| {
-        -(p.linear_damping[i] + p.quadratic_damping[i] * nu[i].abs()) * nu[i]
+        let relative = nu[i] - current_body[i];
+        -(p.linear_damping[i] + p.quadratic_damping[i] * relative.abs()) * relative
     });
     // External world force into the body frame.
     let ext_body = [
@@ -153,14 +190,27 @@ pub fn step_unwrapped(
     external: &Vector3<f64>,
     dt: f64,
 ) -> VehicleState {
+    step_in_current(p, s, tau, external, &Vector3::zeros(), dt)
+}
+
+/// As [`step_unwrapped`], in water moving at `current` (world frame, m/s).
+pub fn step_in_current(
+    p: &Params,
+    s: &VehicleState,
+    tau: &[f64; 4],
+    external: &Vector3<f64>,
+    current: &Vector3<f64>,
+    dt: f64,
+) -> VehicleState {
     let add = |a: &VehicleState, k: &VehicleState, h: f64| VehicleState {
         eta: a.eta + k.eta * h,
         nu: a.nu + k.nu * h,
     };
-    let k1 = derivative(p, s, tau, external);
-    let k2 = derivative(p, &add(s, &k1, dt / 2.0), tau, external);
-    let k3 = derivative(p, &add(s, &k2, dt / 2.0), tau, external);
-    let k4 = derivative(p, &add(s, &k3, dt), tau, external);
+    let f = |s: &VehicleState| derivative_in_current(p, s, tau, external, current);
+    let k1 = f(s);
+    let k2 = f(&add(s, &k1, dt / 2.0));
+    let k3 = f(&add(s, &k2, dt / 2.0));
+    let k4 = f(&add(s, &k3, dt));
     VehicleState {
         eta: s.eta + (k1.eta + k2.eta * 2.0 + k3.eta * 2.0 + k4.eta) * (dt / 6.0),
         nu: s.nu + (k1.nu + k2.nu * 2.0 + k3.nu * 2.0 + k4.nu) * (dt / 6.0),

@@ -6,6 +6,8 @@ use nalgebra::Vector3;
 use react_mapping::sdf::SdfGrid;
 use react_tether::taut::{TautTether, TetherParams};
 
+use shared_types::rng::SplitMix64;
+
 use crate::camera::{CoverageModel, CoverageTally, Pose};
 use crate::dynamics::{self, Params, VehicleState};
 
@@ -79,7 +81,41 @@ pub struct StepReport {
     pub newly_seen: usize,
 }
 
+/// What the vehicle's model does not know: a constant current, and seeded random forces.
+#[derive(Debug, Clone)]
+pub struct Disturbance {
+    /// Water velocity, world frame (m/s).
+    pub current: Vector3<f64>,
+    /// Standard deviation of a random world-frame force, drawn anew each step (N).
+    pub force_sigma: f64,
+    rng: SplitMix64,
+}
+
+impl Disturbance {
+    pub fn new(current: Vector3<f64>, force_sigma: f64, seed: u64) -> Self {
+        Disturbance {
+            current,
+            force_sigma,
+            rng: SplitMix64::new(seed),
+        }
+    }
+
+    fn force(&mut self) -> Vector3<f64> {
+        if self.force_sigma <= 0.0 {
+            return Vector3::zeros();
+        }
+        let mut gaussian = || {
+            let u = self.rng.unit().max(1e-300);
+            let v = self.rng.unit();
+            (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        };
+        Vector3::new(gaussian(), gaussian(), gaussian()) * self.force_sigma
+    }
+}
+
 pub struct World {
+    /// The plant's parameters: those of the controller's model, or deliberately off from
+    /// them (model mismatch).
     pub params: Params,
     pub state: VehicleState,
     pub dt: f64,
@@ -87,6 +123,7 @@ pub struct World {
     pub tether: Option<PhysicalTether>,
     pub contact: Contact,
     pub coverage: Option<(CoverageModel, CoverageTally)>,
+    pub disturbance: Option<Disturbance>,
     /// Steps in which the vehicle touched the scene.
     pub collisions: u64,
     last: StepReport,
@@ -102,6 +139,7 @@ impl World {
             tether: None,
             contact: Contact::default(),
             coverage: None,
+            disturbance: None,
             collisions: 0,
             last: StepReport::default(),
         }
@@ -142,7 +180,23 @@ impl World {
         if report.collision {
             self.collisions += 1;
         }
-        self.state = dynamics::step(&self.params, &self.state, &tau, &external, self.dt);
+        let current = match &mut self.disturbance {
+            Some(d) => {
+                external += d.force();
+                d.current
+            }
+            None => Vector3::zeros(),
+        };
+        let mut next = dynamics::step_in_current(
+            &self.params,
+            &self.state,
+            &tau,
+            &external,
+            &current,
+            self.dt,
+        );
+        next.eta[3] = dynamics::wrap_angle(next.eta[3]);
+        self.state = next;
         if let (Some(tether), Some(map)) = (&mut self.tether, &self.map) {
             tether.model.update(&map.view(), self.state.position());
         }

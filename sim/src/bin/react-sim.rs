@@ -18,7 +18,7 @@ use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain};
 use react_mapping::scene::BUILTIN;
 use react_sim::camera::{Camera, CoverageModel, CoverageTally};
 use react_sim::dynamics::{Params, VehicleState};
-use react_sim::world::{PhysicalTether, World};
+use react_sim::world::{Disturbance, PhysicalTether, World};
 use react_tether::taut::TetherParams;
 use shared_types::service::{parse_vec3, run_main};
 use shared_types::topics::{
@@ -66,6 +66,17 @@ struct Args {
     /// Tether deployment point (m, NED); the start position if not given.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
     anchor: Option<[f64; 3]>,
+    /// A constant water current, world frame (m/s).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,0,0")]
+    current: [f64; 3],
+    /// Standard deviation of a random force on the vehicle each step (N), seeded by the
+    /// graph's seed.
+    #[arg(long, default_value_t = 0.0)]
+    disturbance: f64,
+    /// Model mismatch: the simulated vehicle's mass, added mass and damping are off from
+    /// the controller's model by this fraction (0.1 = 10 %).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    mismatch: f64,
     #[command(flatten)]
     camera: Camera,
     /// Let surfaces hide what lies behind them in the coverage (ray casts).
@@ -128,11 +139,30 @@ impl Sim {
 
 /// The world the arguments describe, checked before the bus is touched.
 fn world(args: &Args) -> Result<World, String> {
+    if !(args.mismatch > -0.9 && args.mismatch < 10.0) {
+        return Err(format!(
+            "--mismatch {}: must be between -0.9 and 10",
+            args.mismatch
+        ));
+    }
+    if !(args.disturbance.is_finite() && args.disturbance >= 0.0) {
+        return Err(format!(
+            "--disturbance {} N must not be negative",
+            args.disturbance
+        ));
+    }
     let mut world = World::new(
-        Params::BLUEROV2,
+        Params::BLUEROV2.mismatched(args.mismatch),
         VehicleState::at_rest(args.start, args.yaw),
         args.dt,
     );
+    if args.current != [0.0; 3] || args.disturbance > 0.0 {
+        world.disturbance = Some(Disturbance::new(
+            Vector3::from(args.current),
+            args.disturbance,
+            shared_types::namespace::seed_from_env(),
+        ));
+    }
     let Some(scene) = &args.scene else {
         if args.tether_length.is_some() {
             return Err("--tether-length needs --scene (the tether wraps around it)".into());
