@@ -1,6 +1,7 @@
 //! `react inspect`: what a recording holds.
 
 use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::Path;
 
 use serde::Serialize;
@@ -123,6 +124,7 @@ pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Stri
         .iter()
         .filter(|m| crate::graph::topic_matches(pattern, &m.topic))
         .take(limit.unwrap_or(usize::MAX));
+    let mut out = std::io::stdout().lock();
     for m in selected {
         let layout = loaded
             .layouts
@@ -130,10 +132,14 @@ pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Stri
             .ok_or_else(|| format!("{}: no layout schema for {}", path.display(), m.topic))?;
         let value = shared_types::layout::decode(layout, &m.data)
             .map_err(|e| format!("{}: {}: {e}", path.display(), m.topic))?;
-        println!(
-            "{}",
-            serde_json::json!({ "topic": m.topic, "log_time": m.log_time, "message": value })
-        );
+        let line =
+            serde_json::json!({ "topic": m.topic, "log_time": m.log_time, "message": value });
+        match writeln!(out, "{line}") {
+            Ok(()) => {}
+            // The reader went away (`react echo … | head`): nothing more to print.
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
+            Err(e) => return Err(format!("stdout: {e}")),
+        }
     }
     Ok(())
 }

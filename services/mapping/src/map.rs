@@ -108,6 +108,42 @@ pub struct Map {
     pub dropped_points: usize,
 }
 
+impl Map {
+    fn from_saved(saved: SavedMap) -> Map {
+        Map {
+            signed: saved.signed,
+            source: saved.source.clone(),
+            grid: saved.grid(),
+            cached: true,
+            build_seconds: 0.0,
+            warnings: Vec::new(),
+            dropped_points: 0,
+        }
+    }
+
+    fn from_built(built: crate::build::Built, source: &str, dropped_points: usize) -> Map {
+        Map {
+            signed: built.signed,
+            source: source.to_string(),
+            grid: built.grid,
+            cached: false,
+            build_seconds: built.build_seconds,
+            warnings: built.warnings,
+            dropped_points,
+        }
+    }
+
+    /// The level a scan's surface is extracted at: 0 for a signed map; an unsigned one has
+    /// no zero crossing, and half a voxel out gives a thin shell round the points.
+    fn surface_level(&self) -> f32 {
+        if self.signed {
+            0.0
+        } else {
+            0.5 * self.grid.voxel_size as f32
+        }
+    }
+}
+
 /// The key a build of `source` with `options` is saved under: the scene's content (a file's
 /// bytes, a built-in scene's name), the options and the builders' version.
 pub fn build_key(source: &MapSource, options: &BuildOptions) -> Result<u64, String> {
@@ -160,32 +196,15 @@ pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Resul
     options.check()?;
     let source = MapSource::parse(spec)?;
     if let MapSource::Saved(path) = &source {
-        let (_, saved) = cache::load(path)?;
-        return Ok(Map {
-            signed: saved.signed,
-            source: saved.source.clone(),
-            grid: saved.grid(),
-            cached: true,
-            build_seconds: 0.0,
-            warnings: Vec::new(),
-            dropped_points: 0,
-        });
+        return Ok(Map::from_saved(cache::load(path)?.1));
     }
     let key = build_key(&source, options)?;
-    if let Some(path) = reuse.filter(|p| p.exists()) {
-        let bytes_key = std::fs::read(path).ok().and_then(|b| cache::key_of(&b));
-        if bytes_key == Some(key) {
-            let (_, saved) = cache::load(path)?;
-            return Ok(Map {
-                signed: saved.signed,
-                source: saved.source.clone(),
-                grid: saved.grid(),
-                cached: true,
-                build_seconds: 0.0,
-                warnings: Vec::new(),
-                dropped_points: 0,
-            });
-        }
+    // A reuse file saved from other inputs, by another version, or damaged is rebuilt.
+    if let Some(path) = reuse.filter(|p| p.exists())
+        && let Ok((saved_key, saved)) = cache::load(path)
+        && saved_key == key
+    {
+        return Ok(Map::from_saved(saved));
     }
     let params = BuildParams {
         voxel: options.voxel,
@@ -198,15 +217,7 @@ pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Resul
             (build(Source::Points(&cloud.points), params)?, cloud.dropped)
         }
     };
-    let map = Map {
-        signed: built.signed,
-        source: spec.to_string(),
-        grid: built.grid,
-        cached: false,
-        build_seconds: built.build_seconds,
-        warnings: built.warnings,
-        dropped_points,
-    };
+    let map = Map::from_built(built, spec, dropped_points);
     if let Some(path) = reuse {
         let saved = SavedMap {
             source: map.source.clone(),
@@ -238,14 +249,7 @@ pub fn surface_mesh(spec: &str, options: &BuildOptions, map: &Map) -> Result<Tri
             }
             Ok(mesh)
         }
-        SceneGeometry::Points(_) => {
-            let iso = if map.signed {
-                0.0
-            } else {
-                0.5 * map.grid.voxel_size as f32
-            };
-            Ok(surface::extract(&map.grid, iso))
-        }
+        SceneGeometry::Points(_) => Ok(surface::extract(&map.grid, map.surface_level())),
     }
 }
 
@@ -278,24 +282,11 @@ pub fn coverage_surface(
                             margin: options.margin,
                         };
                         let grid = build(Source::Points(&cloud.points), params)?;
-                        built = Map {
-                            signed: grid.signed,
-                            source: String::new(),
-                            grid: grid.grid,
-                            cached: false,
-                            build_seconds: grid.build_seconds,
-                            warnings: grid.warnings,
-                            dropped_points: cloud.dropped,
-                        };
+                        built = Map::from_built(grid, "", cloud.dropped);
                         &built
                     }
                 };
-                let iso = if map.signed {
-                    0.0
-                } else {
-                    0.5 * map.grid.voxel_size as f32
-                };
-                Ok(surface::extract(&map.grid, iso).refined(max_edge))
+                Ok(surface::extract(&map.grid, map.surface_level()).refined(max_edge))
             }
         },
     }

@@ -117,6 +117,23 @@ fn pcd_drops_nan_points_and_reads_double_and_integer_fields() {
     assert_eq!(c.dropped, 1);
 }
 
+/// `points()` as PCL writes a `binary_compressed` cloud: the x, y and z planes one after
+/// another, LZF-compressed by the reference encoder, behind both sizes.
+fn compressed_pcd() -> Vec<u8> {
+    let mut planes = Vec::new();
+    for axis in 0..3 {
+        for p in points() {
+            planes.extend_from_slice(&(p[axis] as f32).to_le_bytes());
+        }
+    }
+    let packed = lzf::compress(&planes).unwrap();
+    let mut b = pcd_header("binary_compressed", "x y z", "4 4 4", "F F F", 500).into_bytes();
+    b.extend_from_slice(&(packed.len() as u32).to_le_bytes());
+    b.extend_from_slice(&(planes.len() as u32).to_le_bytes());
+    b.extend_from_slice(&packed);
+    b
+}
+
 fn ply_ascii(mesh: &TriangleMesh) -> String {
     let mut s = format!(
         "ply\nformat ascii 1.0\ncomment made by a test\nelement vertex {}\nproperty float x\n\
@@ -228,20 +245,7 @@ fn temp_file(name: &str, bytes: &[u8]) -> PathBuf {
 #[test]
 fn malformed_truncated_and_empty_files_are_refused_by_name() {
     let want = block();
-    let good_pcd = {
-        let mut planes = Vec::new();
-        for axis in 0..3 {
-            for p in points() {
-                planes.extend_from_slice(&(p[axis] as f32).to_le_bytes());
-            }
-        }
-        let packed = lzf::compress(&planes).unwrap();
-        let mut b = pcd_header("binary_compressed", "x y z", "4 4 4", "F F F", 500).into_bytes();
-        b.extend_from_slice(&(packed.len() as u32).to_le_bytes());
-        b.extend_from_slice(&(planes.len() as u32).to_le_bytes());
-        b.extend_from_slice(&packed);
-        b
-    };
+    let good_pcd = compressed_pcd();
     let good_ply = ply_binary(&want, false);
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![
         ("empty.pcd", vec![], "empty"),
@@ -347,17 +351,7 @@ fn the_transform_scales_then_offsets() {
 #[test]
 fn damaged_files_never_panic_a_parser() {
     let want = block();
-    let mut planes = Vec::new();
-    for axis in 0..3 {
-        for p in points() {
-            planes.extend_from_slice(&(p[axis] as f32).to_le_bytes());
-        }
-    }
-    let packed = lzf::compress(&planes).unwrap();
-    let mut pcd = pcd_header("binary_compressed", "x y z", "4 4 4", "F F F", 500).into_bytes();
-    pcd.extend_from_slice(&(packed.len() as u32).to_le_bytes());
-    pcd.extend_from_slice(&(planes.len() as u32).to_le_bytes());
-    pcd.extend_from_slice(&packed);
+    let pcd = compressed_pcd();
     let ascii_pcd =
         (pcd_header("ascii", "x y z", "4 4 4", "F F F", 2) + "1 2 3\n4 5 6\n").into_bytes();
     let mut obj = String::new();

@@ -63,6 +63,27 @@ impl fmt::Display for ParseError {
     }
 }
 
+/// The header line starting at byte `at` (line `number`), trimmed, and where the next line
+/// starts; `None` at the end of the bytes. PCD and PLY headers are text lines before data
+/// that may be binary.
+fn header_line(
+    bytes: &[u8],
+    at: usize,
+    number: usize,
+) -> Result<Option<(usize, &str)>, ParseError> {
+    if at >= bytes.len() {
+        return Ok(None);
+    }
+    let end = bytes[at..]
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(bytes.len(), |n| at + n);
+    let line = std::str::from_utf8(&bytes[at..end])
+        .map_err(|_| ParseError::at(number, "the header is not text"))?
+        .trim();
+    Ok(Some(((end + 1).min(bytes.len()), line)))
+}
+
 /// The scene file formats, by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {

@@ -1,6 +1,6 @@
 //! PCD point clouds as PCL writes them: `ascii`, `binary` and `binary_compressed` (LZF).
 
-use super::ParseError;
+use super::{ParseError, header_line};
 use crate::mesh::Cloud;
 
 /// One field of a PCD record, as its header declares it.
@@ -110,16 +110,9 @@ fn parse_header(bytes: &[u8]) -> Result<(Header, &[u8]), ParseError> {
     let mut width_height = (None, None);
     let mut at = 0;
     let mut line_number = 0;
-    while at < bytes.len() {
+    while let Some((next, line)) = header_line(bytes, at, line_number + 1)? {
         line_number += 1;
-        let end = bytes[at..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(bytes.len(), |n| at + n);
-        let line = std::str::from_utf8(&bytes[at..end])
-            .map_err(|_| ParseError::at(line_number, "the header is not text"))?
-            .trim();
-        at = (end + 1).min(bytes.len());
+        at = next;
         if line.is_empty() || line.starts_with('#') {
             continue;
         }

@@ -1,7 +1,7 @@
 //! PLY files, ASCII and binary (either byte order): a vertex element with `x`, `y`, `z` and,
 //! for meshes, a face element with a `vertex_indices` list (polygons are split into fans).
 
-use super::{Input, ParseError};
+use super::{Input, ParseError, header_line};
 use crate::mesh::TriangleMesh;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -240,16 +240,9 @@ fn parse_header(bytes: &[u8]) -> Result<Header, ParseError> {
     let mut elements: Vec<Element> = Vec::new();
     let mut at = 0;
     let mut line_number = 0;
-    while at < bytes.len() {
+    while let Some((next, line)) = header_line(bytes, at, line_number + 1)? {
         line_number += 1;
-        let end = bytes[at..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(bytes.len(), |n| at + n);
-        let line = std::str::from_utf8(&bytes[at..end])
-            .map_err(|_| ParseError::at(line_number, "the header is not text"))?
-            .trim();
-        at = (end + 1).min(bytes.len());
+        at = next;
         let words: Vec<&str> = line.split_whitespace().collect();
         let bad = |m: String| ParseError::at(line_number, m);
         if line_number == 1 {
