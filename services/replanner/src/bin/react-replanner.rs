@@ -194,6 +194,8 @@ fn main() -> ExitCode {
                     tracing::info!(
                         pivot = ?recovery.pivot,
                         soft_limit = recovery.soft_limit,
+                        pivots_tried = recovery.evaluated,
+                        vertices = tether.vertices().len(),
                         predicted = recovery.predicted_length,
                         tether = message.length,
                         ms = planning_time_ns as f64 * 1e-6,
