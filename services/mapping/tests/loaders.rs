@@ -134,6 +134,21 @@ fn compressed_pcd() -> Vec<u8> {
     b
 }
 
+/// `mesh` as a binary STL, written by `stl_io` (a triangle soup: every corner repeated).
+fn stl_bytes(mesh: &TriangleMesh) -> Vec<u8> {
+    let triangles: Vec<stl_io::Triangle> = (0..mesh.triangles.len())
+        .map(|t| stl_io::Triangle {
+            normal: stl_io::Normal::new([0.0; 3]),
+            vertices: mesh
+                .corners(t)
+                .map(|c| stl_io::Vertex::new(c.map(|v| v as f32))),
+        })
+        .collect();
+    let mut stl = Vec::new();
+    stl_io::write_stl(&mut stl, triangles.iter()).unwrap();
+    stl
+}
+
 fn ply_ascii(mesh: &TriangleMesh) -> String {
     let mut s = format!(
         "ply\nformat ascii 1.0\ncomment made by a test\nelement vertex {}\nproperty float x\n\
@@ -217,16 +232,7 @@ fn obj_and_stl_meshes_come_back_closed() {
     let got = mesh(parse(Format::Obj, obj.as_bytes()).unwrap());
     assert_eq!(corners(&got), corners(&want));
 
-    let triangles: Vec<stl_io::Triangle> = (0..want.triangles.len())
-        .map(|t| stl_io::Triangle {
-            normal: stl_io::Normal::new([0.0; 3]),
-            vertices: want
-                .corners(t)
-                .map(|c| stl_io::Vertex::new(c.map(|v| v as f32))),
-        })
-        .collect();
-    let mut stl = Vec::new();
-    stl_io::write_stl(&mut stl, triangles.iter()).unwrap();
+    let stl = stl_bytes(&want);
     let got = mesh(parse(Format::Stl, &stl).unwrap());
     assert_eq!(got.triangles.len(), 12);
     let volume = closed_and_outward(&got).unwrap();
@@ -361,16 +367,7 @@ fn damaged_files_never_panic_a_parser() {
     for t in &want.triangles {
         obj += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
     }
-    let triangles: Vec<stl_io::Triangle> = (0..want.triangles.len())
-        .map(|t| stl_io::Triangle {
-            normal: stl_io::Normal::new([0.0; 3]),
-            vertices: want
-                .corners(t)
-                .map(|c| stl_io::Vertex::new(c.map(|v| v as f32))),
-        })
-        .collect();
-    let mut stl = Vec::new();
-    stl_io::write_stl(&mut stl, triangles.iter()).unwrap();
+    let stl = stl_bytes(&want);
     let samples: Vec<(Format, Vec<u8>)> = vec![
         (Format::Pcd, pcd),
         (Format::Pcd, ascii_pcd),

@@ -49,6 +49,17 @@ struct Header {
     data_line: usize,
 }
 
+/// Where each of a run of consecutive blocks of the given sizes starts.
+fn starts(sizes: impl Iterator<Item = usize>) -> Vec<usize> {
+    sizes
+        .scan(0, |at, size| {
+            let start = *at;
+            *at += size;
+            Some(start)
+        })
+        .collect()
+}
+
 /// Parses a whole PCD file.
 pub fn parse(bytes: &[u8]) -> Result<Cloud, ParseError> {
     let (header, body) = parse_header(bytes)?;
@@ -83,15 +94,7 @@ pub fn parse(bytes: &[u8]) -> Result<Cloud, ParseError> {
             header.points
         )));
     }
-    let offsets: Vec<usize> = header
-        .fields
-        .iter()
-        .scan(0, |at, f| {
-            let start = *at;
-            *at += f.bytes();
-            Some(start)
-        })
-        .collect();
+    let offsets = starts(header.fields.iter().map(Field::bytes));
     let mut cloud = Cloud::default();
     for i in 0..header.points {
         let rec = &raw[i * record..(i + 1) * record];
@@ -249,15 +252,7 @@ fn parse_ascii(header: &Header, body: &[u8], xyz: [usize; 3]) -> Result<Cloud, P
     let text = std::str::from_utf8(body)
         .map_err(|_| ParseError::at(header.data_line + 1, "ascii data is not text"))?;
     // Element index of each field's first value within a row.
-    let starts: Vec<usize> = header
-        .fields
-        .iter()
-        .scan(0, |at, f| {
-            let start = *at;
-            *at += f.count;
-            Some(start)
-        })
-        .collect();
+    let starts = starts(header.fields.iter().map(|f| f.count));
     let row_len: usize = header.fields.iter().map(|f| f.count).sum();
     let mut cloud = Cloud::default();
     let mut rows = 0;
