@@ -82,6 +82,7 @@ fn the_python_coverage_source_drives_the_mission_with_exactly_its_plan() {
         axis_end: [1.5, 0.0, 1.5],
         radius: 1.0,
         turns: 2.0,
+        pitch: None,
         points_per_turn: 8,
         turn: react_coverage::helix::Turn::Clockwise,
     };

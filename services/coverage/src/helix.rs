@@ -24,6 +24,10 @@ pub struct Helix {
     pub radius: f64,
     #[arg(long, default_value_t = 2.0)]
     pub turns: f64,
+    /// Advance along the axis per turn (m). Unset, the turns spread over the whole axis;
+    /// set, the helix starts at the axis start and the axis end gives only the direction.
+    #[arg(long)]
+    pub pitch: Option<f64>,
     #[arg(long, default_value_t = 8)]
     pub points_per_turn: usize,
     #[arg(long, value_enum, default_value_t = Turn::Clockwise)]
@@ -48,6 +52,11 @@ pub fn waypoints(helix: &Helix) -> Result<Vec<Waypoint>, String> {
         return Err("helix: at least 3 points per turn are needed".into());
     }
     let along = axis / length;
+    let axis = match helix.pitch {
+        Some(pitch) if pitch > 0.0 && pitch.is_finite() => along * pitch * helix.turns,
+        Some(pitch) => return Err(format!("helix: pitch {pitch} must be positive")),
+        None => axis,
+    };
     // A unit vector across the axis, preferring "up" (-z in NED) so the helix starts above.
     let up = Vector3::new(0.0, 0.0, -1.0);
     let u = {
@@ -98,6 +107,7 @@ mod tests {
             axis_end: [1.5, 0.0, 1.5],
             radius: 1.0,
             turns: 3.0,
+            pitch: None,
             points_per_turn: 12,
             turn,
         }
@@ -156,5 +166,20 @@ mod tests {
         let mut h = pipe_helix(Turn::Clockwise);
         h.radius = f64::NAN;
         assert!(waypoints(&h).is_err());
+        let mut h = pipe_helix(Turn::Clockwise);
+        h.pitch = Some(0.0);
+        assert!(waypoints(&h).unwrap_err().contains("pitch"));
+    }
+
+    #[test]
+    fn a_pitch_sets_the_advance_per_turn_from_the_axis_start() {
+        let mut h = pipe_helix(Turn::Clockwise);
+        h.pitch = Some(0.4);
+        let points = waypoints(&h).unwrap();
+        // Three turns of 12 points: one turn on, the helix is 0.4 m further along x.
+        for (a, b) in points.iter().zip(&points[12..]) {
+            assert!((b.position[0] - a.position[0] - 0.4).abs() < 1e-12);
+        }
+        assert!((points.last().unwrap().position[0] - (-1.5 + 1.2)).abs() < 1e-12);
     }
 }
