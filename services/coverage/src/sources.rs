@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain};
+use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
 use shared_types::Waypoint;
 use shared_types::service::parse_vec3;
 
@@ -112,13 +112,10 @@ pub fn plan(args: &PlanArgs) -> Result<SourcePlan, String> {
                 scale: args.scale,
                 offset: args.offset,
             };
-            let map = obtain(&args.scene, &options, None).map_err(|e| format!("--scene {e}"))?;
-            let surface = coverage_surface(
-                &MapSource::parse(&args.scene)?,
-                &options,
-                Some(&map),
-                args.resolution,
-            )?;
+            let source = MapSource::parse(&args.scene).map_err(|e| format!("--scene {e}"))?;
+            let map = obtain_from(&source, &args.scene, &options, None)
+                .map_err(|e| format!("--scene {e}"))?;
+            let surface = coverage_surface(&source, &options, Some(&map), args.resolution)?;
             let field = map.grid.view();
             let plan = viewpoints::plan(&surface, &field, args.home, &args.viewpoints)?;
             let details = serde_json::json!({

@@ -64,11 +64,12 @@ impl BuildOptions {
     }
 }
 
-/// What a map spec names: `scene:NAME`, a scene file, or a saved map.
+/// What a map spec names: `scene:NAME`, a scene file (read once, here: its bytes are both
+/// hashed for the build key and parsed), or a saved map.
 #[derive(Debug, Clone)]
 pub enum MapSource {
     Scene(String),
-    File(PathBuf),
+    File { path: PathBuf, bytes: Vec<u8> },
     Saved(PathBuf),
 }
 
@@ -89,7 +90,8 @@ impl MapSource {
             ));
         }
         load::Format::of(&path)?;
-        Ok(MapSource::File(path))
+        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(MapSource::File { path, bytes })
     }
 }
 
@@ -153,9 +155,8 @@ pub fn build_key(source: &MapSource, options: &BuildOptions) -> Result<u64, Stri
         MapSource::Scene(name) => {
             h.bytes(b"scene").bytes(name.as_bytes());
         }
-        MapSource::File(path) => {
-            let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            h.bytes(b"file").bytes(&bytes);
+        MapSource::File { bytes, .. } => {
+            h.bytes(b"file").bytes(bytes);
         }
         MapSource::Saved(path) => {
             return Err(format!("{}: a saved map is not rebuilt", path.display()));
@@ -179,10 +180,12 @@ pub enum SceneGeometry {
 pub fn scene_geometry(source: &MapSource, options: &BuildOptions) -> Result<SceneGeometry, String> {
     match source {
         MapSource::Scene(name) => Ok(SceneGeometry::Meshes(Scene::builtin(name)?.parts)),
-        MapSource::File(path) => match load::load(path, &options.transform())? {
-            Input::Mesh(m) => Ok(SceneGeometry::Meshes(vec![m])),
-            Input::Cloud(c) => Ok(SceneGeometry::Points(c)),
-        },
+        MapSource::File { path, bytes } => {
+            match load::load_bytes(path, bytes, &options.transform())? {
+                Input::Mesh(m) => Ok(SceneGeometry::Meshes(vec![m])),
+                Input::Cloud(c) => Ok(SceneGeometry::Points(c)),
+            }
+        }
         MapSource::Saved(path) => Err(format!(
             "{}: a saved map holds a grid, not the scene's geometry",
             path.display()
@@ -193,12 +196,21 @@ pub fn scene_geometry(source: &MapSource, options: &BuildOptions) -> Result<Scen
 /// The map for `spec`: read from a saved map, read back from `reuse` when that file was
 /// saved under the same build key, or built (and then saved to `reuse`, if given).
 pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Result<Map, String> {
+    obtain_from(&MapSource::parse(spec)?, spec, options, reuse)
+}
+
+/// As [`obtain`], for a source already parsed (its file read once for every use).
+pub fn obtain_from(
+    source: &MapSource,
+    spec: &str,
+    options: &BuildOptions,
+    reuse: Option<&Path>,
+) -> Result<Map, String> {
     options.check()?;
-    let source = MapSource::parse(spec)?;
-    if let MapSource::Saved(path) = &source {
+    if let MapSource::Saved(path) = source {
         return Ok(Map::from_saved(cache::load(path)?.1));
     }
-    let key = build_key(&source, options)?;
+    let key = build_key(source, options)?;
     // A reuse file saved from other inputs, by another version, or damaged is rebuilt.
     if let Some(path) = reuse.filter(|p| p.exists())
         && let Ok((saved_key, saved)) = cache::load(path)
@@ -210,7 +222,7 @@ pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Resul
         voxel: options.voxel,
         margin: options.margin,
     };
-    let geometry = scene_geometry(&source, options)?;
+    let geometry = scene_geometry(source, options)?;
     let (built, dropped_points) = match &geometry {
         SceneGeometry::Meshes(parts) => (build(Source::Meshes(parts), params)?, 0),
         SceneGeometry::Points(cloud) => {
@@ -233,9 +245,12 @@ pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Resul
 }
 
 /// Where a build is cached in `dir`: one file per build key.
-pub fn cache_path(dir: &Path, spec: &str, options: &BuildOptions) -> Result<PathBuf, String> {
-    let source = MapSource::parse(spec)?;
-    Ok(dir.join(format!("{:016x}.sdf", build_key(&source, options)?)))
+pub fn cache_path(
+    dir: &Path,
+    source: &MapSource,
+    options: &BuildOptions,
+) -> Result<PathBuf, String> {
+    Ok(dir.join(format!("{:016x}.sdf", build_key(source, options)?)))
 }
 
 /// The scene's surface as triangles: a mesh scene's own, or one extracted from the map of a

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use nalgebra::Vector3;
-use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain};
+use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
 use react_mapping::scene::BUILTIN;
 use react_sim::camera::{Camera, CoverageModel, CoverageTally};
 use react_sim::dynamics::{Params, VehicleState};
@@ -181,8 +181,8 @@ fn world(args: &Args) -> Result<World, String> {
         offset: args.offset,
     };
     let scene_error = |e: String| format!("--scene '{scene}': {e}");
-    let map = obtain(&spec, &options, None).map_err(scene_error)?;
     let source = MapSource::parse(&spec).map_err(scene_error)?;
+    let map = obtain_from(&source, &spec, &options, None).map_err(scene_error)?;
     let surface = coverage_surface(&source, &options, Some(&map), 0.1).map_err(scene_error)?;
     let model = CoverageModel::new(&surface, args.camera, !args.no_occlusion)?;
     let tally = CoverageTally::new(&model);

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use react_mapping::build::add_points;
-use react_mapping::map::{BuildOptions, cache_path, obtain};
+use react_mapping::map::{BuildOptions, MapSource, cache_path, obtain_from};
 use react_mapping::scene::BUILTIN;
 use shared_types::service::run_main;
 use shared_types::topics::MAP_POINTS;
@@ -39,14 +39,16 @@ fn main() -> ExitCode {
             args.scene.clone()
         };
         let scene_error = |e: String| format!("--scene '{}': {e}", args.scene);
+        let source = MapSource::parse(&spec).map_err(scene_error)?;
         let reuse = match &args.cache {
             Some(dir) => {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-                Some(cache_path(dir, &spec, &args.options).map_err(scene_error)?)
+                Some(cache_path(dir, &source, &args.options).map_err(scene_error)?)
             }
             None => None,
         };
-        let map = obtain(&spec, &args.options, reuse.as_deref()).map_err(scene_error)?;
+        let map =
+            obtain_from(&source, &spec, &args.options, reuse.as_deref()).map_err(scene_error)?;
         for warning in &map.warnings {
             tracing::warn!("{spec}: {warning}");
         }

@@ -138,9 +138,14 @@ pub fn parse(format: Format, bytes: &[u8]) -> Result<Input, ParseError> {
 
 /// Reads a scene file and places it in the world.
 pub fn load(path: &Path, transform: &Transform) -> Result<Input, String> {
-    let format = Format::of(path)?;
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut input = parse(format, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    load_bytes(path, &bytes, transform)
+}
+
+/// As [`load`], for a file already read (`bytes` are `path`'s, named in errors).
+pub fn load_bytes(path: &Path, bytes: &[u8], transform: &Transform) -> Result<Input, String> {
+    let format = Format::of(path)?;
+    let mut input = parse(format, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     input.transform(transform);
     Ok(input)
 }
