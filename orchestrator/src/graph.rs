@@ -176,6 +176,17 @@ pub fn source_text(path: &Path) -> Result<(PathBuf, String), String> {
     Ok((path.to_path_buf(), source))
 }
 
+/// The arguments of the first node of graph text `source` that runs `program`, without
+/// resolving commands: for tools that read back how a recorded run was configured.
+pub fn node_args(source: &str, program: &str) -> Result<Option<Vec<String>>, String> {
+    let raw: RawGraph = toml::from_str(source).map_err(|e| format!("graph: {}", e.message()))?;
+    Ok(raw
+        .nodes
+        .into_iter()
+        .find(|n| Path::new(&n.run).file_name() == Some(std::ffi::OsStr::new(program)))
+        .map(|n| n.args))
+}
+
 /// Reads, parses and validates a graph file. `sibling_dir` is where `react` itself lives: a
 /// bare command is looked up there first, then on `PATH`.
 pub fn load(path: &Path, sibling_dir: &Path) -> Result<Graph, String> {

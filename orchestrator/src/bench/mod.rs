@@ -7,6 +7,7 @@ mod latency;
 mod mission;
 mod path;
 mod recovery;
+mod replay_recovery;
 mod sdf;
 mod sim;
 mod tether;
@@ -53,6 +54,12 @@ pub enum BenchCommand {
     },
     /// The replanner's latency over the recovery events of a long pipe mission.
     Recovery {
+        /// Replay the recovery events of this recording instead of flying a new mission.
+        #[arg(long)]
+        from: Option<std::path::PathBuf>,
+        /// Times each recorded search is repeated in-process (its median is reported).
+        #[arg(long, default_value_t = 15)]
+        repeats: usize,
         #[arg(long)]
         json: bool,
     },
@@ -91,7 +98,11 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
         BenchCommand::Tether { json } => tether::run(json),
         BenchCommand::Path { json } => path::run(json),
         BenchCommand::Sim { json } => sim::run(json),
-        BenchCommand::Recovery { json } => recovery::run(json),
+        BenchCommand::Recovery {
+            from,
+            repeats,
+            json,
+        } => recovery::run(from.as_deref(), repeats, json),
         BenchCommand::Coverage { repeats, json } => coverage::run(repeats.max(1), json),
         BenchCommand::Sdf {
             scan,

@@ -1,7 +1,10 @@
 //! Planning for the REACT graph: shortest paths with clearance, the disentanglement search
 //! and the planner state machine. No IPC here; `react-replanner` publishes what they decide.
 
+pub mod lattice;
+pub mod paths_to;
 pub mod planner;
 pub mod recovery;
 pub mod refine;
+pub mod settings;
 pub mod shortest;

@@ -18,8 +18,9 @@ use react_tether::taut::TautTether;
 /// Newton steps that move a tether bend out to a path's larger clearance.
 pub const PUSH_STEPS: usize = 8;
 
+use crate::paths_to::PathsTo;
 use crate::refine::{RefineParams, refine};
-use crate::shortest::{PathError, shortest_path};
+use crate::shortest::PathError;
 
 /// The outcome of one search.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,6 +47,7 @@ pub fn search(
 ) -> Result<Recovery, PathError> {
     let vertices = tether.vertices();
     let vehicle = tether.vehicle();
+    let mut paths = PathsTo::new(field, waypoint, clearance)?;
     // Bends from the vehicle back, then the anchor.
     let pivots = (0..vertices.len() - 1).rev();
     let mut evaluated = 0;
@@ -53,32 +55,40 @@ pub fn search(
         evaluated += 1;
         // A bend lies on the tether's clearance surface; the vehicle's path may want more.
         let from = push_out(field, vertices[pivot], clearance, PUSH_STEPS);
-        let onward = match shortest_path(field, from, waypoint, clearance) {
-            Ok(path) => path,
-            Err(e @ PathError::GoalInCollision { .. }) => return Err(e),
+        let Ok(onward) = paths.rough_from(from) else {
             // No way on from this pivot: try the next one back.
-            Err(_) => continue,
+            continue;
         };
         // Back along the tether to the pivot, then on to the waypoint.
-        let mut path: Vec<Vector3<f64>> = vertices[pivot + 1..vertices.len() - 1]
+        let retrace: Vec<Vector3<f64>> = vertices[pivot + 1..vertices.len() - 1]
             .iter()
             .rev()
             .map(|v| push_out(field, *v, clearance, PUSH_STEPS))
             .collect();
-        path.extend(onward);
-        let end = tether.simulate(field, &path);
-        if end.length() <= l_max {
-            path.insert(0, vehicle);
-            return Ok(Recovery {
-                pivot: Some(pivot),
-                path,
-                predicted_length: end.length(),
-                soft_limit: false,
-                evaluated,
-            });
+        let candidate = [retrace.as_slice(), &onward].concat();
+        let end = tether.simulate(field, &candidate);
+        if end.length() > l_max {
+            continue;
         }
+        // The rough path judged the pivot; the taut one is shorter to fly, and is kept if the
+        // tether still ends within L_max along it.
+        let taut = [retrace.as_slice(), &paths.taut(onward)].concat();
+        let taut_end = tether.simulate(field, &taut);
+        let (path, predicted_length) = if taut_end.length() <= l_max {
+            (taut, taut_end.length())
+        } else {
+            (candidate, end.length())
+        };
+        return Ok(Recovery {
+            pivot: Some(pivot),
+            path: [&[vehicle], path.as_slice()].concat(),
+            predicted_length,
+            soft_limit: false,
+            evaluated,
+        });
     }
-    let path = shortest_path(field, vehicle, waypoint, clearance)?;
+    let rough = paths.rough_from(vehicle)?;
+    let path = paths.taut(rough);
     let predicted_length = tether.simulate(field, &path[1..]).length();
     Ok(Recovery {
         pivot: None,

@@ -1,13 +1,21 @@
 //! Shortest paths through free space that keep a clearance, on the SDF.
 //!
 //! A* on a lattice over the map (26-connected, spacing three voxels, Euclidean heuristic) finds
-//! the way round the obstacles; the lattice path is then pulled taut with the tether model —
-//! a shortest path with clearance *is* a taut string — which makes it any-angle and hugs the
-//! clearance surface as the exact optimum does, instead of following the lattice.
+//! the way round the obstacles, and string pulling (each point joined to the farthest one it
+//! sees) makes it any-angle: the *rough* path. Pulling that taut with the tether model — a
+//! shortest path with clearance *is* a taut string — makes it hug the clearance surface as
+//! the exact optimum does.
+//!
+//! The lattice is in [`crate::lattice`]; many starts to one goal, as Algorithm 3's pivots
+//! ask, are served by [`crate::paths_to::PathsTo`], which judges candidates on rough paths
+//! (the tether simulated along one ends where it would along the taut one: it pulls itself
+//! taut) and pulls only the chosen one taut.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{DistanceField, SdfRef, line_of_sight};
+use react_mapping::sdf::{DistanceField, SdfRef};
 use react_tether::taut::{TautTether, TetherParams};
+
+use crate::lattice::Lattice;
 
 /// Why there is no path.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,118 +52,87 @@ impl std::fmt::Display for PathError {
 
 impl std::error::Error for PathError {}
 
-/// Lattice spacing in voxels: coarse enough to search fast. Nodes and edge midpoints must keep
-/// the clearance, so a passage narrower than the clearance zone plus about one lattice step
-/// (15 cm at 5 cm voxels) can be missed and reported unreachable: conservative, never unsafe.
-const LATTICE_VOXELS: f64 = 3.0;
-/// Passes that pull the lattice path taut.
+/// Passes that pull a rough path taut.
 const SMOOTHING_PASSES: usize = 30;
 
-/// The shortest path from `start` to `goal` keeping `clearance` from every surface.
+/// The shortest path from `start` to `goal` keeping `clearance` from every surface. For many
+/// starts to one goal, [`crate::paths_to::PathsTo`] shares the work.
 pub fn shortest_path(
     field: &SdfRef,
     start: Vector3<f64>,
     goal: Vector3<f64>,
     clearance: f64,
 ) -> Result<Vec<Vector3<f64>>, PathError> {
-    let bounds = field.bounds();
-    for point in [start, goal] {
-        if (0..3).any(|a| point[a] < bounds.min[a] || point[a] > bounds.max[a]) {
-            return Err(PathError::OutsideMap { point });
-        }
-    }
-    let tolerance = field.resolution() * 0.25;
-    let (ds, dg) = (field.distance(start), field.distance(goal));
-    if ds < clearance - tolerance {
-        return Err(PathError::StartInCollision {
-            start,
-            distance: ds,
-        });
-    }
-    if dg < clearance - tolerance {
-        return Err(PathError::GoalInCollision { goal, distance: dg });
-    }
-    if line_of_sight(field, start, goal, clearance - tolerance, 2.0 * tolerance) {
+    let lattice = Lattice::new(field, clearance);
+    lattice.check_start(start)?;
+    lattice.check_goal(goal)?;
+    if lattice.sees(start, goal) {
         return Ok(vec![start, goal]);
     }
-
-    let h = field.resolution() * LATTICE_VOXELS;
-    let origin = Vector3::from(bounds.min);
-    let size = [0, 1, 2].map(|a| ((bounds.max[a] - bounds.min[a]) / h).floor() as i32);
-    let at = |n: (i32, i32, i32)| origin + Vector3::new(n.0 as f64, n.1 as f64, n.2 as f64) * h;
-    let free = |n: (i32, i32, i32)| {
-        n.0 >= 0
-            && n.1 >= 0
-            && n.2 >= 0
-            && n.0 <= size[0]
-            && n.1 <= size[1]
-            && n.2 <= size[2]
-            && field.distance(at(n)) >= clearance
-    };
-    // The lattice nodes nearest the ends that see them.
-    let nearest = |p: Vector3<f64>| {
-        let base = (p - origin) / h;
-        let (bx, by, bz) = (
-            base.x.floor() as i32,
-            base.y.floor() as i32,
-            base.z.floor() as i32,
-        );
-        let mut best: Option<((i32, i32, i32), f64)> = None;
-        for dx in -1..=2 {
-            for dy in -1..=2 {
-                for dz in -1..=2 {
-                    let n = (bx + dx, by + dy, bz + dz);
-                    let d = (at(n) - p).norm();
-                    if free(n)
-                        && best.is_none_or(|(_, b)| d < b)
-                        && line_of_sight(field, p, at(n), clearance - tolerance, 2.0 * tolerance)
-                    {
-                        best = Some((n, d));
-                    }
-                }
-            }
-        }
-        best.map(|(n, _)| n)
-    };
-    let from = nearest(start).ok_or(PathError::Unreachable)?;
-    let to = nearest(goal).ok_or(PathError::Unreachable)?;
-    let goal_point = at(to);
-    // Costs in micrometres: pathfinding wants an integer, totally ordered cost.
-    let cost = |a: Vector3<f64>, b: Vector3<f64>| ((a - b).norm() * 1e6) as u64;
+    let from = lattice.nearest(start).ok_or(PathError::Unreachable)?;
+    let to = lattice.nearest(goal).ok_or(PathError::Unreachable)?;
+    let goal_point = lattice.at(to);
     let (lattice_path, _) = pathfinding::directed::astar::astar(
         &from,
         |&n| {
-            let here = at(n);
             let mut next = Vec::with_capacity(26);
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        let m = (n.0 + dx, n.1 + dy, n.2 + dz);
-                        if m != n && free(m) && field.distance((here + at(m)) * 0.5) >= clearance {
-                            next.push((m, cost(here, at(m))));
-                        }
-                    }
-                }
-            }
+            lattice.for_each_neighbour(n, |m, length| next.push((m, micrometres(length))));
             next
         },
-        |&n| cost(at(n), goal_point),
+        |&n| micrometres((lattice.at(n) - goal_point).norm()),
         |&n| n == to,
     )
     .ok_or(PathError::Unreachable)?;
-
     let mut points = Vec::with_capacity(lattice_path.len() + 2);
     points.push(start);
-    points.extend(lattice_path.into_iter().map(at));
+    points.extend(lattice_path.into_iter().map(|n| lattice.at(n)));
     points.push(goal);
-    // Pull it taut: the tether model keeps the clearance and slides along surfaces.
+    let rough = pull_strings(&points, |a, b| lattice.sees(a, b));
+    Ok(pull_taut(&lattice, rough))
+}
+
+/// Costs in micrometres: pathfinding wants an integer, totally ordered cost.
+fn micrometres(length: f64) -> u64 {
+    (length * 1e6) as u64
+}
+
+/// `path` pulled taut with the tether model, which keeps the clearance and slides the bends
+/// onto the clearance surface; the ends stay where they are.
+pub(crate) fn pull_taut(lattice: &Lattice, path: Vec<Vector3<f64>>) -> Vec<Vector3<f64>> {
     let params = TetherParams {
-        clearance,
-        delta: field.resolution(),
+        clearance: lattice.clearance,
+        delta: lattice.field.resolution(),
     };
-    let mut taut = TautTether::from_vertices(points, params).ok_or(PathError::Unreachable)?;
-    taut.settle(field, SMOOTHING_PASSES);
-    Ok(taut.vertices().to_vec())
+    match TautTether::from_vertices(path.clone(), params) {
+        Some(mut taut) => {
+            taut.settle(lattice.field, SMOOTHING_PASSES);
+            taut.vertices().to_vec()
+        }
+        None => path,
+    }
+}
+
+/// String pulling: each kept point joined to the farthest later point it sees, so that the
+/// path cuts every corner the free space allows. The ends are kept.
+pub(crate) fn pull_strings(
+    points: &[Vector3<f64>],
+    sees: impl Fn(Vector3<f64>, Vector3<f64>) -> bool,
+) -> Vec<Vector3<f64>> {
+    let Some(&first) = points.first() else {
+        return Vec::new();
+    };
+    let mut kept = vec![first];
+    let mut anchor = first;
+    for j in 1..points.len().saturating_sub(1) {
+        if !sees(anchor, points[j + 1]) {
+            anchor = points[j];
+            kept.push(anchor);
+        }
+    }
+    if points.len() > 1 {
+        kept.push(points[points.len() - 1]);
+    }
+    kept
 }
 
 /// Length of a polyline (m).

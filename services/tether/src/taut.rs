@@ -321,6 +321,31 @@ impl TautTether {
         v
     }
 
+    /// The tether a `tether/path` message carries, as vertices: its anchor, its bends and its
+    /// vehicle end (the inverse of [`TautTether::fill`], to single precision). Counts beyond
+    /// the arrays and bend indices off the node range are ignored; `None` under two nodes.
+    pub fn from_message(message: &TetherPath, params: TetherParams) -> Option<Self> {
+        let count = (message.node_count as usize).min(message.nodes.len());
+        if count < 2 {
+            return None;
+        }
+        let node = |i: usize| {
+            let [x, y, z] = message.nodes[i];
+            Vector3::new(x as f64, y as f64, z as f64)
+        };
+        let contacts = (message.contact_count as usize).min(message.contacts.len());
+        let mut vertices = vec![node(0)];
+        vertices.extend(
+            message.contacts[..contacts]
+                .iter()
+                .map(|&c| c as usize)
+                .filter(|&c| c > 0 && c < count - 1)
+                .map(node),
+        );
+        vertices.push(node(count - 1));
+        Self::from_vertices(vertices, params)
+    }
+
     /// Fills a `tether/path` message: nodes every δ along the tether (the anchor first, the
     /// vehicle last; cut at the capacity), the bends, the length and the winding.
     pub fn fill(&self, out: &mut TetherPath) {

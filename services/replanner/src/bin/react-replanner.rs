@@ -8,81 +8,27 @@ use std::time::Instant;
 use clap::Parser;
 use nalgebra::Vector3;
 use react_mapping::sdf::SdfRef;
-use react_replanner::planner::{Planner, PlannerConfig, PlannerKind};
-use react_replanner::refine::RefineParams;
-use react_tether::taut::{TautTether, TetherParams};
-use shared_types::service::{require_positive, run_main};
+use react_replanner::planner::Planner;
+use react_replanner::settings::PlannerArgs;
+use react_tether::taut::TautTether;
+use shared_types::service::run_main;
 use shared_types::topics::{
     MISSION_STATUS, MISSION_WAYPOINTS, PLANNER_RECOVERY_PATH, PLANNER_REFERENCE, ROV_STATE,
     TETHER_PATH,
 };
-use shared_types::{Bus, Flow, MAX_RECOVERY_POINTS, MissionStatus, RovState, Stamp, TetherPath};
+use shared_types::{Bus, Flow, MAX_RECOVERY_POINTS, MissionStatus, RovState, Stamp};
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Publishes the reference on planner/reference")]
 struct Args {
-    /// `react` (entanglement-aware) or `baseline` (the conventional CPP, ignoring the tether).
-    #[arg(long, value_enum, default_value_t = PlannerKind::React)]
-    mode: PlannerKind,
-    /// Tether length limit L_max (m).
-    #[arg(long, default_value_t = 10.0)]
-    lmax: f64,
-    /// Clearance of the vehicle's paths (m). Keep it above the tether's: a vehicle that
-    /// retraces its tether on the tether's own clearance surface cannot unwind it.
-    #[arg(long, default_value_t = 0.3)]
-    clearance: f64,
-    /// Clearance the tether model keeps (as `react-tether --clearance`) (m).
-    #[arg(long, default_value_t = 0.2)]
-    tether_clearance: f64,
-    /// Distance at which a waypoint counts as reached (m).
-    #[arg(long, default_value_t = 0.15)]
-    tolerance: f64,
-    /// Follow Algorithm 3's raw recovery paths, without the refinement (offset,
-    /// perturbation, smoothing).
-    #[arg(long)]
-    no_refine: bool,
-}
-
-/// The tether of a `tether/path` message as the model's vertices: anchor, bends, vehicle.
-fn tether_of(message: &TetherPath, params: TetherParams) -> Option<TautTether> {
-    let count = (message.node_count as usize).min(message.nodes.len());
-    if count < 2 {
-        return None;
-    }
-    let node = |i: usize| {
-        let [x, y, z] = message.nodes[i];
-        Vector3::new(x as f64, y as f64, z as f64)
-    };
-    let mut vertices = vec![node(0)];
-    let contacts = (message.contact_count as usize).min(message.contacts.len());
-    vertices.extend(
-        message.contacts[..contacts]
-            .iter()
-            .map(|&c| c as usize)
-            .filter(|&c| c > 0 && c < count - 1)
-            .map(node),
-    );
-    vertices.push(node(count - 1));
-    TautTether::from_vertices(vertices, params)
+    #[command(flatten)]
+    planner: PlannerArgs,
 }
 
 fn main() -> ExitCode {
     run_main("react-replanner", || {
-        let args = Args::parse();
-        require_positive("--lmax", args.lmax)?;
-        require_positive("--clearance", args.clearance)?;
-        require_positive("--tether-clearance", args.tether_clearance)?;
-        require_positive("--tolerance", args.tolerance)?;
-        let config = PlannerConfig {
-            kind: args.mode,
-            l_max: args.lmax,
-            clearance: args.clearance,
-            tolerance: args.tolerance,
-            refine: (!args.no_refine).then(|| RefineParams {
-                seed: shared_types::namespace::seed_from_env(),
-                ..RefineParams::default()
-            }),
-        };
+        let args = Args::parse().planner;
+        let config = args.config(shared_types::namespace::seed_from_env())?;
         let bus = Bus::from_env("replanner")?;
         let maps = bus.map_subscriber()?;
         let plans = bus.subscriber(&MISSION_WAYPOINTS)?;
@@ -166,11 +112,8 @@ fn main() -> ExitCode {
                     return Ok(Flow::Continue);
                 }
                 answered = Some(state.stamp.seq);
-                let params = TetherParams {
-                    clearance: args.tether_clearance,
-                    delta: view.header().voxel_size,
-                };
-                let Some(tether) = tether_of(message, params) else {
+                let params = args.tether_params(view.header().voxel_size);
+                let Some(tether) = TautTether::from_message(message, params) else {
                     return Ok(Flow::Continue);
                 };
                 let field = SdfRef::new(view.header(), view.values())?;

@@ -1,0 +1,61 @@
+//! The replanner's command line as a library type, so that tools which replay a recorded run
+//! (`react bench recovery --from`) configure the planner exactly as the recorded graph did.
+
+use react_tether::taut::TetherParams;
+use shared_types::service::require_positive;
+
+use crate::planner::{PlannerConfig, PlannerKind};
+use crate::refine::RefineParams;
+
+/// `react-replanner`'s flags.
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct PlannerArgs {
+    /// `react` (entanglement-aware) or `baseline` (the conventional CPP, ignoring the tether).
+    #[arg(long, value_enum, default_value_t = PlannerKind::React)]
+    pub mode: PlannerKind,
+    /// Tether length limit L_max (m).
+    #[arg(long, default_value_t = 10.0)]
+    pub lmax: f64,
+    /// Clearance of the vehicle's paths (m). Keep it above the tether's: a vehicle that
+    /// retraces its tether on the tether's own clearance surface cannot unwind it.
+    #[arg(long, default_value_t = 0.3)]
+    pub clearance: f64,
+    /// Clearance the tether model keeps (as `react-tether --clearance`) (m).
+    #[arg(long, default_value_t = 0.2)]
+    pub tether_clearance: f64,
+    /// Distance at which a waypoint counts as reached (m).
+    #[arg(long, default_value_t = 0.15)]
+    pub tolerance: f64,
+    /// Follow Algorithm 3's raw recovery paths, without the refinement (offset,
+    /// perturbation, smoothing).
+    #[arg(long)]
+    pub no_refine: bool,
+}
+
+impl PlannerArgs {
+    /// The planner's settings; `seed` seeds the refinement's perturbation.
+    pub fn config(&self, seed: u64) -> Result<PlannerConfig, String> {
+        require_positive("--lmax", self.lmax)?;
+        require_positive("--clearance", self.clearance)?;
+        require_positive("--tether-clearance", self.tether_clearance)?;
+        require_positive("--tolerance", self.tolerance)?;
+        Ok(PlannerConfig {
+            kind: self.mode,
+            l_max: self.lmax,
+            clearance: self.clearance,
+            tolerance: self.tolerance,
+            refine: (!self.no_refine).then(|| RefineParams {
+                seed,
+                ..RefineParams::default()
+            }),
+        })
+    }
+
+    /// The tether model's parameters on a map of `voxel` m.
+    pub fn tether_params(&self, voxel: f64) -> TetherParams {
+        TetherParams {
+            clearance: self.tether_clearance,
+            delta: voxel,
+        }
+    }
+}
