@@ -4,6 +4,7 @@
 //! See `ARCHITECTURE.md` at the repository root for how the pieces fit together.
 
 pub mod bus;
+pub mod checkpoint;
 pub mod digest;
 pub mod layout;
 pub mod messages;

@@ -62,3 +62,38 @@ pub fn require_positive(flag: &str, value: f64) -> Result<(), String> {
         Err(format!("{flag} {value} must be positive"))
     }
 }
+
+/// Messages a service refused (a NaN from a foreign peer, a count beyond the capacity): each
+/// is logged with the running total, and the service goes on with its last good input.
+#[derive(Debug)]
+pub struct Rejections {
+    topic: &'static str,
+    count: u64,
+}
+
+impl Rejections {
+    pub fn on(topic: &'static str) -> Self {
+        Rejections { topic, count: 0 }
+    }
+
+    /// Counts and logs one refused message with sequence number `seq`.
+    pub fn reject(&mut self, seq: u64, why: &str) {
+        self.count += 1;
+        tracing::warn!(
+            topic = self.topic,
+            seq,
+            rejected = self.count,
+            "{}: {why}: rejected",
+            self.topic
+        );
+    }
+
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+}
+
+/// Whether every value is finite.
+pub fn all_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> bool {
+    values.into_iter().all(|v| v.is_finite())
+}

@@ -10,6 +10,7 @@
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
 use react_tether::taut::TautTether;
+use serde::{Deserialize, Serialize};
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
 use crate::recovery::{PUSH_STEPS, Recovery, search, search_refined};
@@ -40,7 +41,7 @@ pub struct PlannerConfig {
 }
 
 /// What the planner is doing.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Mode {
     /// Heading for waypoint `index`.
     Normal,
@@ -69,6 +70,17 @@ pub struct Step {
     pub mode: u32,
     pub waypoint_index: usize,
     pub recovery: Option<Recovery>,
+}
+
+/// What a restarted planner needs to go on exactly where the last one stopped: no waypoint
+/// skipped, none repeated, a recovery or the way home followed on from the same point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannerState {
+    /// `WaypointList::digest` of the plan this state belongs to.
+    pub plan_digest: u64,
+    pub waypoint_index: usize,
+    pub recovery_events: u32,
+    pub mode: Mode,
 }
 
 /// Algorithm 2.
@@ -108,6 +120,61 @@ impl Planner {
 
     pub fn recovery_events(&self) -> u32 {
         self.recovery_events
+    }
+
+    /// The state to save, for the plan with digest `plan_digest`.
+    pub fn state(&self, plan_digest: u64) -> PlannerState {
+        PlannerState {
+            plan_digest,
+            waypoint_index: self.index,
+            recovery_events: self.recovery_events,
+            mode: self.mode.clone(),
+        }
+    }
+
+    /// Changes whenever [`Planner::state`] does (cheap, to tell when to save it again).
+    pub fn progress(&self) -> (usize, u32, u8, usize) {
+        let (tag, next) = match &self.mode {
+            Mode::Normal => (0, 0),
+            Mode::Recovery { next, .. } => (1, *next),
+            Mode::ReturnHome { next, .. } => (2, *next),
+            Mode::Done => (3, 0),
+        };
+        (self.index, self.recovery_events, tag, next)
+    }
+
+    /// Goes on from a saved `state`, after checking it fits this plan.
+    pub fn resume(&mut self, state: PlannerState) -> Result<(), String> {
+        if state.waypoint_index > self.waypoints.len() {
+            return Err(format!(
+                "waypoint index {} beyond the plan's {} waypoints",
+                state.waypoint_index,
+                self.waypoints.len()
+            ));
+        }
+        let followed = match &state.mode {
+            Mode::Recovery { path, next, .. } | Mode::ReturnHome { path, next } => {
+                Some((path, *next))
+            }
+            Mode::Normal | Mode::Done => None,
+        };
+        if let Some((path, next)) = followed {
+            if next > path.len() || path.iter().any(|p| !p.iter().all(|v| v.is_finite())) {
+                return Err(format!(
+                    "a followed path of {} points, at point {next}, or with a non-finite point",
+                    path.len()
+                ));
+            }
+            if matches!(state.mode, Mode::Recovery { .. })
+                && state.waypoint_index >= self.waypoints.len()
+            {
+                return Err("a recovery towards no waypoint".into());
+            }
+        }
+        self.index = state.waypoint_index;
+        self.recovery_events = state.recovery_events;
+        self.mode = state.mode;
+        Ok(())
     }
 
     /// The `mission/status` phase code.

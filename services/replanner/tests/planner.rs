@@ -146,3 +146,88 @@ fn below_the_shortest_possible_tether_the_planner_goes_on_under_the_soft_limit()
         soft.modes
     );
 }
+
+#[test]
+fn a_planner_resumed_from_its_saved_state_mid_recovery_goes_on_exactly_as_the_original() {
+    let pipe = Pipe::BASIN;
+    let grid = SdfGrid::sample(&pipe.bounds().expanded(2.5), 0.05, |p| pipe.distance(p));
+    let field = grid.view();
+    let config = PlannerConfig {
+        kind: PlannerKind::React,
+        l_max: 4.0,
+        clearance: 0.3,
+        tolerance: 0.1,
+        refine: None,
+    };
+    let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
+    let params = TetherParams {
+        clearance: 0.2,
+        delta: 0.05,
+    };
+    let mut tether = TautTether::new(Vector3::from(HOME), params);
+    let mut vehicle = Vector3::from(HOME);
+    let mut resumed: Option<Planner> = None;
+    let mut compared = 0;
+    for _ in 0..20_000 {
+        let step = planner.step(&field, &tether, vehicle, 0.0);
+        if let Some(twin) = resumed.as_mut() {
+            let twin_step = twin.step(&field, &tether, vehicle, 0.0);
+            assert_eq!(twin_step.position, step.position);
+            assert_eq!(twin_step.mode, step.mode);
+            assert_eq!(twin_step.waypoint_index, step.waypoint_index);
+            compared += 1;
+        } else if step.mode == PlannerReference::MODE_RECOVERY {
+            // Saved through JSON, as the replanner saves it, into a fresh planner.
+            let text = serde_json::to_string(&planner.state(42)).unwrap();
+            let mut twin = Planner::new(config, wrapping_waypoints(), HOME);
+            twin.resume(serde_json::from_str(&text).unwrap()).unwrap();
+            assert_eq!(twin.progress(), planner.progress());
+            resumed = Some(twin);
+        }
+        if *planner.mode() == Mode::Done {
+            break;
+        }
+        let to = step.position - vehicle;
+        vehicle += if to.norm() > 0.02 {
+            to.normalize() * 0.02
+        } else {
+            to
+        };
+        tether.update(&field, vehicle);
+    }
+    assert!(compared > 100, "only {compared} ticks after the resume");
+    assert_eq!(*resumed.unwrap().mode(), Mode::Done);
+}
+
+#[test]
+fn a_saved_state_that_does_not_fit_the_plan_is_refused() {
+    let config = PlannerConfig {
+        kind: PlannerKind::React,
+        l_max: 4.0,
+        clearance: 0.3,
+        tolerance: 0.1,
+        refine: None,
+    };
+    let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
+    let mut state = planner.state(0);
+    state.waypoint_index = 17;
+    let err = planner.resume(state.clone()).unwrap_err();
+    assert!(err.contains("beyond the plan's 16 waypoints"), "{err}");
+    state.waypoint_index = 3;
+    state.mode = Mode::Recovery {
+        path: vec![Vector3::new(0.0, f64::NAN, 1.0)],
+        next: 0,
+        soft_limit: false,
+    };
+    assert!(planner.resume(state.clone()).is_err());
+    state.mode = Mode::ReturnHome {
+        path: vec![Vector3::zeros()],
+        next: 2,
+    };
+    assert!(planner.resume(state).is_err());
+    assert_eq!(
+        planner.waypoint_index(),
+        0,
+        "a refused state changes nothing"
+    );
+}

@@ -1,6 +1,7 @@
 //! `react-replanner`: turns the coverage plan, the vehicle state, the tether and the map into
 //! the controller's reference, one `planner/reference` per `tether/path`; publishes recovery
-//! paths and the mission's progress.
+//! paths and the mission's progress. Its state (mode, waypoint index, path followed) is saved
+//! to the run's checkpoint whenever it changes, and a restarted replanner goes on from it.
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -8,10 +9,11 @@ use std::time::Instant;
 use clap::Parser;
 use nalgebra::Vector3;
 use react_mapping::sdf::SdfRef;
-use react_replanner::planner::Planner;
+use react_replanner::planner::{Planner, PlannerState};
 use react_replanner::settings::PlannerArgs;
 use react_tether::taut::TautTether;
-use shared_types::service::run_main;
+use shared_types::checkpoint::Checkpoint;
+use shared_types::service::{Rejections, all_finite, run_main};
 use shared_types::topics::{
     MISSION_STATUS, MISSION_WAYPOINTS, PLANNER_RECOVERY_PATH, PLANNER_REFERENCE, ROV_STATE,
     TETHER_PATH,
@@ -45,9 +47,11 @@ fn main() -> ExitCode {
         let mut answered = None;
         let (mut seq, mut status_seq, mut recovery_seq) = (0, 0, 0);
         let mut last_phase = MissionStatus::PHASE_WAITING;
-        let mut rejected_states = 0u64;
+        let mut rejected_states = Rejections::on(ROV_STATE.name);
         let mut plan_digest = 0;
         let mut ready = false;
+        let checkpoint = Checkpoint::if_supervised(bus.namespace(), bus.node_id());
+        let mut saved_progress = None;
         bus.event_loop()
             .wake_on(&maps)
             .wake_on(&plans)
@@ -68,33 +72,38 @@ fn main() -> ExitCode {
                         )
                         .into());
                     }
-                    planner = Some(Planner::new(
-                        config,
-                        plan.waypoints[..count].to_vec(),
-                        plan.home,
-                    ));
+                    let mut fresh =
+                        Planner::new(config, plan.waypoints[..count].to_vec(), plan.home);
                     plan_digest = plan.digest();
                     tracing::info!(count, digest = plan_digest, mode = ?args.mode, "received the coverage plan");
+                    let saved = match &checkpoint {
+                        Some(checkpoint) => checkpoint.load::<PlannerState>()?,
+                        None => None,
+                    };
+                    match saved {
+                        Some(saved) if saved.plan_digest == plan_digest => {
+                            fresh.resume(saved).map_err(|e| format!("the saved state: {e}"))?;
+                            tracing::info!(
+                                waypoint = fresh.waypoint_index(),
+                                mode = ?fresh.mode(),
+                                "resumed from the last replanner's state"
+                            );
+                        }
+                        Some(_) => tracing::warn!("the saved state is of another plan: starting afresh"),
+                        None => {}
+                    }
+                    saved_progress = Some(fresh.progress());
+                    planner = Some(fresh);
                 }
                 if !ready && map.is_some() && planner.is_some() {
                     ready = true;
                     bus.set_ready()?;
                 }
                 while let Some(state) = states.receive()? {
-                    let finite = state
-                        .position
-                        .iter()
-                        .chain([&state.yaw])
-                        .all(|v| v.is_finite());
-                    if finite {
+                    if all_finite(state.position.iter().chain([&state.yaw])) {
                         latest_state = Some(*state.payload());
                     } else {
-                        rejected_states += 1;
-                        tracing::warn!(
-                            seq = state.stamp.seq,
-                            rejected = rejected_states,
-                            "rov/state with a non-finite value: rejected"
-                        );
+                        rejected_states.reject(state.stamp.seq, "a non-finite position or yaw");
                     }
                 }
                 while let Some(tether) = tethers.receive()? {
@@ -120,6 +129,14 @@ fn main() -> ExitCode {
                 let started = Instant::now();
                 let step = planner.step(&field, &tether, Vector3::from(state.position), state.yaw);
                 let planning_time_ns = started.elapsed().as_nanos() as u64;
+                // Saved before the reference goes out: a replanner killed after sending it
+                // comes back past what it sent.
+                if let Some(checkpoint) = &checkpoint
+                    && saved_progress != Some(planner.progress())
+                {
+                    checkpoint.save(&planner.state(plan_digest))?;
+                    saved_progress = Some(planner.progress());
+                }
                 seq += 1;
                 references.send_with(|r| {
                     r.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);

@@ -8,7 +8,7 @@ use clap::Parser;
 use nalgebra::Vector3;
 use react_mapping::sdf::SdfRef;
 use react_tether::taut::{TautTether, TetherParams};
-use shared_types::service::{parse_vec3, require_positive, run_main};
+use shared_types::service::{Rejections, all_finite, parse_vec3, require_positive, run_main};
 use shared_types::topics::{ROV_STATE, TETHER_PATH};
 use shared_types::{Bus, Flow, Stamp};
 
@@ -65,6 +65,7 @@ fn main() -> ExitCode {
         // The map stays borrowed in shared memory; the model queries it where it lies.
         let mut map = None;
         let mut seq = 0;
+        let mut rejected = Rejections::on(ROV_STATE.name);
         bus.event_loop().wake_on(&maps).wake_on(&states).run(|_| {
             if let Some(view) = maps.receive()? {
                 SdfRef::new(view.header(), view.values())?;
@@ -80,11 +81,8 @@ fn main() -> ExitCode {
             let field = SdfRef::new(view.header(), view.values())?;
             while let Some(state) = states.receive()? {
                 let position = Vector3::from(state.position);
-                if !position.iter().all(|v| v.is_finite()) {
-                    tracing::warn!(
-                        seq = state.stamp.seq,
-                        "rov/state with a non-finite position: ignored"
-                    );
+                if !all_finite(&state.position) {
+                    rejected.reject(state.stamp.seq, "a non-finite position");
                     continue;
                 }
                 tether.update(&field, position);

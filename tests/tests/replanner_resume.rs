@@ -1,0 +1,132 @@
+//! State recovery: a replanner killed mid-mission is restarted and goes on from the state the
+//! last one saved. Every waypoint is still visited once, in order, and the mission ends.
+
+use std::time::Duration;
+
+use nalgebra::Vector3;
+use react_e2e::*;
+use shared_types::{
+    GraphEvent, MissionStatus, PlannerReference, RovState, WaypointList, decode_node_id,
+};
+
+/// The pipe graph in lockstep with a twelve-turn helix and
+/// a replanner the supervisor restarts.
+fn long_graph() -> String {
+    let graph = pipe_graph_with_planner("lockstep", "-3,0,0.5", "react");
+    let long = graph.replace(r#""--turns", "2""#, r#""--turns", "12""#);
+    let restarting = long.replace(
+        r#"args = ["--mode", "react", "--lmax", "6"]"#,
+        "args = [\"--mode\", \"react\", \"--lmax\", \"6\"]\n\
+         restart = { policy = \"on-failure\", max = 5, backoff_ms = 50 }",
+    );
+    assert!(
+        restarting != long && long != graph,
+        "the test graph changed shape"
+    );
+    restarting
+}
+
+#[test]
+fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_repeated() {
+    let dir = TempDir::new("resume");
+    let graph = dir.write("graph.toml", &long_graph());
+    let record = dir.path().join("run.mcap");
+    let id = run_id("resume");
+    let child = spawn_react(&[
+        "run",
+        graph.to_str().unwrap(),
+        "--run-id",
+        &id,
+        "--record",
+        record.to_str().unwrap(),
+    ]);
+    let replanner = || {
+        processes_of_run(&id)
+            .into_iter()
+            .find(|(_, n)| n == "replanner")
+            .map(|(pid, _)| pid)
+    };
+    assert!(
+        eventually(Duration::from_secs(20), || processes_of_run(&id).len() == 7),
+        "the graph never came up"
+    );
+    // Kill the replanner once it has passed waypoints 10 and 40, as its saved state says.
+    let namespace = shared_types::Namespace::new(&id).unwrap();
+    let checkpoint = shared_types::checkpoint::Checkpoint::of(&namespace, "replanner");
+    let mut killed = Vec::new();
+    for past in [10, 40] {
+        assert!(
+            eventually(Duration::from_secs(60), || checkpoint
+                .load::<serde_json::Value>()
+                .ok()
+                .flatten()
+                .and_then(|state| state["waypoint_index"].as_u64())
+                .is_some_and(|index| index >= past)),
+            "the replanner never got past waypoint {past}"
+        );
+        let pid = replanner().expect("a replanner runs");
+        send_signal(pid, libc::SIGKILL);
+        killed.push(pid);
+        assert!(
+            eventually(Duration::from_secs(5), || replanner()
+                .is_some_and(|p| p != pid)),
+            "no new replanner after killing {pid}"
+        );
+    }
+    let out = wait_with_limit(child, Duration::from_secs(120));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let rec = Recording::read(&record);
+    let exits: Vec<u32> = rec
+        .decode::<GraphEvent>("graph/events")
+        .into_iter()
+        .filter(|e| decode_node_id(&e.node_id) == "replanner" && e.kind == GraphEvent::KIND_EXITED)
+        .map(|e| e.pid)
+        .collect();
+    assert_eq!(exits, killed, "every kill is recorded as an exit");
+
+    let plan = rec.decode::<WaypointList>("mission/waypoints")[0];
+    let count = plan.count;
+    let references = rec.decode::<PlannerReference>("planner/reference");
+    // A new replanner numbers its references from 1 again: that is where it took over.
+    let resumed_at: Vec<u32> = references
+        .windows(2)
+        .filter(|w| w[1].stamp.seq < w[0].stamp.seq)
+        .map(|w| w[1].waypoint_index)
+        .collect();
+    assert_eq!(resumed_at.len(), 2, "two restarts in the references");
+    for &index in &resumed_at {
+        assert!(
+            index > 0 && index < count,
+            "a restart at waypoint {index} of {count} is not mid-mission"
+        );
+    }
+    // Waypoint after waypoint, each once, then home.
+    let mut order: Vec<u32> = references.iter().map(|r| r.waypoint_index).collect();
+    order.dedup();
+    assert_eq!(order, (0..=count).collect::<Vec<_>>());
+    // The vehicle did go to every one of them.
+    let positions: Vec<Vector3<f64>> = rec
+        .decode::<RovState>("rov/state")
+        .iter()
+        .map(|s| Vector3::from(s.position))
+        .collect();
+    for (k, w) in plan.waypoints[..count as usize].iter().enumerate() {
+        let closest = positions
+            .iter()
+            .map(|p| (p - Vector3::from(w.position)).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            closest < 0.25,
+            "waypoint {k}: came no closer than {closest:.3} m"
+        );
+    }
+    let status = rec.decode::<MissionStatus>("mission/status");
+    assert_eq!(status.last().unwrap().phase, MissionStatus::PHASE_DONE);
+    assert!(processes_of_run(&id).is_empty());
+    assert!(leftover_files(&id).is_empty(), "{:?}", leftover_files(&id));
+}
