@@ -191,7 +191,7 @@ fn assert_clear_of_pipe(tether: &TetherPath) {
 }
 
 #[test]
-fn the_baseline_planner_leaves_the_tether_wound_round_the_pipe() {
+fn the_baseline_planner_winds_the_tether_round_the_pipe_and_unwinds_it_only_on_the_way_home() {
     let run = TestGraph::pipe_with_planner("baseline", "lockstep", "baseline");
     let out = wait_with_limit(run.spawn(&[]), std::time::Duration::from_secs(60));
     assert!(
@@ -201,21 +201,21 @@ fn the_baseline_planner_leaves_the_tether_wound_round_the_pipe() {
     );
     let rec = Recording::read(&run.record);
     assert_eq!(rec.count("planner/recovery_path"), 0);
-    let states = rec.decode::<RovState>("rov/state");
-    let home = states.last().unwrap().position;
-    let tether = TetherPath::from_bytes(&rec.on("tether/path").last().unwrap().data).unwrap();
-    let [ax, ay, az] = tether.nodes[0];
-    let straight = ((home[0] - ax as f64).powi(2)
-        + (home[1] - ay as f64).powi(2)
-        + (home[2] - az as f64).powi(2))
-    .sqrt();
-    // Back home, yet the tether is still wound: longer than the line, bent round the pipe.
+    let references = rec.decode::<PlannerReference>("planner/reference");
+    assert!(references.iter().all(|r| r.recovery_events == 0));
+    // When the coverage ends the tether is wound: far past L_max (6 m), bent round the pipe.
+    let homing = references
+        .iter()
+        .find(|r| r.mode == PlannerReference::MODE_RETURN_HOME)
+        .expect("the baseline goes home");
     assert!(
-        tether.length > straight + 3.0,
-        "tether {} m, straight {straight} m",
-        tether.length
+        homing.tether_length > 6.0 + 2.0,
+        "tether {} m when the coverage ended",
+        homing.tether_length
     );
-    assert!(tether.contact_count > 0);
+    // Back along it, the way home unwinds it.
+    let tether = TetherPath::from_bytes(&rec.on("tether/path").last().unwrap().data).unwrap();
+    assert!(tether.length < 0.5, "home with {} m of tether out", tether.length);
     assert_clear_of_pipe(&tether);
     assert!(leftover_files(&run.id).is_empty());
 }

@@ -8,3 +8,4 @@ pub mod recovery;
 pub mod refine;
 pub mod settings;
 pub mod shortest;
+pub mod stuck;

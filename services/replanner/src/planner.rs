@@ -5,7 +5,8 @@
 //! within L_max; when it exceeds L_max it runs the disentanglement search and follows the
 //! recovery path (or, under the soft limit, the direct path) to the waypoint, then goes on.
 //! After the last waypoint it returns home by retracing the tether, which unwinds it. In
-//! `baseline` mode it ignores the tether: waypoints in order, then the shortest path home.
+//! `baseline` mode it ignores the tether: waypoints in order, then the same way home, which
+//! unwinds whatever the coverage wound.
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
@@ -83,6 +84,17 @@ pub struct PlannerState {
     pub mode: Mode,
 }
 
+/// How far the mission has got: the waypoint, the mode, the point of a followed path.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Progress {
+    pub waypoint_index: usize,
+    pub recovery_events: u32,
+    /// 0 normal, 1 recovery, 2 return home, 3 done.
+    pub mode: u8,
+    /// The next point of the followed path.
+    pub path_point: usize,
+}
+
 /// Algorithm 2.
 #[derive(Debug, Clone)]
 pub struct Planner {
@@ -132,15 +144,21 @@ impl Planner {
         }
     }
 
-    /// Changes whenever [`Planner::state`] does (cheap, to tell when to save it again).
-    pub fn progress(&self) -> (usize, u32, u8, usize) {
-        let (tag, next) = match &self.mode {
+    /// Changes whenever [`Planner::state`] does (cheap, to tell when to save it again), and
+    /// whenever the mission moves on.
+    pub fn progress(&self) -> Progress {
+        let (mode, path_point) = match &self.mode {
             Mode::Normal => (0, 0),
             Mode::Recovery { next, .. } => (1, *next),
             Mode::ReturnHome { next, .. } => (2, *next),
             Mode::Done => (3, 0),
         };
-        (self.index, self.recovery_events, tag, next)
+        Progress {
+            waypoint_index: self.index,
+            recovery_events: self.recovery_events,
+            mode,
+            path_point,
+        }
     }
 
     /// Goes on from a saved `state`, after checking it fits this plan.
@@ -305,32 +323,25 @@ impl Planner {
         self.config.clearance + self.config.tolerance
     }
 
-    /// REACT goes home back along the tether, which unwinds it; the baseline takes the
-    /// shortest path, wherever that leaves the tether.
+    /// Both planners go home back along the tether, which unwinds it: the paper's recovery
+    /// time is how long that takes. REACT's tether is short by then; the baseline's is as
+    /// wound as its coverage left it.
     fn way_home(&self, field: &SdfRef, tether: &TautTether, position: Vector3<f64>) -> Mode {
         let clearance = self.path_clearance();
-        let path = match self.config.kind {
-            PlannerKind::React => {
-                let mut path: Vec<Vector3<f64>> = vec![position];
-                path.extend(
-                    tether
-                        .contacts()
-                        .iter()
-                        .rev()
-                        .map(|v| push_out(field, *v, clearance, PUSH_STEPS)),
-                );
-                // The last leg, from the bend nearest the anchor home, round whatever is in
-                // the way.
-                let last = *path.last().expect("starts with the position");
-                match shortest_path(field, last, self.home, clearance) {
-                    Ok(leg) => path.extend(leg.into_iter().skip(1)),
-                    Err(_) => path.push(self.home),
-                }
-                path
-            }
-            PlannerKind::Baseline => shortest_path(field, position, self.home, clearance)
-                .unwrap_or_else(|_| vec![position, self.home]),
-        };
+        let mut path: Vec<Vector3<f64>> = vec![position];
+        path.extend(
+            tether
+                .contacts()
+                .iter()
+                .rev()
+                .map(|v| push_out(field, *v, clearance, PUSH_STEPS)),
+        );
+        // The last leg, from the bend nearest the anchor home, round whatever is in the way.
+        let last = *path.last().expect("starts with the position");
+        match shortest_path(field, last, self.home, clearance) {
+            Ok(leg) => path.extend(leg.into_iter().skip(1)),
+            Err(_) => path.push(self.home),
+        }
         Mode::ReturnHome {
             path: densify(&path, PATH_SPACING),
             next: 1,

@@ -30,6 +30,10 @@ pub struct PlannerArgs {
     /// perturbation, smoothing).
     #[arg(long)]
     pub no_refine: bool,
+    /// Report the mission failed after this much mission time without progress (s): no
+    /// waypoint reached and the target no closer. 0 never gives up.
+    #[arg(long, default_value_t = 60.0)]
+    pub stuck_after: f64,
 }
 
 impl PlannerArgs {
@@ -39,6 +43,9 @@ impl PlannerArgs {
         require_positive("--clearance", self.clearance)?;
         require_positive("--tether-clearance", self.tether_clearance)?;
         require_positive("--tolerance", self.tolerance)?;
+        if !(self.stuck_after.is_finite() && self.stuck_after >= 0.0) {
+            return Err(format!("--stuck-after {} must not be negative", self.stuck_after));
+        }
         Ok(PlannerConfig {
             kind: self.mode,
             l_max: self.lmax,

@@ -31,6 +31,8 @@ struct Outcome {
     modes: Vec<u32>,
     done: bool,
     final_turns: f64,
+    /// Turns of the tether about the pipe when the way home began.
+    turns_at_coverage_end: f64,
 }
 
 /// Flies the mission: the vehicle moves 2 cm a tick towards the planner's target.
@@ -55,10 +57,15 @@ fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
     );
     let mut vehicle = Vector3::from(HOME);
     let (mut max_tether, mut modes) = (0.0f64, Vec::new());
+    let mut turns_at_coverage_end = 0.0;
     for _ in 0..20_000 {
         let step = planner.step(&field, &tether, vehicle, 0.0);
         if modes.last() != Some(&step.mode) {
             modes.push(step.mode);
+            if step.mode == PlannerReference::MODE_RETURN_HOME {
+                turns_at_coverage_end =
+                    tether.turns_about(Vector3::new(0.0, 0.0, 1.5), Vector3::x());
+            }
         }
         if *planner.mode() == Mode::Done {
             break;
@@ -79,6 +86,7 @@ fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
         modes,
         done: *planner.mode() == Mode::Done,
         final_turns: tether.turns_about(Vector3::new(0.0, 0.0, 1.5), Vector3::x()),
+        turns_at_coverage_end,
     }
 }
 
@@ -112,8 +120,14 @@ fn wrapping_the_pipe_triggers_recovery_and_react_keeps_the_tether_near_l_max() {
         baseline.max_tether
     );
     assert!(
-        baseline.final_turns.abs() > 0.5,
-        "baseline unwound: {}",
+        baseline.turns_at_coverage_end.abs() > 0.5,
+        "baseline's coverage left the tether unwound: {}",
+        baseline.turns_at_coverage_end
+    );
+    // Both go home back along the tether, which unwinds it.
+    assert!(
+        baseline.final_turns.abs() < 0.1,
+        "baseline came home wound: {}",
         baseline.final_turns
     );
     // REACT overshoots L_max only by what one tick of travel and the search's detour add,

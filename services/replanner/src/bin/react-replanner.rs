@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 use react_mapping::sdf::SdfRef;
 use react_replanner::planner::{Planner, PlannerState};
 use react_replanner::settings::PlannerArgs;
+use react_replanner::stuck::StuckWatch;
 use react_tether::taut::TautTether;
 use shared_types::checkpoint::Checkpoint;
 use shared_types::service::{Rejections, all_finite, run_main};
@@ -52,6 +53,7 @@ fn main() -> ExitCode {
         let mut ready = false;
         let checkpoint = Checkpoint::if_supervised(bus.namespace(), bus.node_id());
         let mut saved_progress = None;
+        let mut stuck_watch = StuckWatch::new(args.stuck_after);
         bus.event_loop()
             .wake_on(&maps)
             .wake_on(&plans)
@@ -173,7 +175,24 @@ fn main() -> ExitCode {
                         p.predicted_length = recovery.predicted_length;
                     })?;
                 }
-                let phase = planner.status_phase();
+                let time = state.stamp.mission_time_ns as f64 * 1e-9;
+                let distance = (step.position - Vector3::from(state.position)).norm();
+                // Once given up, the mission stays failed.
+                let stuck = last_phase == MissionStatus::PHASE_FAILED
+                    || (args.stuck_after > 0.0
+                        && stuck_watch.observe(time, planner.progress(), distance));
+                let phase = if stuck {
+                    if last_phase != MissionStatus::PHASE_FAILED {
+                        tracing::error!(
+                            waypoint = step.waypoint_index,
+                            seconds = args.stuck_after,
+                            "stuck: no progress towards the target: the mission failed"
+                        );
+                    }
+                    MissionStatus::PHASE_FAILED
+                } else {
+                    planner.status_phase()
+                };
                 if phase != last_phase {
                     last_phase = phase;
                     status_seq += 1;
