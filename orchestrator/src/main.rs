@@ -7,9 +7,11 @@ mod graph;
 mod inspect;
 mod mcap_read;
 mod path_cli;
+mod recorded;
 mod recorder;
 mod replay;
 mod sdf_cli;
+mod stats;
 mod supervisor;
 mod tether_cli;
 

@@ -14,6 +14,8 @@ mod tether;
 
 use std::process::ExitCode;
 
+pub use crate::stats::Percentiles;
+
 #[derive(clap::Subcommand, Debug)]
 pub enum BenchCommand {
     /// One-way latency of one hop between two processes: the typed bus against plain
@@ -116,24 +118,4 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
         } => latency::peer(&namespace, plain, spin_us),
     }?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// Percentiles of a sample, in the sample's unit.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct Percentiles {
-    pub p50: f64,
-    pub p99: f64,
-    pub max: f64,
-}
-
-impl Percentiles {
-    pub fn of(values: &mut [f64]) -> Percentiles {
-        values.sort_by(f64::total_cmp);
-        let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
-        Percentiles {
-            p50: at(0.5),
-            p99: at(0.99),
-            max: values[values.len() - 1],
-        }
-    }
 }

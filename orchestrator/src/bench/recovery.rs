@@ -8,8 +8,9 @@ use std::path::Path;
 use shared_types::PlannerReference;
 
 use super::Percentiles;
-use super::replay_recovery::{decode, replay};
+use super::replay_recovery::replay;
 use super::sim::LONG_TURNS;
+use crate::recorded::decode;
 
 pub fn run(from: Option<&Path>, repeats: usize, json: bool) -> Result<(), String> {
     let loaded = match from {

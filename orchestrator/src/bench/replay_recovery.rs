@@ -6,15 +6,13 @@
 use std::collections::HashMap;
 use std::time::Instant;
 
-use clap::Parser;
 use nalgebra::Vector3;
-use react_mapping::sdf::SdfGrid;
 use react_replanner::recovery::search_refined;
-use react_replanner::settings::PlannerArgs;
 use react_tether::taut::TautTether;
-use shared_types::{PlainBytes, PlannerReference, SdfHeader, TetherPath, WaypointList};
+use shared_types::{PlannerReference, TetherPath, WaypointList};
 
 use crate::mcap_read::{Loaded, RecordedMessage};
+use crate::recorded::decode;
 
 /// One recovery event searched again.
 #[derive(Debug, Clone)]
@@ -25,32 +23,11 @@ pub struct ReplayedSearch {
     pub soft_limit: bool,
 }
 
-#[derive(Parser, Debug)]
-struct ReplannerCommandLine {
-    #[command(flatten)]
-    planner: PlannerArgs,
-}
-
-/// The `stamp.cause_seq` of a recorded message (every message starts with its stamp), read
-/// without decoding the rest.
-fn cause_seq(message: &RecordedMessage) -> Option<u64> {
-    let offset = std::mem::offset_of!(shared_types::Stamp, cause_seq);
-    let bytes = message.data.get(offset..offset + 8)?;
-    Some(u64::from_le_bytes(bytes.try_into().ok()?))
-}
-
-/// A fixed-layout message from its recorded bytes.
-pub fn decode<T: PlainBytes>(message: &RecordedMessage) -> Option<T> {
-    let mut bytes = message.data.clone();
-    bytes.resize(size_of::<T>(), 0);
-    T::from_bytes(&bytes)
-}
-
 /// Replays every recovery event of `loaded`, each search `repeats` times.
 pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, String> {
-    let grid = recorded_map(loaded)?;
+    let grid = crate::recorded::map(loaded)?;
     let field = grid.view();
-    let args = recorded_planner_args(loaded)?;
+    let args = crate::recorded::planner_args(loaded)?;
     let seed = loaded
         .run
         .get("seed")
@@ -71,7 +48,7 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
         .messages
         .iter()
         .filter(|m| m.topic == "tether/path")
-        .filter_map(|m| Some((cause_seq(m)?, m)))
+        .filter_map(|m| Some((crate::recorded::cause_seq(m)?, m)))
         .collect();
 
     let mut replayed = Vec::new();
@@ -126,49 +103,4 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
         });
     }
     Ok(replayed)
-}
-
-/// The map the run planned on: the recorded `map/sdf` (its header, then its voxels).
-fn recorded_map(loaded: &Loaded) -> Result<SdfGrid, String> {
-    let message = loaded
-        .messages
-        .iter()
-        .find(|m| m.topic == "map/sdf")
-        .ok_or("the recording has no map/sdf")?;
-    let header_len = size_of::<SdfHeader>();
-    let header = message
-        .data
-        .get(..header_len)
-        .and_then(SdfHeader::from_bytes)
-        .ok_or("map/sdf: shorter than its header")?;
-    let values: Vec<f32> = message.data[header_len..]
-        .chunks_exact(4)
-        .map(|b| f32::from_le_bytes(b.try_into().expect("chunks of 4")))
-        .collect();
-    if values.len() != header.voxel_count() {
-        return Err(format!(
-            "map/sdf: {} voxels recorded for dims {:?}",
-            values.len(),
-            header.dims
-        ));
-    }
-    Ok(SdfGrid {
-        origin: header.origin,
-        voxel_size: header.voxel_size,
-        dims: header.dims,
-        values,
-    })
-}
-
-/// The recorded graph's `react-replanner` flags, parsed as the replanner parses them.
-fn recorded_planner_args(loaded: &Loaded) -> Result<PlannerArgs, String> {
-    let text = loaded
-        .run
-        .get("graph")
-        .ok_or("the recording does not carry its graph")?;
-    let args = crate::graph::node_args(text, "react-replanner")?
-        .ok_or("the recorded graph has no react-replanner node")?;
-    ReplannerCommandLine::try_parse_from(std::iter::once("react-replanner".to_string()).chain(args))
-        .map(|c| c.planner)
-        .map_err(|e| format!("the recorded replanner's flags: {}", e.to_string().trim()))
 }

@@ -6,4 +6,5 @@ pub mod fc_planner;
 pub mod helix;
 pub mod plan;
 pub mod sources;
+pub mod tour;
 pub mod viewpoints;

@@ -13,6 +13,7 @@
 use nalgebra::Vector3;
 use react_mapping::mesh::TriangleMesh;
 use react_mapping::sdf::{SdfRef, line_of_sight};
+use react_replanner::paths_to::PathsTo;
 use react_replanner::shortest::shortest_path;
 use react_sim::camera::{Camera, CoverageModel, CoverageTally, Pose};
 use shared_types::Waypoint;
@@ -84,7 +85,7 @@ pub fn plan(
         ));
     }
     let model = CoverageModel::new(surface, options.camera, !options.no_occlusion)?;
-    let candidates = candidates(surface, field, options);
+    let candidates = reachable(field, home, candidates(surface, field, options), options);
     if candidates.is_empty() {
         return Err("no candidate viewpoint keeps the clearance".into());
     }
@@ -170,6 +171,29 @@ fn candidates(surface: &TriangleMesh, field: &SdfRef, options: &ViewpointOptions
     out
 }
 
+/// The candidates a vehicle can get to from `home` keeping the clearance: in a dense
+/// structure some lie in pockets closed off by pipes nearer each other than twice the
+/// clearance. One search from home (grown only as far as the candidates need) decides them
+/// all.
+fn reachable(
+    field: &SdfRef,
+    home: Vector3<f64>,
+    candidates: Vec<Pose>,
+    options: &ViewpointOptions,
+) -> Vec<Pose> {
+    let Ok(mut from_home) = PathsTo::new(field, home, leg_clearance(field, options.clearance))
+    else {
+        return Vec::new();
+    };
+    candidates
+        .into_iter()
+        .filter(|c| {
+            let node = from_home.lattice().nearest(c.position);
+            node.is_some_and(|n| from_home.cost_to_go(n).ok().flatten().is_some())
+        })
+        .collect()
+}
+
 /// What each candidate sees, split across all cores, with a progress bar on a terminal.
 fn visibility(model: &CoverageModel, candidates: &[Pose]) -> Vec<Vec<u32>> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -243,19 +267,22 @@ fn leg(
     if line_of_sight(field, a, b, clearance, field.voxel_size() * 0.5) {
         return Ok(vec![a, b]);
     }
-    // Shortest paths are pulled taut onto their clearance surface, and their chords may dip
-    // up to half a voxel into it: plan them that much wider, so the plan keeps the
-    // clearance it promises.
-    shortest_path(field, a, b, clearance + field.voxel_size() * 0.5)
+    shortest_path(field, a, b, leg_clearance(field, clearance))
         .map_err(|e| format!("no clear way from {a:?} to {b:?}: {e}"))
+}
+
+/// Shortest paths are pulled taut onto their clearance surface, and their chords may dip up
+/// to half a voxel into it: legs are planned that much wider, so the plan keeps the
+/// clearance it promises.
+fn leg_clearance(field: &SdfRef, clearance: f64) -> f64 {
+    clearance + field.voxel_size() * 0.5
 }
 
 fn polyline_length(points: &[Vector3<f64>]) -> f64 {
     points.windows(2).map(|p| (p[1] - p[0]).norm()).sum()
 }
 
-/// The order to visit `stops` in from `home` and back: nearest neighbour, then 2-opt, on
-/// clear leg lengths.
+/// The order to visit `stops` in from `home` and back ([`crate::tour`]).
 fn tour(
     field: &SdfRef,
     home: Vector3<f64>,
@@ -263,81 +290,12 @@ fn tour(
     clearance: f64,
 ) -> Result<Vec<usize>, String> {
     let nodes: Vec<Vector3<f64>> = std::iter::once(home).chain(stops.iter().copied()).collect();
-    let n = nodes.len();
-    let cost = leg_costs(field, &nodes, clearance);
-    // Nearest neighbour from home (node 0).
-    let mut route = vec![0];
-    let mut left: Vec<usize> = (1..n).collect();
-    while !left.is_empty() {
-        let last = *route.last().unwrap();
-        let (k, _) = left
-            .iter()
-            .enumerate()
-            .min_by(|a, b| cost[last][*a.1].total_cmp(&cost[last][*b.1]))
-            .unwrap();
-        route.push(left.swap_remove(k));
-    }
-    if route.windows(2).any(|p| cost[p[0]][p[1]].is_infinite()) {
-        return Err("some viewpoints cannot be reached with the clearance".into());
-    }
-    // 2-opt on the closed tour (home fixed first): reverse route[i..=j] while it shortens.
-    let at = |route: &[usize], i: usize| route[i % route.len()];
-    let mut improved = true;
-    while improved {
-        improved = false;
-        for i in 1..n - 1 {
-            for j in i + 1..n {
-                let (a, b) = (at(&route, i - 1), at(&route, i));
-                let (c, d) = (at(&route, j), at(&route, j + 1));
-                let delta = cost[a][c] + cost[b][d] - cost[a][b] - cost[c][d];
-                if delta < -1e-9 {
-                    route[i..=j].reverse();
-                    improved = true;
-                }
-            }
-        }
-    }
-    Ok(route[1..].iter().map(|&i| i - 1).collect())
-}
-
-/// Clear leg lengths between all pairs, rows split across all cores.
-fn leg_costs(field: &SdfRef, nodes: &[Vector3<f64>], clearance: f64) -> Vec<Vec<f64>> {
-    let n = nodes.len();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let rows: Vec<usize> = (0..n).collect();
-    let chunk = n.div_ceil(threads).max(1);
-    let upper: Vec<Vec<f64>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = rows
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|&i| {
-                            (0..n)
-                                .map(|j| {
-                                    if j <= i {
-                                        return 0.0;
-                                    }
-                                    leg(field, nodes[i], nodes[j], clearance)
-                                        .map_or(f64::INFINITY, |p| polyline_length(&p))
-                                })
-                                .collect::<Vec<f64>>()
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().expect("a leg worker panicked"))
-            .collect()
+    let mut legs = crate::tour::Legs::new(&nodes, |a, b| {
+        leg(field, a, b, clearance)
+            .ok()
+            .map(|p| polyline_length(&p))
     });
-    let mut cost = vec![vec![0.0; n]; n];
-    for i in 0..n {
-        for j in i + 1..n {
-            cost[i][j] = upper[i][j];
-            cost[j][i] = upper[i][j];
-        }
-    }
-    cost
+    let order = crate::tour::tour(&mut legs)
+        .ok_or("some viewpoints cannot be reached with the clearance")?;
+    Ok(order.into_iter().map(|i| i - 1).collect())
 }
