@@ -215,7 +215,11 @@ fn the_baseline_planner_winds_the_tether_round_the_pipe_and_unwinds_it_only_on_t
     );
     // Back along it, the way home unwinds it.
     let tether = TetherPath::from_bytes(&rec.on("tether/path").last().unwrap().data).unwrap();
-    assert!(tether.length < 0.5, "home with {} m of tether out", tether.length);
+    assert!(
+        tether.length < 0.5,
+        "home with {} m of tether out",
+        tether.length
+    );
     assert_clear_of_pipe(&tether);
     assert!(leftover_files(&run.id).is_empty());
 }

@@ -44,7 +44,10 @@ impl PlannerArgs {
         require_positive("--tether-clearance", self.tether_clearance)?;
         require_positive("--tolerance", self.tolerance)?;
         if !(self.stuck_after.is_finite() && self.stuck_after >= 0.0) {
-            return Err(format!("--stuck-after {} must not be negative", self.stuck_after));
+            return Err(format!(
+                "--stuck-after {} must not be negative",
+                self.stuck_after
+            ));
         }
         Ok(PlannerConfig {
             kind: self.mode,
