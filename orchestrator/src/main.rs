@@ -1,12 +1,15 @@
 //! `react`: runs, supervises, records, inspects and replays REACT service graphs.
 
 mod bench;
+mod charts;
 mod cleanup;
 mod coverage_cli;
+mod experiment;
 mod graph;
 mod inspect;
 mod mcap_read;
 mod path_cli;
+mod profile;
 mod recorded;
 mod recorder;
 mod replay;
@@ -104,6 +107,12 @@ enum Command {
     Path(path_cli::PathArgs),
     /// One disentanglement search (Algorithm 3) from a given tether.
     Recover(path_cli::RecoverArgs),
+    /// Fly one scene and coverage plan with REACT and with the baseline, and report both:
+    /// recordings, metrics.json, report.md and plots in recordings/NAME/.
+    Experiment(experiment::ExperimentArgs),
+    /// Latency of the replanning path in a recording, hop by hop: rov/state → tether/path →
+    /// planner/reference → control/wrench, with a histogram and the slowest ticks.
+    Profile(profile::ProfileArgs),
     /// Coverage plans: make one offline, or evaluate what camera poses see.
     Coverage {
         #[command(subcommand)]
@@ -261,6 +270,14 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         Command::Recover(args) => {
             path_cli::recover(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Experiment(args) => {
+            experiment::run(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Profile(args) => {
+            profile::run(&args)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Coverage { what } => {

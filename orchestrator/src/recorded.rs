@@ -16,10 +16,12 @@ pub fn cause_seq(message: &RecordedMessage) -> Option<u64> {
     Some(u64::from_le_bytes(bytes.try_into().ok()?))
 }
 
-/// A fixed-layout message from its recorded bytes.
+/// A fixed-layout message from its recorded bytes (stored without their trailing zeros), or
+/// the leading part of one: a `Stamp` from any message, as every message starts with it.
 pub fn decode<T: PlainBytes>(message: &RecordedMessage) -> Option<T> {
-    let mut bytes = message.data.clone();
-    bytes.resize(size_of::<T>(), 0);
+    let size = size_of::<T>();
+    let mut bytes = message.data[..message.data.len().min(size)].to_vec();
+    bytes.resize(size, 0);
     T::from_bytes(&bytes)
 }
 

@@ -1,0 +1,248 @@
+//! PNG charts (plotters, DejaVu Sans built in, so no system fonts are needed): lines against
+//! mission time, top and side views of runs, latency histograms.
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+use plotters::prelude::*;
+
+use crate::experiment::metrics::Series;
+
+const SIZE: (u32, u32) = (1000, 600);
+const COLOURS: [RGBColor; 2] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0)];
+
+/// Makes the charts' font available; call before drawing.
+pub fn register_font() -> Result<(), String> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+        .map_err(|_| "the plots' font (DejaVu Sans) does not load".to_string())
+}
+
+fn failed(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> String + '_ {
+    move |e| format!("{}: {e}", path.display())
+}
+
+/// One line per planner against mission time, with an optional horizontal limit.
+pub fn against_time(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    lines: &[(&str, &[(f64, f64)])],
+    limit: Option<(&str, f64)>,
+) -> Result<(), String> {
+    let fail = failed(path);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let points = lines.iter().flat_map(|(_, l)| l.iter());
+    let t_max = points.clone().map(|p| p.0).fold(1.0, f64::max);
+    let y_max = points
+        .map(|p| p.1)
+        .chain(limit.map(|l| l.1))
+        .fold(1.0, f64::max)
+        * 1.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 28))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_max, 0.0..y_max)
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("mission time (s)")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    for ((name, line), colour) in lines.iter().zip(COLOURS) {
+        chart
+            .draw_series(LineSeries::new(
+                line.iter().copied(),
+                colour.stroke_width(2),
+            ))
+            .map_err(|e| fail(&e))?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    if let Some((name, value)) = limit {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, value), (t_max, value)],
+                8,
+                6,
+                BLACK.stroke_width(2),
+            ))
+            .map_err(|e| fail(&e))?
+            .label(name)
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))
+}
+
+/// Which two axes a view shows.
+#[derive(Debug, Clone, Copy)]
+pub enum View {
+    /// x right, y up.
+    Top,
+    /// x right, depth (z, positive down) down.
+    Side,
+}
+
+impl View {
+    fn project(self, p: &Vector3<f64>) -> (f64, f64) {
+        match self {
+            View::Top => (p.x, p.y),
+            View::Side => (p.x, -p.z),
+        }
+    }
+
+    fn labels(self) -> (&'static str, &'static str) {
+        match self {
+            View::Top => ("x (m)", "y (m)"),
+            View::Side => ("x (m)", "-z, up (m)"),
+        }
+    }
+}
+
+/// One panel per run: the obstacles (grey), the trajectory and the tether when the
+/// inspection ended.
+pub fn views(
+    path: &Path,
+    view: View,
+    obstacles: &[Vector3<f64>],
+    runs: &[(&str, &Series)],
+) -> Result<(), String> {
+    let fail = failed(path);
+    let root =
+        BitMapBackend::new(path, (SIZE.0 * runs.len() as u32 / 2 + 200, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let every = obstacles
+        .iter()
+        .chain(runs.iter().flat_map(|(_, s)| s.trajectory.iter()))
+        .map(|p| view.project(p));
+    let (mut lo, mut hi) = ((f64::MAX, f64::MAX), (f64::MIN, f64::MIN));
+    for (x, y) in every {
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
+    }
+    let pad = 0.3;
+    let (x_range, y_range) = (lo.0 - pad..hi.0 + pad, lo.1 - pad..hi.1 + pad);
+    let (x_label, y_label) = view.labels();
+    for (area, (name, series)) in root.split_evenly((1, runs.len())).iter().zip(runs) {
+        let mut chart = ChartBuilder::on(area)
+            .caption(*name, ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(x_range.clone(), y_range.clone())
+            .map_err(|e| fail(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| fail(&e))?;
+        chart
+            .draw_series(
+                obstacles
+                    .iter()
+                    .map(|p| Circle::new(view.project(p), 1, RGBColor(170, 170, 170).filled())),
+            )
+            .map_err(|e| fail(&e))?;
+        chart
+            .draw_series(LineSeries::new(
+                series.trajectory.iter().map(|p| view.project(p)),
+                COLOURS[0].stroke_width(1),
+            ))
+            .map_err(|e| fail(&e))?
+            .label("trajectory")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], COLOURS[0].stroke_width(2)));
+        chart
+            .draw_series(LineSeries::new(
+                series
+                    .tether_at_inspection_end
+                    .iter()
+                    .map(|p| view.project(p)),
+                RED.stroke_width(3),
+            ))
+            .map_err(|e| fail(&e))?
+            .label("tether at the last waypoint")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| fail(&e))?;
+    }
+    root.present().map_err(|e| fail(&e))
+}
+
+/// Obstacle points for the views: voxel centres inside the map's surfaces, thinned to at
+/// most `limit`.
+pub fn obstacle_points(grid: &react_mapping::sdf::SdfGrid, limit: usize) -> Vec<Vector3<f64>> {
+    let [nx, ny, _] = grid.dims.map(|d| d as usize);
+    let inside: Vec<usize> = (0..grid.values.len())
+        .filter(|&i| grid.values[i] < 0.0)
+        .collect();
+    let stride = inside.len().div_ceil(limit.max(1)).max(1);
+    inside
+        .into_iter()
+        .step_by(stride)
+        .map(|i| {
+            let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
+            Vector3::from(grid.origin)
+                + Vector3::new(x as f64, y as f64, z as f64) * grid.voxel_size
+        })
+        .collect()
+}
+
+/// A histogram of `values` (µs) in `bins` equal bins, with the count on a log scale so the
+/// tail shows.
+pub fn histogram(path: &Path, title: &str, values: &[f64], bins: usize) -> Result<(), String> {
+    let fail = failed(path);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let max = values.iter().copied().fold(1.0, f64::max);
+    let width = max / bins as f64;
+    let mut counts = vec![0u64; bins];
+    for v in values {
+        counts[((v / width) as usize).min(bins - 1)] += 1;
+    }
+    let top = counts.iter().copied().max().unwrap_or(1).max(1);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 28))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..max, (1u64..top * 2).log_scale())
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("latency (µs)")
+        .y_desc("ticks")
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    chart
+        .draw_series(
+            counts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| **c > 0)
+                .map(|(i, &c)| {
+                    let x = i as f64 * width;
+                    Rectangle::new([(x, 1), (x + width, c.max(1))], COLOURS[0].filled())
+                }),
+        )
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))
+}

@@ -1,0 +1,220 @@
+//! The built-in experiments, and the graph each of their runs flies.
+
+use std::fmt::Write;
+use std::path::Path;
+
+/// One experiment: a scene, a coverage plan, limits; flown once per planner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    pub name: String,
+    /// The scene as `react-mapping --scene` takes it: a built-in name or a file.
+    pub scene: String,
+    /// Scale of a scene file's (and a trajectory file's) coordinates.
+    pub scale: f64,
+    pub voxel: f64,
+    /// Free space around the scene in the planning map (m): the home point must lie in it.
+    pub margin: f64,
+    /// The deployment point; `None` takes the plan's first waypoint (FC-Planner's
+    /// trajectory starts where the vehicle is deployed).
+    pub home: Option<[f64; 3]>,
+    /// The coverage source's flags (`react coverage plan`'s), without `--home`.
+    pub plan: Vec<String>,
+    pub l_max: f64,
+    /// The physical tether length: a tether that reaches it holds the vehicle back.
+    pub l_phys: Option<f64>,
+    pub seed: u64,
+    /// What the paper reports for this experiment, for the report.
+    pub paper: &'static str,
+}
+
+pub const NAMES: [&str; 2] = ["pipe-sim", "basin"];
+
+/// The paper's simulation study: a pipe structure covered by a coverage plan, L_max = 10 m,
+/// no physical tether. By default on the built-in `pipe-network` with the `viewpoints`
+/// planner, so it needs no files.
+fn pipe_sim() -> Experiment {
+    Experiment {
+        name: "pipe-sim".into(),
+        scene: "pipe-network".into(),
+        scale: 1.0,
+        voxel: 0.05,
+        margin: 1.0,
+        home: Some([-4.5, 0.0, 0.5]),
+        plan: args(&["--source", "viewpoints", "--scene", "scene:pipe-network"]),
+        l_max: 10.0,
+        l_phys: None,
+        seed: 7,
+        paper: "the paper, FC-Planner's pipe at 1/10 scale with FC-Planner's trajectory, \
+                L_max = 10 m: REACT inspection 546 s, recovery 134 s, total 680 s, coverage \
+                99.91 %, max tether 10.52 m, 10.36 s over L_max; the conventional CPP 429 s, \
+                426 s, 855 s, 99.82 %, 31.16 m, 327.37 s",
+    }
+}
+
+/// The paper's real-world test: the basin's pipe (0.7 m x 2.5 m) inspected along a helix
+/// with an 8 m soft limit, and a physical tether that stops a tangled vehicle.
+fn basin() -> Experiment {
+    Experiment {
+        name: "basin".into(),
+        scene: "pipe".into(),
+        scale: 1.0,
+        voxel: 0.05,
+        margin: 1.0,
+        home: Some([-3.0, 0.0, 0.5]),
+        plan: args(&[
+            "--source",
+            "helix",
+            "--axis-start",
+            "-1.5,0,1.5",
+            "--axis-end",
+            "1.5,0,1.5",
+            "--radius",
+            "1.0",
+            "--turns",
+            "3",
+            "--points-per-turn",
+            "8",
+        ]),
+        l_max: 8.0,
+        l_phys: Some(9.5),
+        seed: 7,
+        paper: "the paper's basin test (a pipe 0.7 m x 2.5 m, a helix, an 8 m soft limit): \
+                the baseline got tangled at t = 124 s and stopped at 80.9 % coverage; REACT \
+                finished with 95.6 %; its slowest replanning took 0.4822 s",
+    }
+}
+
+fn args(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+/// The built-in experiment `name`.
+pub fn named(name: &str) -> Result<Experiment, String> {
+    match name {
+        "pipe-sim" => Ok(pipe_sim()),
+        "basin" => Ok(basin()),
+        other => Err(format!(
+            "no experiment '{other}' (built-in: {})",
+            NAMES.join(", ")
+        )),
+    }
+}
+
+/// A planner the experiment flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Planner {
+    React,
+    Baseline,
+}
+
+impl Planner {
+    pub const BOTH: [Planner; 2] = [Planner::React, Planner::Baseline];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Planner::React => "react",
+            Planner::Baseline => "baseline",
+        }
+    }
+}
+
+/// The graph of one run: the experiment's scene and saved plan, `planner` in the loop,
+/// lockstep with the experiment's seed. The two planners' graphs differ in `--mode` alone.
+pub fn graph(experiment: &Experiment, planner: Planner, plan: &Path, home: [f64; 3]) -> String {
+    let quote = |items: &[String]| {
+        let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
+        format!("[{}]", quoted.join(", "))
+    };
+    let point = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
+    let scene = vec![
+        "--scene".to_string(),
+        experiment.scene.clone(),
+        "--voxel".into(),
+        experiment.voxel.to_string(),
+        "--scale".into(),
+        experiment.scale.to_string(),
+    ];
+    let mut mapping = scene.clone();
+    mapping.extend(["--margin".into(), experiment.margin.to_string()]);
+    let coverage = vec![
+        format!("--home={}", point(home)),
+        "--source".into(),
+        "csv".into(),
+        "--file".into(),
+        plan.display().to_string(),
+    ];
+    let mut sim = vec![format!("--start={}", point(home))];
+    sim.extend(scene);
+    if let Some(l_phys) = experiment.l_phys {
+        sim.extend(["--tether-length".into(), l_phys.to_string()]);
+    }
+    let tether = vec![
+        format!("--anchor={}", point(home)),
+        "--clearance".into(),
+        "0.2".into(),
+    ];
+    let replanner = vec![
+        "--mode".to_string(),
+        planner.name().into(),
+        "--lmax".into(),
+        experiment.l_max.to_string(),
+    ];
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "# Experiment {}, planner {}: written by `react experiment`.\n\n[graph]\nname = \"{}-{}\"\nclock = \"lockstep\"\nseed = {}\n# A large scene's map and coverage surface take a while to build.\nready_timeout_ms = 600000\n",
+        experiment.name,
+        planner.name(),
+        experiment.name,
+        planner.name(),
+        experiment.seed
+    );
+    for (id, run, args) in [
+        ("mapping", "react-mapping", mapping),
+        ("coverage", "react-coverage", coverage),
+        ("sim", "react-sim", sim),
+        ("tether", "react-tether", tether),
+        ("replanner", "react-replanner", replanner),
+        ("control", "react-control", Vec::new()),
+    ] {
+        let _ = writeln!(
+            text,
+            "[[node]]\nid = \"{id}\"\nrun = \"{run}\"\nargs = {}\n",
+            quote(&args)
+        );
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_two_graphs_of_an_experiment_differ_in_the_planner_mode_alone() {
+        for name in NAMES {
+            let e = named(name).unwrap();
+            let plan = Path::new("/tmp/plan.csv");
+            let react = graph(&e, Planner::React, plan, [-3.0, 0.0, 0.5]);
+            let baseline = graph(&e, Planner::Baseline, plan, [-3.0, 0.0, 0.5]);
+            let differing: Vec<(&str, &str)> = react
+                .lines()
+                .zip(baseline.lines())
+                .filter(|(a, b)| a != b)
+                .collect();
+            assert_eq!(differing.len(), 3, "{differing:?}");
+            assert!(
+                differing
+                    .iter()
+                    .any(|(a, _)| a.contains("\"--mode\", \"react\""))
+            );
+            assert!(react.parse::<toml::Table>().is_ok(), "{react}");
+        }
+    }
+
+    #[test]
+    fn an_unknown_experiment_names_the_built_in_ones() {
+        let err = named("lake").unwrap_err();
+        assert_eq!(err, "no experiment 'lake' (built-in: pipe-sim, basin)");
+    }
+}
