@@ -61,6 +61,7 @@ pub fn inspect(path: &Path) -> Result<Inspection, String> {
                     .layouts
                     .get(topic)
                     .map(|l| l.type_name.clone())
+                    .or_else(|| loaded.encodings.get(topic).map(|e| e.0.clone()))
                     .unwrap_or_default(),
                 messages: count,
                 rate_hz: if count > 1 && span > 0.0 {
@@ -126,12 +127,11 @@ pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Stri
         .take(limit.unwrap_or(usize::MAX));
     let mut out = std::io::stdout().lock();
     for m in selected {
-        let layout = loaded
-            .layouts
-            .get(&m.topic)
-            .ok_or_else(|| format!("{}: no layout schema for {}", path.display(), m.topic))?;
-        let value = shared_types::layout::decode(layout, &m.data)
-            .map_err(|e| format!("{}: {}: {e}", path.display(), m.topic))?;
+        let value = match loaded.layouts.get(&m.topic) {
+            Some(layout) => shared_types::layout::decode(layout, &m.data)
+                .map_err(|e| format!("{}: {}: {e}", path.display(), m.topic))?,
+            None => foreign(&loaded, &m.topic, &m.data),
+        };
         let line =
             serde_json::json!({ "topic": m.topic, "log_time": m.log_time, "message": value });
         match writeln!(out, "{line}") {
@@ -142,4 +142,16 @@ pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Stri
         }
     }
     Ok(())
+}
+
+/// A message of a channel without a layout (the visualisation channels): JSON as it is,
+/// anything else (protobuf) as its schema and size.
+fn foreign(loaded: &crate::mcap_read::Loaded, topic: &str, data: &[u8]) -> serde_json::Value {
+    let (schema, encoding) = loaded.encodings.get(topic).cloned().unwrap_or_default();
+    if encoding == "json"
+        && let Ok(value) = serde_json::from_slice(data)
+    {
+        return value;
+    }
+    serde_json::json!({ "schema": schema, "encoding": encoding, "bytes": data.len() })
 }

@@ -17,6 +17,7 @@ mod sdf_cli;
 mod stats;
 mod supervisor;
 mod tether_cli;
+mod viz;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -57,6 +58,10 @@ enum Command {
         /// Print the run's summary as one JSON object.
         #[arg(long)]
         json: bool,
+        /// Serve the visualisation channels to the Foxglove app while the graph runs
+        /// (Foxglove WebSocket protocol, ws://127.0.0.1:PORT), as foxglove_bridge does.
+        #[arg(long, num_args = 0..=1, default_missing_value = "8765", conflicts_with = "no_record")]
+        live: Option<u16>,
     },
     /// Record the topics of a running namespace to MCAP until SIGINT/SIGTERM.
     Record {
@@ -70,6 +75,9 @@ enum Command {
         /// Graph file to store in the recording's metadata.
         #[arg(long)]
         graph: Option<PathBuf>,
+        /// Also serve the visualisation channels over Foxglove's WebSocket protocol here.
+        #[arg(long)]
+        live: Option<u16>,
     },
     /// Show the topics, counts, rates and time range of a recording.
     Inspect {
@@ -158,6 +166,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             no_record,
             run_id,
             json,
+            live,
         } => {
             let exe = std::env::current_exe()
                 .map_err(|e| format!("cannot find the react executable: {e}"))?;
@@ -175,6 +184,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 record_path: record,
                 no_record,
                 run_id,
+                live,
             };
             let report = supervisor::run(&graph, &options)?;
             let failed = matches!(report.outcome, supervisor::Outcome::Failed(_));
@@ -210,6 +220,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             output,
             topics,
             graph,
+            live,
         } => {
             let namespace = Namespace::new(&namespace).map_err(|e| e.to_string())?;
             let recorded = recorder::record(&recorder::RecordOptions {
@@ -217,6 +228,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 output: &output,
                 topics: &topics,
                 graph_file: graph.as_deref(),
+                live,
             });
             cleanup::remove_namespace_if_unused(&namespace);
             recorded?;

@@ -25,6 +25,9 @@ pub struct Loaded {
     pub messages: Vec<RecordedMessage>,
     /// Layout per topic, from the schema records.
     pub layouts: BTreeMap<String, TypeLayout>,
+    /// Every channel's schema name and message encoding (the visualisation channels have
+    /// Foxglove's schemas, not layouts).
+    pub encodings: BTreeMap<String, (String, String)>,
     pub run: BTreeMap<String, String>,
     pub recorder: BTreeMap<String, String>,
     /// The file ended early (a recorder that was killed): what is here is what was complete.
@@ -58,6 +61,13 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
                     Some(layout) => crate::recorder::writer::restore(layout, m.data.into_owned()),
                     None => m.data.into_owned(),
                 };
+                if !loaded.encodings.contains_key(&m.channel.topic) {
+                    let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
+                    loaded.encodings.insert(
+                        m.channel.topic.clone(),
+                        (schema.to_string(), m.channel.message_encoding.clone()),
+                    );
+                }
                 loaded.messages.push(RecordedMessage {
                     topic: m.channel.topic.clone(),
                     log_time: m.log_time,

@@ -25,26 +25,31 @@ pub fn decode<T: PlainBytes>(message: &RecordedMessage) -> Option<T> {
     T::from_bytes(&bytes)
 }
 
-/// The map the run planned on: the recorded `map/sdf` (its header, then its voxels).
+/// The map the run planned on: the recorded `map/sdf`.
 pub fn map(loaded: &Loaded) -> Result<SdfGrid, String> {
     let message = loaded
         .messages
         .iter()
         .find(|m| m.topic == "map/sdf")
         .ok_or("the recording has no map/sdf")?;
+    grid(&message.data)
+}
+
+/// A `map/sdf` message as the recorder sees it: its header, then its voxels (f32, little
+/// endian).
+pub fn grid(bytes: &[u8]) -> Result<SdfGrid, String> {
     let header_len = size_of::<SdfHeader>();
-    let header = message
-        .data
+    let header = bytes
         .get(..header_len)
         .and_then(SdfHeader::from_bytes)
         .ok_or("map/sdf: shorter than its header")?;
-    let values: Vec<f32> = message.data[header_len..]
+    let values: Vec<f32> = bytes[header_len..]
         .chunks_exact(4)
         .map(|b| f32::from_le_bytes(b.try_into().expect("chunks of 4")))
         .collect();
     if values.len() != header.voxel_count() {
         return Err(format!(
-            "map/sdf: {} voxels recorded for dims {:?}",
+            "map/sdf: {} voxels for dims {:?}",
             values.len(),
             header.dims
         ));

@@ -258,7 +258,7 @@ pub struct Message {
 #[derive(Debug, Default)]
 pub struct Recording {
     pub messages: Vec<Message>,
-    /// Schema data (the JSON layout) per topic, for every channel in the file.
+    /// Schema data (the JSON layout) per topic, for every graph topic in the file.
     pub schemas: BTreeMap<String, Vec<u8>>,
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
 }
@@ -273,9 +273,12 @@ impl Recording {
             .expect("a finished file has a summary");
         for channel in summary.channels.values() {
             let schema = channel.schema.as_ref().expect("every channel has a schema");
-            recording
-                .schemas
-                .insert(channel.topic.clone(), schema.data.to_vec());
+            // The graph's topics; the visualisation channels carry Foxglove's schemas.
+            if schema.encoding == "react.layout.v1+json" {
+                recording
+                    .schemas
+                    .insert(channel.topic.clone(), schema.data.to_vec());
+            }
         }
         // Messages are stored without their trailing zeros: pad them to the schema's size
         // (types with a variable-length tail are stored whole).

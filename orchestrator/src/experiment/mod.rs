@@ -38,6 +38,9 @@ pub struct ExperimentArgs {
     /// Another deployment point `X,Y,Z` (m).
     #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3)]
     home: Option<[f64; 3]>,
+    /// Another voxel edge for the maps (m): coarser builds faster.
+    #[arg(long)]
+    voxel: Option<f64>,
     /// Fly only the plan's first N waypoints: a shortened mission.
     #[arg(long)]
     waypoints: Option<usize>,
@@ -64,6 +67,10 @@ fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
     if let Some(scale) = args.scale {
         shared_types::service::require_positive("--scale", scale)?;
         e.scale = scale;
+    }
+    if let Some(voxel) = args.voxel {
+        shared_types::service::require_positive("--voxel", voxel)?;
+        e.voxel = voxel;
     }
     if let Some(lmax) = args.lmax {
         shared_types::service::require_positive("--lmax", lmax)?;
@@ -97,7 +104,8 @@ fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
             }
         },
     };
-    e.plan.extend(owned(&["--scale", &scale]));
+    e.plan
+        .extend(owned(&["--scale", &scale, "--voxel", &e.voxel.to_string()]));
     if let Some(home) = args.home {
         e.home = Some(home);
     }

@@ -22,12 +22,20 @@ pub struct RecordOptions<'a> {
     pub topics: &'a [String],
     /// The graph file of the run, stored in the recording's metadata.
     pub graph_file: Option<&'a Path>,
+    /// Also serve the visualisation channels live on this port.
+    pub live: Option<u16>,
 }
 
 /// Records until SIGINT/SIGTERM, then closes the file; prints the per-topic counts.
 pub fn record(options: &RecordOptions) -> Result<(), String> {
     let mut recording = Recording::create(options.output)?;
     recording.write_metadata(RUN_METADATA, run_metadata(options))?;
+    recording.add_viz_channels()?;
+    let mut visualiser = crate::viz::Visualiser::default();
+    let live = options
+        .live
+        .map(crate::viz::live::LiveServer::start)
+        .transpose()?;
     let bus = Bus::open_supervised("recorder", options.namespace).map_err(|e| e.to_string())?;
     let mut subscribers: Vec<(&'static str, Box<dyn RawSubscriber>)> = Vec::new();
     for topic in all_topics() {
@@ -65,6 +73,14 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
                     }
                     if let Err(e) = recording.write(topic, origin, bytes) {
                         failure.get_or_insert(e);
+                    }
+                    for message in visualiser.on_message(topic, bytes) {
+                        if let Some(live) = &live {
+                            live.log(&message);
+                        }
+                        if let Err(e) = recording.write_viz(&message) {
+                            failure.get_or_insert(e);
+                        }
                     }
                 })
                 .map_err(|e| e.to_string())?;

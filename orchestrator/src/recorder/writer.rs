@@ -44,6 +44,7 @@ pub struct Recording {
     /// variable-length tail such as the map's grid is kept whole).
     channels: HashMap<&'static str, (u16, bool)>,
     pub stats: BTreeMap<&'static str, TopicStats>,
+    viz_channels: HashMap<&'static str, u16>,
     last_chunk: Instant,
 }
 
@@ -62,6 +63,7 @@ impl Recording {
             writer,
             channels: HashMap::new(),
             stats: BTreeMap::new(),
+            viz_channels: HashMap::new(),
             last_chunk: Instant::now(),
         })
     }
@@ -100,6 +102,47 @@ impl Recording {
             .map_err(|e| e.to_string())
     }
 
+    /// Adds the visualisation channels ([`crate::viz`]), with their own schemas.
+    pub fn add_viz_channels(&mut self) -> Result<(), String> {
+        for channel in crate::viz::channels() {
+            let schema_id = self
+                .writer
+                .add_schema(
+                    &channel.schema_name,
+                    &channel.schema_encoding,
+                    &channel.schema,
+                )
+                .map_err(|e| e.to_string())?;
+            let id = self
+                .writer
+                .add_channel(
+                    schema_id,
+                    channel.topic,
+                    &channel.message_encoding,
+                    &BTreeMap::new(),
+                )
+                .map_err(|e| e.to_string())?;
+            self.viz_channels.insert(channel.topic, id);
+        }
+        Ok(())
+    }
+
+    /// Writes one visualisation message, received now.
+    pub fn write_viz(&mut self, message: &crate::viz::VizMessage) -> Result<(), String> {
+        let channel_id = self.viz_channels[message.topic];
+        self.writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id,
+                    sequence: 0,
+                    log_time: now_ns(),
+                    publish_time: message.mission_time_ns,
+                },
+                &message.bytes,
+            )
+            .map_err(|e| e.to_string())
+    }
+
     /// Writes one message of `topic` from `publisher`, received now.
     pub fn write(
         &mut self,
@@ -125,9 +168,7 @@ impl Recording {
         {
             stats.dropped += seq - last - 1;
         }
-        let log_time = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos() as u64);
+        let log_time = now_ns();
         self.writer
             .write_to_known_channel(
                 &mcap::records::MessageHeader {
@@ -170,6 +211,13 @@ impl Recording {
         self.writer.finish().map_err(|e| e.to_string())?;
         Ok(self.stats)
     }
+}
+
+/// Wall time (ns since the Unix epoch): MCAP's log time.
+fn now_ns() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64)
 }
 
 /// `bytes` up to its last non-zero byte.

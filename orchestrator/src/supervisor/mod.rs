@@ -35,6 +35,8 @@ pub struct RunOptions {
     pub no_record: bool,
     /// Use this run id instead of a fresh one.
     pub run_id: Option<String>,
+    /// Serve the visualisation channels live on this port (the recorder does).
+    pub live: Option<u16>,
 }
 
 /// Why a run ended.
@@ -89,7 +91,12 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
     };
     let mut nodes: Vec<Managed> = Vec::new();
     if let Some(path) = &recording {
-        nodes.push(Managed::new(recorder_spec(graph, &namespace, path)?));
+        nodes.push(Managed::new(recorder_spec(
+            graph,
+            &namespace,
+            path,
+            options.live,
+        )?));
     }
     nodes.extend(graph.nodes.iter().cloned().map(Managed::new));
 
@@ -490,6 +497,7 @@ fn recorder_spec(
     graph: &Graph,
     namespace: &Namespace,
     path: &std::path::Path,
+    live: Option<u16>,
 ) -> Result<NodeSpec, String> {
     let exe =
         std::env::current_exe().map_err(|e| format!("cannot find the react executable: {e}"))?;
@@ -502,6 +510,9 @@ fn recorder_spec(
         "--graph".into(),
         graph.path.display().to_string(),
     ];
+    if let Some(port) = live {
+        args.extend(["--live".to_string(), port.to_string()]);
+    }
     for topic in graph
         .record
         .as_ref()

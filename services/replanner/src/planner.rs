@@ -300,10 +300,14 @@ impl Planner {
         mode: u32,
         recovery: Option<Recovery>,
     ) -> Step {
+        // The camera tilts as the waypoint asks on the way to it: in normal mode, and on the
+        // last leg of a recovery path, which ends at the waypoint.
+        let towards_waypoint = mode == PlannerReference::MODE_NORMAL
+            || matches!(&self.mode, Mode::Recovery { path, next, .. } if *next + 1 >= path.len());
         let camera_pitch = self
             .waypoints
             .get(self.index)
-            .filter(|_| mode == PlannerReference::MODE_NORMAL)
+            .filter(|_| towards_waypoint)
             .map_or(0.0, |w| w.pitch);
         Step {
             position,
@@ -326,21 +330,28 @@ impl Planner {
     /// Both planners go home back along the tether, which unwinds it: the paper's recovery
     /// time is how long that takes. REACT's tether is short by then; the baseline's is as
     /// wound as its coverage left it.
+    ///
+    /// The way back visits the tether's bends, pushed out to the vehicle's clearance. A thin
+    /// tether can be drawn through gaps the vehicle cannot pass, so where two of them do not
+    /// see each other with the clearance the vehicle goes round by the shortest path between
+    /// them, which stays on the same side of the structure; a bend that cannot be cleared at
+    /// all is left out.
     fn way_home(&self, field: &SdfRef, tether: &TautTether, position: Vector3<f64>) -> Mode {
         let clearance = self.path_clearance();
+        let stops = tether
+            .contacts()
+            .iter()
+            .rev()
+            .map(|v| push_out(field, *v, clearance, PUSH_STEPS))
+            .filter(|p| field.distance(*p) >= clearance - field.voxel_size() * 0.25)
+            .chain([self.home]);
         let mut path: Vec<Vector3<f64>> = vec![position];
-        path.extend(
-            tether
-                .contacts()
-                .iter()
-                .rev()
-                .map(|v| push_out(field, *v, clearance, PUSH_STEPS)),
-        );
-        // The last leg, from the bend nearest the anchor home, round whatever is in the way.
-        let last = *path.last().expect("starts with the position");
-        match shortest_path(field, last, self.home, clearance) {
-            Ok(leg) => path.extend(leg.into_iter().skip(1)),
-            Err(_) => path.push(self.home),
+        for stop in stops {
+            let from = *path.last().expect("starts with the position");
+            match shortest_path(field, from, stop, clearance) {
+                Ok(leg) => path.extend(leg.into_iter().skip(1)),
+                Err(_) => path.push(stop),
+            }
         }
         Mode::ReturnHome {
             path: densify(&path, PATH_SPACING),

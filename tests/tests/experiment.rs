@@ -1,0 +1,78 @@
+//! `react experiment pipe-sim` end to end on a shortened plan: both planners fly the same
+//! waypoints; REACT keeps the tether within L_max, the baseline does not; both see what the
+//! plan sees; the report, metrics and plots are written.
+
+use std::time::Duration;
+
+use react_e2e::*;
+
+#[test]
+fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_baselines() {
+    let dir = TempDir::new("experiment");
+    let out = dir.path().join("pipe-sim");
+    // The first 40 waypoints of the viewpoints plan of the built-in pipe network, on 10 cm
+    // maps, with the experiment's L_max of 10 m.
+    let l_max = 10.0;
+    let child = spawn_react(&[
+        "experiment",
+        "pipe-sim",
+        "--waypoints",
+        "40",
+        "--voxel",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let result = wait_with_limit(child, Duration::from_secs(1200));
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let printed: serde_json::Value = serde_json::from_slice(&result.stdout).unwrap();
+    let written: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(printed, written, "--json prints metrics.json");
+
+    let react = &written["runs"]["react"];
+    let baseline = &written["runs"]["baseline"];
+    let value = |run: &serde_json::Value, key: &str| run[key].as_f64().unwrap();
+    // Stated tolerance: 5 % over L_max, the target (one tick of travel and the
+    // search's detour).
+    assert!(
+        value(react, "max_tether_m") <= l_max * 1.05,
+        "REACT's tether reached {} m",
+        react["max_tether_m"]
+    );
+    assert!(
+        value(baseline, "max_tether_m") > l_max,
+        "the baseline's tether stayed within L_max: {} m",
+        baseline["max_tether_m"]
+    );
+    assert!(value(react, "recovery_events") >= 1.0);
+    // Both see what the plan's waypoints see, to within a percentage point: the flown views
+    // come within the reached tolerance of the planned ones.
+    let planned = written["plan"]["coverage_percent"].as_f64().unwrap();
+    for run in [react, baseline] {
+        assert!(run["completed"].as_bool().unwrap(), "{run}");
+        assert!(
+            value(run, "coverage_percent") >= planned - 1.0,
+            "{} % seen against the plan's {planned} %",
+            run["coverage_percent"]
+        );
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| max tether (m) |"), "{report}");
+    for png in ["coverage.png", "tether.png", "top.png", "side.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert!(
+            bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 5_000,
+            "{png}: {} bytes",
+            bytes.len()
+        );
+    }
+    for mcap in ["react.mcap", "baseline.mcap"] {
+        assert!(std::fs::metadata(out.join(mcap)).unwrap().len() > 10_000);
+    }
+}
