@@ -20,7 +20,10 @@ pub struct Metrics {
     pub total_s: f64,
     /// Share of the scene's triangles the camera saw (%).
     pub coverage_percent: f64,
+    /// Longest the tether model (`tether/path`, what the planner sees) got (m).
     pub max_tether_m: f64,
+    /// Longest the sim's physical tether (`sim/tether_truth`) got, when it has one (m).
+    pub max_physical_tether_m: Option<f64>,
     pub l_max_m: f64,
     pub time_over_l_max_s: f64,
     pub recovery_events: u32,
@@ -99,6 +102,13 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
             .iter()
             .map(|r| r.tether_length)
             .fold(0.0, f64::max),
+        max_physical_tether_m: on("sim/tether_truth")
+            .filter_map(|m| {
+                let at = std::mem::offset_of!(TetherPath, length);
+                let bytes = m.data.get(at..at + 8)?;
+                Some(f64::from_le_bytes(bytes.try_into().ok()?))
+            })
+            .reduce(f64::max),
         l_max_m: l_max,
         time_over_l_max_s: time_over,
         recovery_events: events,

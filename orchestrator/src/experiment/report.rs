@@ -21,6 +21,7 @@ pub fn markdown(
         ("total (s)", vec![]),
         ("coverage (%)", vec![]),
         ("max tether (m)", vec![]),
+        ("max physical tether (m)", vec![]),
         ("time over L_max (s)", vec![]),
         ("recovery events", vec![]),
         ("replanning p50 / p99 / max (ms)", vec![]),
@@ -34,6 +35,8 @@ pub fn markdown(
             format!("{:.1}", m.total_s),
             format!("{:.2}", m.coverage_percent),
             format!("{:.2}", m.max_tether_m),
+            m.max_physical_tether_m
+                .map_or("—".into(), |l| format!("{l:.2}")),
             format!("{:.1}", m.time_over_l_max_s),
             m.recovery_events.to_string(),
             m.replanning_ms.map_or("—".into(), |p| {
