@@ -173,11 +173,13 @@ impl TestGraph {
 
     /// As [`TestGraph::pipe`], with the replanner in `mode`.
     pub fn pipe_with_planner(name: &str, clock: &str, mode: &str) -> TestGraph {
+        TestGraph::from_text(name, &pipe_graph_with_planner(clock, "-3,0,0.5", mode))
+    }
+
+    /// A run of the graph `text`, in its own directory and namespace.
+    pub fn from_text(name: &str, text: &str) -> TestGraph {
         let dir = TempDir::new(name);
-        let graph = dir.write(
-            "graph.toml",
-            &pipe_graph_with_planner(clock, "-3,0,0.5", mode),
-        );
+        let graph = dir.write("graph.toml", text);
         let record = dir.path().join("run.mcap");
         TestGraph {
             dir,

@@ -28,30 +28,11 @@ fn long_graph() -> String {
 
 #[test]
 fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_repeated() {
-    let dir = TempDir::new("resume");
-    let graph = dir.write("graph.toml", &long_graph());
-    let record = dir.path().join("run.mcap");
-    let id = run_id("resume");
-    let child = spawn_react(&[
-        "run",
-        graph.to_str().unwrap(),
-        "--run-id",
-        &id,
-        "--record",
-        record.to_str().unwrap(),
-    ]);
-    let replanner = || {
-        processes_of_run(&id)
-            .into_iter()
-            .find(|(_, n)| n == "replanner")
-            .map(|(pid, _)| pid)
-    };
-    assert!(
-        eventually(Duration::from_secs(20), || processes_of_run(&id).len() == 7),
-        "the graph never came up"
-    );
+    let run = TestGraph::from_text("resume", &long_graph());
+    let child = run.spawn(&[]);
+    run.wait_until_up();
     // Kill the replanner once it has passed waypoints 10 and 40, as its saved state says.
-    let namespace = shared_types::Namespace::new(&id).unwrap();
+    let namespace = shared_types::Namespace::new(&run.id).unwrap();
     let checkpoint = shared_types::checkpoint::Checkpoint::of(&namespace, "replanner");
     let mut killed = Vec::new();
     for past in [10, 40] {
@@ -64,11 +45,12 @@ fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_rep
                 .is_some_and(|index| index >= past)),
             "the replanner never got past waypoint {past}"
         );
-        let pid = replanner().expect("a replanner runs");
+        let pid = run.pid_of("replanner").expect("a replanner runs");
         send_signal(pid, libc::SIGKILL);
         killed.push(pid);
         assert!(
-            eventually(Duration::from_secs(5), || replanner()
+            eventually(Duration::from_secs(5), || run
+                .pid_of("replanner")
                 .is_some_and(|p| p != pid)),
             "no new replanner after killing {pid}"
         );
@@ -80,7 +62,7 @@ fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_rep
         String::from_utf8_lossy(&out.stderr)
     );
 
-    let rec = Recording::read(&record);
+    let rec = Recording::read(&run.record);
     let exits: Vec<u32> = rec
         .decode::<GraphEvent>("graph/events")
         .into_iter()
@@ -127,6 +109,10 @@ fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_rep
     }
     let status = rec.decode::<MissionStatus>("mission/status");
     assert_eq!(status.last().unwrap().phase, MissionStatus::PHASE_DONE);
-    assert!(processes_of_run(&id).is_empty());
-    assert!(leftover_files(&id).is_empty(), "{:?}", leftover_files(&id));
+    assert!(processes_of_run(&run.id).is_empty());
+    assert!(
+        leftover_files(&run.id).is_empty(),
+        "{:?}",
+        leftover_files(&run.id)
+    );
 }

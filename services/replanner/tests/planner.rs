@@ -24,6 +24,27 @@ fn wrapping_waypoints() -> Vec<Waypoint> {
         .collect()
 }
 
+fn config(kind: PlannerKind, l_max: f64) -> PlannerConfig {
+    PlannerConfig {
+        kind,
+        l_max,
+        clearance: 0.3,
+        tolerance: 0.1,
+        refine: None,
+    }
+}
+
+/// The kinematic vehicle: 2 cm a tick towards the planner's target.
+fn towards(vehicle: Vector3<f64>, target: Vector3<f64>) -> Vector3<f64> {
+    let to = target - vehicle;
+    vehicle
+        + if to.norm() > 0.02 {
+            to.normalize() * 0.02
+        } else {
+            to
+        }
+}
+
 struct Outcome {
     max_tether: f64,
     final_tether: f64,
@@ -40,13 +61,7 @@ fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
     let pipe = Pipe::BASIN;
     let grid = SdfGrid::sample(&pipe.bounds().expanded(2.5), 0.05, |p| pipe.distance(p));
     let field = grid.view();
-    let config = PlannerConfig {
-        kind,
-        l_max,
-        clearance: 0.3,
-        tolerance: 0.1,
-        refine: None,
-    };
+    let config = config(kind, l_max);
     let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
     let mut tether = TautTether::new(
         Vector3::from(HOME),
@@ -70,12 +85,7 @@ fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
         if *planner.mode() == Mode::Done {
             break;
         }
-        let to = step.position - vehicle;
-        vehicle += if to.norm() > 0.02 {
-            to.normalize() * 0.02
-        } else {
-            to
-        };
+        vehicle = towards(vehicle, step.position);
         tether.update(&field, vehicle);
         max_tether = max_tether.max(tether.length());
     }
@@ -166,13 +176,7 @@ fn a_planner_resumed_from_its_saved_state_mid_recovery_goes_on_exactly_as_the_or
     let pipe = Pipe::BASIN;
     let grid = SdfGrid::sample(&pipe.bounds().expanded(2.5), 0.05, |p| pipe.distance(p));
     let field = grid.view();
-    let config = PlannerConfig {
-        kind: PlannerKind::React,
-        l_max: 4.0,
-        clearance: 0.3,
-        tolerance: 0.1,
-        refine: None,
-    };
+    let config = config(PlannerKind::React, 4.0);
     let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
     let params = TetherParams {
         clearance: 0.2,
@@ -201,12 +205,7 @@ fn a_planner_resumed_from_its_saved_state_mid_recovery_goes_on_exactly_as_the_or
         if *planner.mode() == Mode::Done {
             break;
         }
-        let to = step.position - vehicle;
-        vehicle += if to.norm() > 0.02 {
-            to.normalize() * 0.02
-        } else {
-            to
-        };
+        vehicle = towards(vehicle, step.position);
         tether.update(&field, vehicle);
     }
     assert!(compared > 100, "only {compared} ticks after the resume");
@@ -215,13 +214,7 @@ fn a_planner_resumed_from_its_saved_state_mid_recovery_goes_on_exactly_as_the_or
 
 #[test]
 fn a_saved_state_that_does_not_fit_the_plan_is_refused() {
-    let config = PlannerConfig {
-        kind: PlannerKind::React,
-        l_max: 4.0,
-        clearance: 0.3,
-        tolerance: 0.1,
-        refine: None,
-    };
+    let config = config(PlannerKind::React, 4.0);
     let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
     let mut state = planner.state(0);
     state.waypoint_index = 17;
