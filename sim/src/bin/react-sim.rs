@@ -79,7 +79,7 @@ struct Args {
     mismatch: f64,
     #[command(flatten)]
     camera: Camera,
-    /// Let surfaces hide what lies behind them in the coverage (ray casts).
+    /// Count what lies behind surfaces as seen too: no occlusion ray casts (faster, optimistic).
     #[arg(long)]
     no_occlusion: bool,
 }
