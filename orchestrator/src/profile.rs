@@ -75,6 +75,9 @@ pub struct Profile {
     pub hops: Vec<Figures>,
     pub end_to_end: Figures,
     pub slowest: Vec<Tick>,
+    /// Every tick's end-to-end latency (µs), for the histogram.
+    #[serde(skip)]
+    pub end_to_end_us: Vec<f64>,
 }
 
 fn mode_name(mode: u32) -> &'static str {
@@ -158,10 +161,8 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, String> {
             )
         })
         .collect();
-    let end_to_end = figures(
-        "rov/state → control/wrench",
-        &ticks.iter().map(|t| t.end_to_end_us).collect::<Vec<_>>(),
-    );
+    let end_to_end_us: Vec<f64> = ticks.iter().map(|t| t.end_to_end_us).collect();
+    let end_to_end = figures("rov/state → control/wrench", &end_to_end_us);
     let mut by_latency = ticks.clone();
     by_latency.sort_by(|a, b| b.end_to_end_us.total_cmp(&a.end_to_end_us));
     by_latency.truncate(slowest);
@@ -170,6 +171,7 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, String> {
         hops,
         end_to_end,
         slowest: by_latency,
+        end_to_end_us,
     })
 }
 
@@ -181,9 +183,13 @@ pub fn run(args: &ProfileArgs) -> Result<(), String> {
         .plot
         .clone()
         .unwrap_or_else(|| default_plot(&args.file));
-    let values: Vec<f64> = end_to_end_values(&loaded, &profile)?;
     crate::charts::register_font()?;
-    crate::charts::histogram(&plot, "rov/state → control/wrench latency", &values, 60)?;
+    crate::charts::histogram(
+        &plot,
+        "rov/state → control/wrench latency",
+        &profile.end_to_end_us,
+        60,
+    )?;
     if args.json {
         let mut json = serde_json::to_value(&profile).map_err(|e| e.to_string())?;
         json["plot"] = serde_json::json!(plot);
@@ -231,11 +237,4 @@ fn default_plot(file: &Path) -> PathBuf {
         .file_stem()
         .map_or("profile".into(), |s| s.to_string_lossy().into_owned());
     file.with_file_name(format!("{stem}-latency.png"))
-}
-
-/// Every tick's end-to-end latency (the profile keeps only the slowest ticks).
-fn end_to_end_values(loaded: &Loaded, profile: &Profile) -> Result<Vec<f64>, String> {
-    let all = self::profile(loaded, usize::MAX)?;
-    debug_assert_eq!(all.ticks, profile.ticks);
-    Ok(all.slowest.iter().map(|t| t.end_to_end_us).collect())
 }
