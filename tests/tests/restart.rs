@@ -98,8 +98,10 @@ fn a_stalled_service_is_killed_at_its_liveness_deadline_and_replaced() {
     );
     let replaced_after = stopped_at.elapsed();
     // Liveness 1 s, heartbeats every 250 ms, supervision every 50 ms, restart backoff 50 ms.
+    // The deadline runs from the last heartbeat, which may have come up to 250 ms before the
+    // SIGSTOP: the replacement can come 750 ms after it.
     assert!(
-        replaced_after >= Duration::from_millis(900),
+        replaced_after >= Duration::from_millis(700),
         "replaced too early: {replaced_after:?}"
     );
     assert!(

@@ -83,7 +83,7 @@ fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
     if let Some(scene) = &args.scene {
         e.scene = scene.clone();
     }
-    let scene_spec = scene_spec(&e.scene);
+    let scene_spec = MapSource::spec_of_scene(&e.scene);
     let scale = e.scale.to_string();
     e.plan = match args.plan.as_deref() {
         None if default_is_viewpoints => owned(&["--source", "viewpoints", "--scene", &scene_spec]),
@@ -114,15 +114,6 @@ fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
 
 fn owned(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
-}
-
-/// A scene as the map loaders take it: built-in names as `scene:NAME`.
-fn scene_spec(scene: &str) -> String {
-    if react_mapping::scene::BUILTIN.contains(&scene) {
-        format!("scene:{scene}")
-    } else {
-        scene.to_string()
-    }
 }
 
 pub fn run(args: &ExperimentArgs) -> Result<(), String> {
@@ -271,7 +262,7 @@ fn make_plan(
 /// The share of the scene the sim's camera sees from the plan's waypoints alone: what both
 /// planners' flights must reach.
 fn plan_coverage(experiment: &Experiment, waypoints: &[Waypoint]) -> Result<f64, String> {
-    let spec = scene_spec(&experiment.scene);
+    let spec = MapSource::spec_of_scene(&experiment.scene);
     let options = BuildOptions {
         voxel: experiment.voxel,
         margin: PLANNING_MARGIN,

@@ -74,6 +74,16 @@ pub enum MapSource {
 }
 
 impl MapSource {
+    /// A scene as the services' `--scene` takes it — a built-in by its bare name, or a file —
+    /// written as a map spec for [`MapSource::parse`]: built-ins as `scene:NAME`.
+    pub fn spec_of_scene(scene: &str) -> String {
+        if crate::scene::BUILTIN.contains(&scene) {
+            format!("scene:{scene}")
+        } else {
+            scene.to_string()
+        }
+    }
+
     pub fn parse(spec: &str) -> Result<MapSource, String> {
         if let Some(name) = spec.strip_prefix("scene:") {
             Scene::builtin(name)?;

@@ -15,7 +15,6 @@ use std::time::{Duration, Instant};
 use clap::Parser;
 use nalgebra::Vector3;
 use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
-use react_mapping::scene::BUILTIN;
 use react_sim::camera::{Camera, CoverageModel, CoverageTally};
 use react_sim::dynamics::{Params, VehicleState};
 use react_sim::world::{Disturbance, PhysicalTether, World};
@@ -169,11 +168,7 @@ fn world(args: &Args) -> Result<World, String> {
         }
         return Ok(world);
     };
-    let spec = if BUILTIN.contains(&scene.as_str()) {
-        format!("scene:{scene}")
-    } else {
-        scene.clone()
-    };
+    let spec = MapSource::spec_of_scene(scene);
     let options = BuildOptions {
         voxel: args.voxel,
         margin: react_mapping::map::PLANNING_MARGIN,

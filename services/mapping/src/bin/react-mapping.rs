@@ -8,7 +8,6 @@ use std::process::ExitCode;
 use clap::Parser;
 use react_mapping::build::add_points;
 use react_mapping::map::{BuildOptions, MapSource, cache_path, obtain_from};
-use react_mapping::scene::BUILTIN;
 use shared_types::service::run_main;
 use shared_types::topics::MAP_POINTS;
 use shared_types::{Bus, Flow, SdfHeader, Stamp};
@@ -33,11 +32,7 @@ struct Args {
 fn main() -> ExitCode {
     run_main("react-mapping", || {
         let args = Args::parse();
-        let spec = if BUILTIN.contains(&args.scene.as_str()) {
-            format!("scene:{}", args.scene)
-        } else {
-            args.scene.clone()
-        };
+        let spec = MapSource::spec_of_scene(&args.scene);
         let scene_error = |e: String| format!("--scene '{}': {e}", args.scene);
         let source = MapSource::parse(&spec).map_err(scene_error)?;
         let reuse = match &args.cache {
