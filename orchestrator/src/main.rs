@@ -62,6 +62,20 @@ enum Command {
         /// (Foxglove WebSocket protocol, ws://127.0.0.1:PORT), as foxglove_bridge does.
         #[arg(long, num_args = 0..=1, default_missing_value = "8765", conflicts_with = "no_record")]
         live: Option<u16>,
+        /// Inject faults, seeded: SIGKILL (or SIGSTOP) a random node of the graph at random
+        /// times once the mission runs, to exercise restarts and state recovery.
+        #[arg(long, value_name = "SEED")]
+        chaos: Option<u64>,
+        /// Mean wall time between injected faults (s).
+        #[arg(long, default_value_t = 2.0, requires = "chaos")]
+        chaos_interval: f64,
+        /// Fraction of the faults that stall the node (SIGSTOP) instead of killing it; its
+        /// liveness deadline then kills and replaces it.
+        #[arg(long, default_value_t = 0.0, requires = "chaos")]
+        chaos_stall: f64,
+        /// Inject at most this many faults.
+        #[arg(long, requires = "chaos")]
+        chaos_faults: Option<u32>,
     },
     /// Record the topics of a running namespace to MCAP until SIGINT/SIGTERM.
     Record {
@@ -167,6 +181,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             run_id,
             json,
             live,
+            chaos,
+            chaos_interval,
+            chaos_stall,
+            chaos_faults,
         } => {
             let exe = std::env::current_exe()
                 .map_err(|e| format!("cannot find the react executable: {e}"))?;
@@ -185,6 +203,9 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 no_record,
                 run_id,
                 live,
+                chaos: chaos
+                    .map(|seed| chaos_options(seed, chaos_interval, chaos_stall, chaos_faults))
+                    .transpose()?,
             };
             let report = supervisor::run(&graph, &options)?;
             let failed = matches!(report.outcome, supervisor::Outcome::Failed(_));
@@ -322,8 +343,30 @@ fn report_json(report: &supervisor::RunReport) -> String {
         "run_id": report.run_id,
         "outcome": outcome,
         "recording": report.recording,
+        "faults": report.faults,
         "restarts": report.restarts.iter().map(|(id, n)| (id.clone(), *n)).collect::<std::collections::BTreeMap<_, _>>(),
         "leftovers": report.leftovers,
     })
     .to_string()
+}
+
+fn chaos_options(
+    seed: u64,
+    interval: f64,
+    stall_fraction: f64,
+    max_faults: Option<u32>,
+) -> Result<supervisor::chaos::ChaosOptions, String> {
+    if !(interval.is_finite() && interval > 0.0) {
+        return Err(format!(
+            "--chaos-interval {interval}: must be a positive number of seconds"
+        ));
+    }
+    let options = supervisor::chaos::ChaosOptions {
+        seed,
+        mean_interval: Duration::from_secs_f64(interval),
+        stall_fraction,
+        max_faults,
+    };
+    options.check()?;
+    Ok(options)
 }

@@ -317,6 +317,9 @@ impl GraphEvent {
     pub const KIND_GAVE_UP: u32 = 6;
     pub const KIND_MISSION_STARTED: u32 = 7;
     pub const KIND_MISSION_DONE: u32 = 8;
+    /// `react run --chaos` killed (SIGKILL) or stalled (SIGSTOP) the node on purpose;
+    /// `exit_status` holds the signal number.
+    pub const KIND_FAULT_INJECTED: u32 = 9;
 }
 
 fixed_layout! {

@@ -5,6 +5,7 @@
 //! starts the mission clock once every node is ready, and stops the graph when the mission is
 //! done, on SIGINT/SIGTERM, or when a required node is lost for good.
 
+pub mod chaos;
 mod node;
 pub mod process;
 
@@ -19,6 +20,7 @@ use shared_types::{
 
 use crate::cleanup;
 use crate::graph::{Graph, NodeSpec, Restart, RestartPolicy};
+use chaos::{Chaos, ChaosOptions};
 use node::{Managed, NodeStatus};
 use process::RunContext;
 
@@ -37,6 +39,8 @@ pub struct RunOptions {
     pub run_id: Option<String>,
     /// Serve the visualisation channels live on this port (the recorder does).
     pub live: Option<u16>,
+    /// Inject faults (`--chaos`).
+    pub chaos: Option<ChaosOptions>,
 }
 
 /// Why a run ended.
@@ -56,6 +60,8 @@ pub struct RunReport {
     pub outcome: Outcome,
     pub recording: Option<PathBuf>,
     pub restarts: Vec<(String, u32)>,
+    /// Faults injected by `--chaos`.
+    pub faults: u32,
     /// Files of the run's namespace still in /dev/shm or /tmp/iceoryx2 at the end (none
     /// unless cleanup failed).
     pub leftovers: Vec<PathBuf>,
@@ -100,11 +106,14 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
     }
     nodes.extend(graph.nodes.iter().cloned().map(Managed::new));
 
+    let faults;
     let outcome = {
         let bus = Bus::open("react", &namespace).map_err(|e| e.to_string())?;
         let mut supervisor = Supervisor::new(&bus, &context, graph, nodes, options.duration)?;
+        supervisor.chaos = options.chaos.map(Chaos::new);
         let outcome = supervisor.supervise();
         supervisor.shutdown(&outcome);
+        faults = supervisor.chaos.as_ref().map_or(0, Chaos::injected);
         nodes = supervisor.nodes;
         outcome
     };
@@ -119,6 +128,7 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
             .iter()
             .map(|n| (n.spec.id.clone(), n.restarts))
             .collect(),
+        faults,
         leftovers,
     })
 }
@@ -135,6 +145,7 @@ struct Supervisor<'a> {
     mission_started: Option<Instant>,
     duration: Option<Duration>,
     event_seq: u64,
+    chaos: Option<Chaos>,
 }
 
 impl<'a> Supervisor<'a> {
@@ -158,6 +169,7 @@ impl<'a> Supervisor<'a> {
             mission_started: None,
             duration,
             event_seq: 0,
+            chaos: None,
         })
     }
 
@@ -212,6 +224,9 @@ impl<'a> Supervisor<'a> {
             return Some(outcome);
         }
         self.enforce_liveness(now);
+        if self.mission_started.is_some() {
+            self.inject_fault(now);
+        }
         if self.mission_started.is_none() {
             if self
                 .nodes
@@ -434,6 +449,35 @@ impl<'a> Supervisor<'a> {
                 self.event(Some(index), GraphEvent::KIND_HUNG_KILLED, 0, pid);
             }
         }
+    }
+
+    /// The chaos schedule's fault, if one is due: the signal, and an event that records it.
+    fn inject_fault(&mut self, now: Instant) {
+        let Some(chaos) = self.chaos.as_mut() else {
+            return;
+        };
+        let nodes = &self.nodes;
+        let live = |n: &Managed| n.status == NodeStatus::Running && n.ready;
+        let whole = nodes
+            .iter()
+            .all(|n| n.status == NodeStatus::Finished || live(n));
+        let eligible = |i: usize| nodes[i].spec.id != node::RECORDER_ID && live(&nodes[i]);
+        let Some((index, fault)) = chaos.due(now, nodes.len(), whole, eligible) else {
+            return;
+        };
+        let count = chaos.injected();
+        let node = &self.nodes[index];
+        let (Some(child), Some(pid)) = (node.child.as_ref(), node.pid()) else {
+            return;
+        };
+        tracing::warn!(node = %node.spec.id, pid, ?fault, count, "chaos: injecting a fault");
+        process::signal(child, fault.signal());
+        self.event(
+            Some(index),
+            GraphEvent::KIND_FAULT_INJECTED,
+            fault.signal(),
+            pid,
+        );
     }
 
     fn event(&mut self, index: Option<usize>, kind: u32, exit_status: i32, pid: u32) {

@@ -55,6 +55,8 @@ impl Managed {
         self.status = NodeStatus::Running;
         self.spawned_at = Some(Instant::now());
         self.last_heartbeat = None;
+        // A new process is ready when it says so, whatever the last one said.
+        self.ready = false;
         self.killed_as_hung = false;
     }
 
