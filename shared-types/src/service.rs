@@ -97,3 +97,52 @@ impl Rejections {
 pub fn all_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> bool {
     values.into_iter().all(|v| v.is_finite())
 }
+
+/// The last answer a lockstep node sent, and to which state.
+///
+/// The sim sends a state again when no wrench came for it: a node down the chain was
+/// restarted and missed a message. A node that already answered that state sends the same
+/// answer again rather than stepping twice on one input, so a restart anywhere leaves the
+/// mission exactly as it would have gone.
+#[derive(Debug, Clone, Copy)]
+pub struct LastAnswer<T> {
+    cause: u64,
+    message: Option<T>,
+}
+
+impl<T: Copy> Default for LastAnswer<T> {
+    fn default() -> Self {
+        LastAnswer {
+            cause: 0,
+            message: None,
+        }
+    }
+}
+
+impl<T: Copy> LastAnswer<T> {
+    /// The answer already sent to state `cause`, if that was the last state answered.
+    pub fn to(&self, cause: u64) -> Option<T> {
+        self.message.filter(|_| self.cause == cause)
+    }
+
+    pub fn record(&mut self, cause: u64, message: T) {
+        self.cause = cause;
+        self.message = Some(message);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_last_answer_is_given_only_to_the_state_it_answered() {
+        let mut last = LastAnswer::<u32>::default();
+        assert_eq!(last.to(0), None, "nothing answered yet");
+        last.record(7, 70);
+        assert_eq!(last.to(7), Some(70));
+        assert_eq!(last.to(8), None);
+        last.record(8, 80);
+        assert_eq!(last.to(7), None, "only the last one is kept");
+    }
+}

@@ -280,6 +280,23 @@ impl CoverageTally {
         }
     }
 
+    /// A tally of the triangles flagged in `seen` (as a checkpoint holds them).
+    pub fn from_seen(model: &CoverageModel, seen: Vec<bool>) -> Result<Self, String> {
+        if seen.len() != model.triangle_count() {
+            return Err(format!(
+                "{} triangles seen of a surface of {}",
+                seen.len(),
+                model.triangle_count()
+            ));
+        }
+        let count = seen.iter().filter(|&&s| s).count();
+        let area = (0..seen.len())
+            .filter(|&t| seen[t])
+            .map(|t| model.area(t))
+            .sum();
+        Ok(CoverageTally { seen, count, area })
+    }
+
     /// Adds what `pose` sees; returns how many triangles were new.
     pub fn add(&mut self, model: &CoverageModel, pose: &Pose) -> usize {
         let mut hits = Vec::new();

@@ -3,4 +3,5 @@
 
 pub mod camera;
 pub mod dynamics;
+pub mod snapshot;
 pub mod world;

@@ -72,7 +72,7 @@ impl Default for Contact {
 }
 
 /// What one step did.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct StepReport {
     pub tether_force: Vector3<f64>,
     pub tether_taut: bool,
@@ -98,6 +98,15 @@ impl Disturbance {
             force_sigma,
             rng: SplitMix64::new(seed),
         }
+    }
+
+    /// Where the random forces stand (for a checkpoint).
+    pub fn rng_state(&self) -> u64 {
+        self.rng.state()
+    }
+
+    pub fn set_rng_state(&mut self, state: u64) {
+        self.rng = SplitMix64::new(state);
     }
 
     fn force(&mut self) -> Vector3<f64> {
@@ -148,6 +157,11 @@ impl World {
     /// What the last step did (forces and flags as the state message reports them).
     pub fn last(&self) -> &StepReport {
         &self.last
+    }
+
+    /// Sets what the last step did, as a restored checkpoint says.
+    pub fn set_last(&mut self, report: StepReport) {
+        self.last = report;
     }
 
     /// One step under the body-frame command `force` (saturated to the limits), with the

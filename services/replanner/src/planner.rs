@@ -60,6 +60,18 @@ pub enum Mode {
     Done,
 }
 
+impl Mode {
+    /// The mode in a word, for logs.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Mode::Normal => "normal",
+            Mode::Recovery { .. } => "recovery",
+            Mode::ReturnHome { .. } => "return-home",
+            Mode::Done => "done",
+        }
+    }
+}
+
 /// The reference for one tick, and the search run in it, if any.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {

@@ -8,6 +8,10 @@
 //! by contact forces) and its camera's coverage goes out on `sim/coverage`; with
 //! `--tether-length` too, the physical tether holds it back once taut at that length, and
 //! its true path goes out on `sim/tether_truth`.
+//!
+//! Supervised, the sim saves its world to the run's checkpoint after every step, before the
+//! state of that step goes out; a restarted sim goes on from the last step its predecessor
+//! took, so a killed sim costs the mission time and nothing else.
 
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -17,8 +21,11 @@ use nalgebra::Vector3;
 use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
 use react_sim::camera::{Camera, CoverageModel, CoverageTally};
 use react_sim::dynamics::{Params, VehicleState};
+use react_sim::snapshot::WorldSnapshot;
 use react_sim::world::{Disturbance, PhysicalTether, World};
 use react_tether::taut::TetherParams;
+use serde::{Deserialize, Serialize};
+use shared_types::checkpoint::Checkpoint;
 use shared_types::service::{parse_vec3, run_main};
 use shared_types::topics::{
     CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, PLANNER_REFERENCE, ROV_STATE, SIM_COVERAGE,
@@ -86,6 +93,15 @@ struct Args {
 struct Sim {
     world: World,
     tick: u64,
+    camera_pitch: f64,
+}
+
+/// What the checkpoint holds: the world, and where the sim stands in the mission.
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    tick: u64,
+    camera_pitch: f64,
+    world: WorldSnapshot,
 }
 
 impl Sim {
@@ -113,8 +129,8 @@ impl Sim {
         }
     }
 
-    fn advance(&mut self, force: [f64; 4], camera_pitch: f64) {
-        let report = self.world.step(force, camera_pitch);
+    fn advance(&mut self, force: [f64; 4]) {
+        let report = self.world.step(force, self.camera_pitch);
         if report.collision && self.world.collisions.is_power_of_two() {
             tracing::warn!(
                 tick = self.tick,
@@ -123,6 +139,33 @@ impl Sim {
             );
         }
         self.tick += 1;
+    }
+
+    fn save(&self, checkpoint: Option<&Checkpoint>) -> Result<(), String> {
+        let Some(checkpoint) = checkpoint else {
+            return Ok(());
+        };
+        checkpoint.save(&Saved {
+            tick: self.tick,
+            camera_pitch: self.camera_pitch,
+            world: WorldSnapshot::of(&self.world),
+        })
+    }
+
+    /// Goes on from the checkpoint, if a sim of this run saved one.
+    fn resume(&mut self, checkpoint: Option<&Checkpoint>) -> Result<(), String> {
+        let Some(saved) = checkpoint.map(|c| c.load::<Saved>()).transpose()?.flatten() else {
+            return Ok(());
+        };
+        let fail = |e: String| format!("{}: {e}", checkpoint.expect("loaded").path().display());
+        saved.world.restore(&mut self.world).map_err(fail)?;
+        if saved.tick == 0 || !saved.camera_pitch.is_finite() {
+            return Err(fail("not a state of a running sim".into()));
+        }
+        self.tick = saved.tick;
+        self.camera_pitch = saved.camera_pitch;
+        tracing::info!(tick = self.tick, "resumed from the last sim's state");
+        Ok(())
     }
 
     fn coverage(&self) -> Option<Coverage> {
@@ -205,8 +248,11 @@ fn main() -> ExitCode {
         let mut sim = Sim {
             world: world(&args)?,
             tick: 1,
+            camera_pitch: 0.0,
         };
         let bus = Bus::from_env("sim")?;
+        let checkpoint = Checkpoint::if_supervised(bus.namespace(), bus.node_id());
+        sim.resume(checkpoint.as_ref())?;
         let commands = bus.subscriber(&GRAPH_COMMAND)?;
         let wrenches = bus.subscriber(&CONTROL_WRENCH)?;
         let recorder = bus.subscriber(&GRAPH_RECORDER)?;
@@ -214,7 +260,6 @@ fn main() -> ExitCode {
         let states = bus.publisher(&ROV_STATE)?;
         let coverage = bus.publisher(&SIM_COVERAGE)?;
         let truth = bus.publisher(&SIM_TETHER_TRUTH)?;
-        let mut camera_pitch = 0.0;
         // After a step: the state, and what the camera and the physical tether did.
         let publish = |sim: &Sim| -> Result<(), shared_types::BusError> {
             states.send(&sim.message())?;
@@ -267,7 +312,7 @@ fn main() -> ExitCode {
                 ClockMode::Lockstep => {
                     while let Some(reference) = references.receive()? {
                         if reference.stamp.cause_seq == sim.tick {
-                            camera_pitch = reference.camera_pitch;
+                            sim.camera_pitch = reference.camera_pitch;
                         }
                     }
                     while let Some(wrench) = wrenches.receive()? {
@@ -280,7 +325,8 @@ fn main() -> ExitCode {
                     let mut stepped = false;
                     if let Some(force) = pending_force.filter(|_| recorder_keeps_up) {
                         pending_force = None;
-                        sim.advance(force, camera_pitch);
+                        sim.advance(force);
+                        sim.save(checkpoint.as_ref())?;
                         stepped = true;
                         publish(&sim)?;
                     }
@@ -300,10 +346,11 @@ fn main() -> ExitCode {
                         latest_force = wrench.force;
                     }
                     if let Some(reference) = references.latest()? {
-                        camera_pitch = reference.camera_pitch;
+                        sim.camera_pitch = reference.camera_pitch;
                     }
                     if wake.reason == WakeReason::Tick {
-                        sim.advance(latest_force, camera_pitch);
+                        sim.advance(latest_force);
+                        sim.save(checkpoint.as_ref())?;
                         publish(&sim)?;
                     }
                 }

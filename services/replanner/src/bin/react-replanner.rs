@@ -14,12 +14,14 @@ use react_replanner::settings::PlannerArgs;
 use react_replanner::stuck::StuckWatch;
 use react_tether::taut::TautTether;
 use shared_types::checkpoint::Checkpoint;
-use shared_types::service::{Rejections, all_finite, run_main};
+use shared_types::service::{LastAnswer, Rejections, all_finite, run_main};
 use shared_types::topics::{
     MISSION_STATUS, MISSION_WAYPOINTS, PLANNER_RECOVERY_PATH, PLANNER_REFERENCE, ROV_STATE,
     TETHER_PATH,
 };
-use shared_types::{Bus, Flow, MAX_RECOVERY_POINTS, MissionStatus, RovState, Stamp};
+use shared_types::{
+    Bus, Flow, MAX_RECOVERY_POINTS, MissionStatus, PlannerReference, RovState, Stamp,
+};
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Publishes the reference on planner/reference")]
@@ -46,6 +48,7 @@ fn main() -> ExitCode {
         let mut latest_state: Option<RovState> = None;
         let mut latest_tether = None;
         let mut answered = None;
+        let mut last = LastAnswer::<PlannerReference>::default();
         let (mut seq, mut status_seq, mut recovery_seq) = (0, 0, 0);
         let mut last_phase = MissionStatus::PHASE_WAITING;
         let mut rejected_states = Rejections::on(ROV_STATE.name);
@@ -66,7 +69,9 @@ fn main() -> ExitCode {
                     SdfRef::new(view.header(), view.values())?;
                     map = Some(view);
                 }
-                if let Some(plan) = plans.receive()? {
+                if let Some(plan) = plans.receive()?
+                    && (planner.is_none() || plan.digest() != plan_digest)
+                {
                     let count = plan.count as usize;
                     if count > plan.waypoints.len() {
                         return Err(format!(
@@ -87,7 +92,7 @@ fn main() -> ExitCode {
                             fresh.resume(saved).map_err(|e| format!("the saved state: {e}"))?;
                             tracing::info!(
                                 waypoint = fresh.waypoint_index(),
-                                mode = ?fresh.mode(),
+                                mode = fresh.mode().name(),
                                 "resumed from the last replanner's state"
                             );
                         }
@@ -101,12 +106,20 @@ fn main() -> ExitCode {
                     ready = true;
                     bus.set_ready()?;
                 }
+                let mut sent_again = false;
                 while let Some(state) = states.receive()? {
                     if all_finite(state.position.iter().chain([&state.yaw])) {
+                        sent_again = last.to(state.stamp.seq).is_some();
                         latest_state = Some(*state.payload());
                     } else {
                         rejected_states.reject(state.stamp.seq, "a non-finite position or yaw");
                     }
+                }
+                // Answered already; the same state again means the controller missed it.
+                if sent_again
+                    && let Some(reference) = latest_state.and_then(|s| last.to(s.stamp.seq))
+                {
+                    references.send(&reference)?;
                 }
                 while let Some(tether) = tethers.receive()? {
                     latest_tether = Some(tether);
@@ -140,17 +153,20 @@ fn main() -> ExitCode {
                     saved_progress = Some(planner.progress());
                 }
                 seq += 1;
-                references.send_with(|r| {
-                    r.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);
-                    r.position = step.position.into();
-                    r.yaw = step.yaw;
-                    r.camera_pitch = step.camera_pitch;
-                    r.mode = step.mode;
-                    r.waypoint_index = step.waypoint_index as u32;
-                    r.tether_length = message.length;
-                    r.planning_time_ns = planning_time_ns;
-                    r.recovery_events = planner.recovery_events();
-                })?;
+                let reference = PlannerReference {
+                    stamp: Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq),
+                    position: step.position.into(),
+                    yaw: step.yaw,
+                    camera_pitch: step.camera_pitch,
+                    mode: step.mode,
+                    waypoint_index: step.waypoint_index as u32,
+                    tether_length: message.length,
+                    planning_time_ns,
+                    recovery_events: planner.recovery_events(),
+                    ..PlannerReference::zeroed()
+                };
+                last.record(state.stamp.seq, reference);
+                references.send(&reference)?;
                 if let Some(recovery) = &step.recovery {
                     recovery_seq += 1;
                     tracing::info!(

@@ -1,6 +1,10 @@
 //! `react-tether`: the taut-tether model as a service. Reads the map in place from `map/sdf`
 //! and, for every `rov/state`, publishes the tether on `tether/path` with the state's
 //! sequence as `cause_seq`.
+//!
+//! Supervised, it saves the tether to the run's checkpoint before each path goes out; a
+//! restarted tether service goes on from the wraps its predecessor had found rather than
+//! from a fresh tether at the anchor, which would have forgotten every one of them.
 
 use std::process::ExitCode;
 
@@ -8,6 +12,8 @@ use clap::Parser;
 use nalgebra::Vector3;
 use react_mapping::sdf::SdfRef;
 use react_tether::taut::{TautTether, TetherParams};
+use serde::{Deserialize, Serialize};
+use shared_types::checkpoint::Checkpoint;
 use shared_types::service::{Rejections, all_finite, parse_vec3, require_positive, run_main};
 use shared_types::topics::{ROV_STATE, TETHER_PATH};
 use shared_types::{Bus, Flow, Stamp};
@@ -28,6 +34,44 @@ struct Args {
     /// anchor to the vehicle, e.g. written by `react tether simulate --out`.
     #[arg(long)]
     resume: Option<std::path::PathBuf>,
+}
+
+/// What the checkpoint holds.
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    seq: u64,
+    /// Anchor first, vehicle last.
+    vertices: Vec<Vector3<f64>>,
+}
+
+/// The tether the checkpoint holds, if a tether service of this run saved one.
+fn resume(
+    checkpoint: &Checkpoint,
+    anchor: Vector3<f64>,
+    params: TetherParams,
+) -> Result<Option<(TautTether, u64)>, String> {
+    let Some(saved) = checkpoint.load::<Saved>()? else {
+        return Ok(None);
+    };
+    let fail = |what: &str| format!("{}: {what}", checkpoint.path().display());
+    if !saved
+        .vertices
+        .iter()
+        .all(|v| v.iter().all(|c| c.is_finite()))
+    {
+        return Err(fail("a vertex is not finite"));
+    }
+    if saved.vertices.first() != Some(&anchor) {
+        return Err(fail("the saved tether does not start at --anchor"));
+    }
+    let tether = TautTether::from_vertices(saved.vertices, params)
+        .ok_or_else(|| fail("a tether needs at least two vertices"))?;
+    tracing::info!(
+        seq = saved.seq,
+        bends = tether.vertices().len() - 2,
+        "resumed from the last tether service's state"
+    );
+    Ok(Some((tether, saved.seq)))
 }
 
 fn main() -> ExitCode {
@@ -59,12 +103,19 @@ fn main() -> ExitCode {
             None => TautTether::new(Vector3::from(args.anchor), params),
         };
         let bus = Bus::from_env("tether")?;
+        let checkpoint = Checkpoint::if_supervised(bus.namespace(), bus.node_id());
+        let mut seq = 0;
+        if let Some(checkpoint) = &checkpoint
+            && let Some((saved, saved_seq)) = resume(checkpoint, tether.anchor(), params)?
+        {
+            tether = saved;
+            seq = saved_seq;
+        }
         let maps = bus.map_subscriber()?;
         let states = bus.subscriber(&ROV_STATE)?;
         let paths = bus.publisher(&TETHER_PATH)?;
         // The map stays borrowed in shared memory; the model queries it where it lies.
         let mut map = None;
-        let mut seq = 0;
         let mut rejected = Rejections::on(ROV_STATE.name);
         bus.event_loop().wake_on(&maps).wake_on(&states).run(|_| {
             if let Some(view) = maps.receive()? {
@@ -87,6 +138,12 @@ fn main() -> ExitCode {
                 }
                 tether.update(&field, position);
                 seq += 1;
+                if let Some(checkpoint) = &checkpoint {
+                    checkpoint.save(&Saved {
+                        seq,
+                        vertices: tether.vertices().to_vec(),
+                    })?;
+                }
                 paths.send_with(|path| {
                     path.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);
                     tether.fill(path);

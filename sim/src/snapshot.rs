@@ -1,0 +1,196 @@
+//! The world as a checkpoint: everything a restarted sim needs to go on from the very step
+//! its predecessor reached, bit for bit. What the arguments rebuild (the map, the coverage
+//! model, the parameters) is not in it; [`WorldSnapshot::restore`] checks that the snapshot
+//! fits the world they built.
+
+use nalgebra::{Vector3, Vector4};
+use serde::{Deserialize, Serialize};
+
+use crate::camera::CoverageTally;
+use crate::dynamics::VehicleState;
+use crate::world::{StepReport, World};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorldSnapshot {
+    pub eta: Vector4<f64>,
+    pub nu: Vector4<f64>,
+    pub collisions: u64,
+    pub last: StepReport,
+    /// The triangles seen, one bit each, as hex (a few kB where a JSON list of booleans
+    /// would take ten times that).
+    pub seen: Option<String>,
+    /// The physical tether's vertices, anchor first.
+    pub tether: Option<Vec<Vector3<f64>>>,
+    pub disturbance_rng: Option<u64>,
+}
+
+impl WorldSnapshot {
+    pub fn of(world: &World) -> WorldSnapshot {
+        WorldSnapshot {
+            eta: world.state.eta,
+            nu: world.state.nu,
+            collisions: world.collisions,
+            last: *world.last(),
+            seen: world
+                .coverage
+                .as_ref()
+                .map(|(_, tally)| pack_bits(tally.seen())),
+            tether: world.tether.as_ref().map(|t| t.model.vertices().to_vec()),
+            disturbance_rng: world.disturbance.as_ref().map(|d| d.rng_state()),
+        }
+    }
+
+    /// Puts the snapshot's state into `world`, which the same arguments built. Refuses a
+    /// snapshot of another kind of world (a tether, a coverage model or a disturbance that
+    /// one has and the other has not, another number of triangles).
+    pub fn restore(&self, world: &mut World) -> Result<(), String> {
+        let finite = self.eta.iter().chain(self.nu.iter()).all(|v| v.is_finite());
+        if !finite {
+            return Err("the saved vehicle state is not finite".into());
+        }
+        match (&mut world.coverage, &self.seen) {
+            (Some((model, tally)), Some(hex)) => {
+                let seen = unpack_bits(hex, model.triangle_count())?;
+                *tally = CoverageTally::from_seen(model, seen)?;
+            }
+            (None, None) => {}
+            _ => return Err("saved with another scene setting (--scene)".into()),
+        }
+        match (&mut world.tether, &self.tether) {
+            (Some(tether), Some(vertices)) => {
+                if vertices.first() != Some(&tether.model.anchor()) {
+                    return Err("the saved tether starts elsewhere than --anchor".into());
+                }
+                tether.model = react_tether::taut::TautTether::from_vertices(
+                    vertices.clone(),
+                    tether.model.params(),
+                )
+                .ok_or("the saved tether has fewer than two vertices")?;
+            }
+            (None, None) => {}
+            _ => return Err("saved with another --tether-length setting".into()),
+        }
+        match (&mut world.disturbance, self.disturbance_rng) {
+            (Some(disturbance), Some(state)) => disturbance.set_rng_state(state),
+            (None, None) => {}
+            _ => return Err("saved with another --current/--disturbance setting".into()),
+        }
+        world.state = VehicleState {
+            eta: self.eta,
+            nu: self.nu,
+        };
+        world.collisions = self.collisions;
+        world.set_last(self.last);
+        Ok(())
+    }
+}
+
+fn pack_bits(bits: &[bool]) -> String {
+    bits.chunks(4)
+        .map(|nibble| {
+            let value = nibble
+                .iter()
+                .enumerate()
+                .fold(0u32, |acc, (i, &b)| acc | (u32::from(b) << i));
+            char::from_digit(value, 16).expect("a nibble is one hex digit")
+        })
+        .collect()
+}
+
+fn unpack_bits(hex: &str, len: usize) -> Result<Vec<bool>, String> {
+    if hex.len() != len.div_ceil(4) {
+        return Err(format!(
+            "{} hex digits of coverage for {len} triangles",
+            hex.len()
+        ));
+    }
+    let mut bits = Vec::with_capacity(len);
+    for c in hex.chars() {
+        let value = c
+            .to_digit(16)
+            .ok_or_else(|| format!("'{c}' in the coverage bits is not a hex digit"))?;
+        bits.extend((0..4).map(|i| value & (1 << i) != 0));
+    }
+    if bits[len..].iter().any(|&b| b) {
+        return Err("coverage bits past the last triangle".into());
+    }
+    bits.truncate(len);
+    Ok(bits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Params;
+    use crate::world::PhysicalTether;
+    use react_tether::taut::TetherParams;
+    use shared_types::rng::SplitMix64;
+
+    #[test]
+    fn bits_pack_and_unpack_for_every_length_and_pattern() {
+        let mut rng = SplitMix64::new(5);
+        for len in 0..70 {
+            let bits: Vec<bool> = (0..len).map(|_| rng.unit() < 0.5).collect();
+            let hex = pack_bits(&bits);
+            assert_eq!(unpack_bits(&hex, len).unwrap(), bits);
+        }
+        assert!(unpack_bits("f", 2).is_err(), "bits past the end");
+        assert!(unpack_bits("g", 4).is_err(), "not hex");
+        assert!(unpack_bits("00", 4).is_err(), "wrong length");
+    }
+
+    fn world() -> World {
+        let mut world = World::new(
+            Params::BLUEROV2,
+            VehicleState::at_rest([0.0, 0.0, 1.0], 0.0),
+            0.05,
+        );
+        world.disturbance = Some(crate::world::Disturbance::new(
+            Vector3::new(0.1, 0.0, 0.0),
+            2.0,
+            9,
+        ));
+        world
+    }
+
+    #[test]
+    fn a_restored_world_steps_exactly_as_the_original_goes_on() {
+        let mut original = world();
+        for _ in 0..40 {
+            original.step([20.0, 5.0, -3.0, 1.0], 0.0);
+        }
+        // Through JSON, as the checkpoint file holds it.
+        let text = serde_json::to_string(&WorldSnapshot::of(&original)).unwrap();
+        let snapshot: WorldSnapshot = serde_json::from_str(&text).unwrap();
+        let mut restored = world();
+        snapshot.restore(&mut restored).unwrap();
+        for _ in 0..40 {
+            let a = original.step([10.0, -5.0, 2.0, 0.0], 0.0);
+            let b = restored.step([10.0, -5.0, 2.0, 0.0], 0.0);
+            assert_eq!(a, b);
+            assert_eq!(original.state, restored.state);
+        }
+    }
+
+    #[test]
+    fn a_snapshot_of_another_kind_of_world_is_refused() {
+        let snapshot = WorldSnapshot::of(&world());
+        let mut tethered = world();
+        tethered.tether = Some(PhysicalTether::new(
+            Vector3::zeros(),
+            5.0,
+            TetherParams {
+                clearance: 0.2,
+                delta: 0.05,
+            },
+        ));
+        let err = snapshot.restore(&mut tethered).unwrap_err();
+        assert!(err.contains("--tether-length"), "{err}");
+        let mut calm = world();
+        calm.disturbance = None;
+        assert!(snapshot.restore(&mut calm).is_err());
+        let mut broken = snapshot.clone();
+        broken.eta[0] = f64::NAN;
+        assert!(broken.restore(&mut world()).is_err());
+    }
+}
