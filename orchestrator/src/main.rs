@@ -151,7 +151,12 @@ enum Command {
         what: tether_cli::TetherCommand,
     },
     /// Remove what runs that died left in /dev/shm and /tmp/iceoryx2.
-    Clean,
+    Clean {
+        /// Files of a run without a marker count as left behind once none of its nodes is
+        /// alive and they have been untouched this long (s).
+        #[arg(long, default_value_t = cleanup::UNMARKED_QUIET.as_secs_f64())]
+        quiet: f64,
+    },
     /// Measure the bus: per-hop latency against plain iceoryx2, and idle CPU.
     Bench {
         #[command(subcommand)]
@@ -325,8 +330,14 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             tether_cli::run(what)?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Clean => {
-            let cleaned = cleanup::sweep_dead_runs();
+        Command::Clean { quiet } => {
+            if !(quiet.is_finite() && quiet >= 0.0) {
+                return Err(format!(
+                    "--quiet {quiet}: must be a number of seconds, at least 0"
+                ));
+            }
+            let mut cleaned = cleanup::sweep_dead_runs();
+            cleaned.extend(cleanup::sweep_unmarked_runs(Duration::from_secs_f64(quiet)));
             eprintln!("react: cleaned up after {} dead runs", cleaned.len());
             Ok(ExitCode::SUCCESS)
         }

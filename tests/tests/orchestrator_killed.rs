@@ -1,5 +1,6 @@
 //! `react` killed with SIGKILL: its children follow within a second, the recording is
-//! readable, and the next run starts clean.
+//! readable, and the next run starts clean. `react clean` removes what a dead process left
+//! even without a run marker.
 
 use std::time::{Duration, Instant};
 
@@ -26,14 +27,51 @@ fn children_exit_within_a_second_of_react_being_killed_and_the_next_run_cleans_u
     let rec = Recording::read(&run.record);
     assert!(rec.count("rov/state") > 10);
 
-    // react's own node files outlive it; the next react start removes them.
-    let out = run_react(&["clean"]);
-    assert!(out.status.success());
+    // react's own node files outlive it; the next run starts, removes them and runs. (A
+    // `react clean` of a test running beside this one may have been there first.)
+    let next = TestGraph::pipe("after-killed", "lockstep");
+    let out = wait_with_limit(next.spawn(&["--duration", "2"]), Duration::from_secs(60));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(
         leftover_files(&run.id).is_empty(),
         "{:?}",
         leftover_files(&run.id)
     );
+    assert!(leftover_files(&next.id).is_empty());
+    assert!(Recording::read(&next.record).count("rov/state") > 10);
+}
+
+#[test]
+fn react_clean_removes_the_files_of_a_dead_process_of_a_run_without_a_marker() {
+    // A service started by hand in its own namespace, then killed: no react, no marker.
+    let id = run_id("unmarked");
+    let mut tether = std::process::Command::new(bin_dir().join("react-tether"))
+        .env(shared_types::namespace::NAMESPACE_ENV, &id)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("start react-tether");
+    assert!(
+        eventually(Duration::from_secs(10), || !leftover_files(&id).is_empty()),
+        "the tether service made no files"
+    );
+    // Alive, its files are not touched.
+    assert!(run_react(&["clean", "--quiet", "0"]).status.success());
+    assert!(
+        !leftover_files(&id).is_empty(),
+        "a live node's files were removed"
+    );
+    tether.kill().unwrap();
+    tether.wait().unwrap();
+    // Dead but recent: left alone too, as a process just starting would be.
+    assert!(run_react(&["clean", "--quiet", "3600"]).status.success());
+    assert!(!leftover_files(&id).is_empty());
+    let out = run_react(&["clean", "--quiet", "0"]);
+    assert!(out.status.success());
+    assert!(leftover_files(&id).is_empty(), "{:?}", leftover_files(&id));
 }
 
 #[test]

@@ -87,6 +87,7 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
         check_writable(path)?;
     }
     cleanup::sweep_dead_runs();
+    cleanup::sweep_unmarked_runs(cleanup::UNMARKED_QUIET);
     let marker = cleanup::RunMarker::create(&namespace).map_err(|e| format!("run marker: {e}"))?;
 
     let context = RunContext {
