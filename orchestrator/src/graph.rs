@@ -191,12 +191,17 @@ pub fn node_args(source: &str, program: &str) -> Result<Option<Vec<String>>, Str
 /// bare command is looked up there first, then on `PATH`.
 pub fn load(path: &Path, sibling_dir: &Path) -> Result<Graph, String> {
     let (path, source) = source_text(path)?;
-    let path = path.as_path();
+    parse(&path, &source, sibling_dir)
+}
+
+/// Parses and validates graph text `source` read from `path` (named in errors; commands
+/// with a `/` are relative to its folder).
+pub fn parse(path: &Path, source: &str, sibling_dir: &Path) -> Result<Graph, String> {
     let file = path.display();
-    let raw: RawGraph = toml::from_str(&source).map_err(|e| {
+    let raw: RawGraph = toml::from_str(source).map_err(|e| {
         let (line, column) = e
             .span()
-            .map(|span| line_column(&source, span.start))
+            .map(|span| line_column(source, span.start))
             .unwrap_or((1, 1));
         format!("{file}:{line}:{column}: {}", e.message().trim())
     })?;

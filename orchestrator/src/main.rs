@@ -5,8 +5,11 @@ mod charts;
 mod cleanup;
 mod coverage_cli;
 mod experiment;
+#[cfg(test)]
+mod fuzz_tests;
 mod graph;
 mod inspect;
+mod mcap_check;
 mod mcap_read;
 mod path_cli;
 mod profile;

@@ -36,15 +36,23 @@ pub struct Loaded {
 
 /// Loads `path`. A truncated file yields every message before the cut.
 pub fn load(path: &Path) -> Result<Loaded, String> {
-    let file = path.display();
-    let bytes = std::fs::read(path).map_err(|e| format!("{file}: cannot read: {e}"))?;
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    load_bytes(&path.display().to_string(), &bytes)
+}
+
+/// As [`load`], for the bytes of a file named `file` (in errors).
+pub fn load_bytes(file: &str, bytes: &[u8]) -> Result<Loaded, String> {
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(format!(
             "{file}: not an MCAP file (no MCAP magic at the start)"
         ));
     }
     let mut loaded = Loaded::default();
-    let stream = mcap::MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
+    // Only what holds together is handed to the mcap crate (see `mcap_check`).
+    let sound = crate::mcap_check::sound_prefix(bytes);
+    loaded.truncated = sound < bytes.len();
+    let bytes = &bytes[..sound];
+    let stream = mcap::MessageStream::new_with_options(bytes, Options::IgnoreEndMagic.into())
         .map_err(|e| format!("{file}: not an MCAP file: {e}"))?;
     for message in stream {
         match message {
@@ -81,7 +89,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
             }
         }
     }
-    for record in mcap::read::LinearReader::new_with_options(&bytes, Options::IgnoreEndMagic.into())
+    for record in mcap::read::LinearReader::new_with_options(bytes, Options::IgnoreEndMagic.into())
         .map_err(|e| format!("{file}: {e}"))?
     {
         match record {

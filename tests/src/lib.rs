@@ -1,6 +1,8 @@
 //! Support for the end-to-end tests: the built binaries, throwaway folders, running `react`
 //! with a time limit, finding a run's processes, and reading recordings.
 
+pub mod fuzz;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
