@@ -13,9 +13,11 @@ pub mod rng;
 pub mod service;
 pub mod stamp;
 pub mod topics;
+pub mod validate;
 
 pub use bus::{Bus, BusError, EventLoop, Exit, Flow, Wake, WakeReason};
 pub use layout::{PlainBytes, TypeLayout};
 pub use messages::*;
 pub use namespace::{ClockMode, Namespace};
 pub use stamp::{Stamp, Stamped, monotonic_ns};
+pub use validate::Valid;

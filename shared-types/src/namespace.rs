@@ -206,3 +206,37 @@ impl ClockMode {
         }
     }
 }
+/// The pids of the processes started for run `run_id` (by the environment `react` gave
+/// them; Linux: read from /proc), with their node ids.
+pub fn processes_of_run(run_id: &str) -> Vec<(u32, String)> {
+    let wanted = format!("{NAMESPACE_ENV}={run_id}");
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(environ) = std::fs::read(entry.path().join("environ")) else {
+            continue;
+        };
+        let vars: Vec<String> = environ
+            .split(|&b| b == 0)
+            .map(|v| String::from_utf8_lossy(v).into_owned())
+            .collect();
+        if vars.contains(&wanted) {
+            let node = vars
+                .iter()
+                .find_map(|v| {
+                    v.strip_prefix(NODE_ID_ENV)
+                        .and_then(|v| v.strip_prefix('='))
+                })
+                .unwrap_or("")
+                .to_string();
+            // A zombie is gone in all but name.
+            let state = std::fs::read_to_string(entry.path().join("stat")).unwrap_or_default();
+            if state.split_whitespace().nth(2).is_none_or(|s| s != "Z") {
+                found.push((pid, node));
+            }
+        }
+    }
+    found
+}

@@ -106,36 +106,9 @@ pub fn run_react(args: &[&str]) -> Output {
     wait_with_limit(spawn_react(args), Duration::from_secs(120))
 }
 
-/// The pids of the processes started for run `run_id` (by the environment `react` gave
-/// them), with their node ids.
+/// The pids of the processes started for run `run_id`, with their node ids.
 pub fn processes_of_run(run_id: &str) -> Vec<(u32, String)> {
-    let wanted = format!("REACT_NAMESPACE={run_id}");
-    let mut found = Vec::new();
-    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
-        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let Ok(environ) = std::fs::read(entry.path().join("environ")) else {
-            continue;
-        };
-        let vars: Vec<String> = environ
-            .split(|&b| b == 0)
-            .map(|v| String::from_utf8_lossy(v).into_owned())
-            .collect();
-        if vars.contains(&wanted) {
-            let node = vars
-                .iter()
-                .find_map(|v| v.strip_prefix("REACT_NODE_ID="))
-                .unwrap_or("")
-                .to_string();
-            // A zombie is gone in all but name.
-            let state = std::fs::read_to_string(entry.path().join("stat")).unwrap_or_default();
-            if state.split_whitespace().nth(2).is_none_or(|s| s != "Z") {
-                found.push((pid, node));
-            }
-        }
-    }
-    found
+    shared_types::namespace::processes_of_run(run_id)
 }
 
 /// Polls until `condition` holds or `limit` passes; returns whether it held.

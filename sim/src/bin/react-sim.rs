@@ -26,12 +26,14 @@ use react_sim::world::{Disturbance, PhysicalTether, World};
 use react_tether::taut::TetherParams;
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Checkpoint;
-use shared_types::service::{parse_vec3, run_main};
+use shared_types::service::{Rejections, parse_vec3, run_main};
 use shared_types::topics::{
     CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, PLANNER_REFERENCE, ROV_STATE, SIM_COVERAGE,
     SIM_TETHER_TRUTH,
 };
-use shared_types::{Bus, ClockMode, Coverage, Flow, GraphCommand, RovState, Stamp, WakeReason};
+use shared_types::{
+    Bus, ClockMode, Coverage, Flow, GraphCommand, RovState, Stamp, Valid, WakeReason,
+};
 
 /// How long lockstep waits for the wrench of a tick before sending the state again.
 const RESEND_AFTER: Duration = Duration::from_millis(500);
@@ -280,6 +282,8 @@ fn main() -> ExitCode {
         // The recorder's progress, once one announced itself; without one nobody waits.
         let mut recorded: Option<u64> = None;
         let mut pending_force: Option<[f64; 4]> = None;
+        let mut rejected_wrenches = Rejections::on(CONTROL_WRENCH.name);
+        let mut rejected_references = Rejections::on(PLANNER_REFERENCE.name);
         let mut event_loop = bus
             .event_loop()
             .wake_on(&commands)
@@ -311,12 +315,16 @@ fn main() -> ExitCode {
             match clock {
                 ClockMode::Lockstep => {
                     while let Some(reference) = references.receive()? {
-                        if reference.stamp.cause_seq == sim.tick {
+                        if let Some(why) = reference.problem() {
+                            rejected_references.reject(reference.stamp.seq, &why);
+                        } else if reference.stamp.cause_seq == sim.tick {
                             sim.camera_pitch = reference.camera_pitch;
                         }
                     }
                     while let Some(wrench) = wrenches.receive()? {
-                        if wrench.stamp.cause_seq == sim.tick {
+                        if let Some(why) = wrench.problem() {
+                            rejected_wrenches.reject(wrench.stamp.seq, &why);
+                        } else if wrench.stamp.cause_seq == sim.tick {
                             pending_force = Some(wrench.force);
                         }
                     }
@@ -342,11 +350,17 @@ fn main() -> ExitCode {
                     }
                 }
                 ClockMode::Realtime => {
-                    if let Some(wrench) = wrenches.latest()? {
-                        latest_force = wrench.force;
+                    while let Some(wrench) = wrenches.receive()? {
+                        match wrench.problem() {
+                            Some(why) => rejected_wrenches.reject(wrench.stamp.seq, &why),
+                            None => latest_force = wrench.force,
+                        }
                     }
-                    if let Some(reference) = references.latest()? {
-                        sim.camera_pitch = reference.camera_pitch;
+                    while let Some(reference) = references.receive()? {
+                        match reference.problem() {
+                            Some(why) => rejected_references.reject(reference.stamp.seq, &why),
+                            None => sim.camera_pitch = reference.camera_pitch,
+                        }
                     }
                     if wake.reason == WakeReason::Tick {
                         sim.advance(latest_force);

@@ -15,9 +15,11 @@ use react_control::pd::{self, Gains};
 use react_sim::dynamics::{Params, VehicleState};
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Checkpoint;
-use shared_types::service::{LastAnswer, run_main};
+use shared_types::service::{LastAnswer, Rejections, run_main};
 use shared_types::topics::{CONTROL_WRENCH, PLANNER_REFERENCE, ROV_STATE};
-use shared_types::{Bus, ClockMode, Flow, PlainBytes, PlannerReference, RovState, Stamp, Wrench};
+use shared_types::{
+    Bus, ClockMode, Flow, PlainBytes, PlannerReference, RovState, Stamp, Valid, Wrench,
+};
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Publishes body-frame forces on control/wrench")]
@@ -89,6 +91,8 @@ fn main() -> ExitCode {
         let mut state: Option<RovState> = None;
         let mut reference: Option<PlannerReference> = None;
         let mut last = LastAnswer::<Wrench>::default();
+        let mut rejected_states = Rejections::on(ROV_STATE.name);
+        let mut rejected_references = Rejections::on(PLANNER_REFERENCE.name);
         let checkpoint = Checkpoint::if_supervised(bus.namespace(), bus.node_id());
         let mut seq = match &checkpoint {
             Some(checkpoint) => resume(checkpoint, &mut mpc, &mut last)?,
@@ -99,12 +103,21 @@ fn main() -> ExitCode {
             .wake_on(&states)
             .wake_on(&references)
             .run(|_| {
-                let fresh_state = states.latest()?;
+                let mut fresh_state = None;
+                while let Some(s) = states.receive()? {
+                    match s.problem() {
+                        Some(why) => rejected_states.reject(s.stamp.seq, &why),
+                        None => fresh_state = Some(*s.payload()),
+                    }
+                }
                 if fresh_state.is_some() {
                     state = fresh_state;
                 }
-                if let Some(r) = references.latest()? {
-                    reference = Some(r);
+                while let Some(r) = references.receive()? {
+                    match r.problem() {
+                        Some(why) => rejected_references.reject(r.stamp.seq, &why),
+                        None => reference = Some(*r.payload()),
+                    }
                 }
                 let Some(s) = state else {
                     return Ok(Flow::Continue);

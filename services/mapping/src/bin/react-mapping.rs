@@ -10,7 +10,7 @@ use react_mapping::build::add_points;
 use react_mapping::map::{BuildOptions, MapSource, cache_path, obtain_from};
 use shared_types::service::run_main;
 use shared_types::topics::MAP_POINTS;
-use shared_types::{Bus, Flow, SdfHeader, Stamp};
+use shared_types::{Bus, Flow, SdfHeader, Stamp, Valid};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -68,6 +68,7 @@ fn main() -> ExitCode {
         };
         publish(&grid, seq, 0)?;
         bus.set_ready()?;
+        let mut rejected = shared_types::service::Rejections::on(MAP_POINTS.name);
         bus.event_loop()
             .serve(&publisher)
             .wake_on(&updates)
@@ -75,24 +76,12 @@ fn main() -> ExitCode {
                 // Everything that arrived since the last wake-up, added in one pass.
                 let (mut points, mut last_seq) = (Vec::new(), None);
                 while let Some(update) = updates.receive()? {
-                    let count = update.count as usize;
-                    if count > update.points.len() {
-                        tracing::warn!(count, "map/points with an out-of-range count: ignored");
+                    if let Some(why) = update.problem() {
+                        rejected.reject(update.stamp.seq, &why);
                         continue;
                     }
-                    let before = points.len();
-                    points.extend(
-                        update.points[..count]
-                            .iter()
-                            .map(|p| p.map(f64::from))
-                            .filter(|p| p.iter().all(|c| c.is_finite())),
-                    );
-                    if points.len() - before < count {
-                        tracing::warn!(
-                            dropped = count - (points.len() - before),
-                            "map/points: non-finite points ignored"
-                        );
-                    }
+                    let count = update.count as usize;
+                    points.extend(update.points[..count].iter().map(|p| p.map(f64::from)));
                     last_seq = Some(update.stamp.seq);
                 }
                 if let Some(cause) = last_seq {

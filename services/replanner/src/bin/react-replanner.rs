@@ -14,13 +14,13 @@ use react_replanner::settings::PlannerArgs;
 use react_replanner::stuck::StuckWatch;
 use react_tether::taut::TautTether;
 use shared_types::checkpoint::Checkpoint;
-use shared_types::service::{LastAnswer, Rejections, all_finite, run_main};
+use shared_types::service::{LastAnswer, Rejections, run_main};
 use shared_types::topics::{
     MISSION_STATUS, MISSION_WAYPOINTS, PLANNER_RECOVERY_PATH, PLANNER_REFERENCE, ROV_STATE,
     TETHER_PATH,
 };
 use shared_types::{
-    Bus, Flow, MAX_RECOVERY_POINTS, MissionStatus, PlannerReference, RovState, Stamp,
+    Bus, Flow, MAX_RECOVERY_POINTS, MissionStatus, PlannerReference, RovState, Stamp, Valid,
 };
 
 #[derive(Parser, Debug)]
@@ -52,6 +52,8 @@ fn main() -> ExitCode {
         let (mut seq, mut status_seq, mut recovery_seq) = (0, 0, 0);
         let mut last_phase = MissionStatus::PHASE_WAITING;
         let mut rejected_states = Rejections::on(ROV_STATE.name);
+        let mut rejected_tethers = Rejections::on(TETHER_PATH.name);
+        let mut rejected_plans = Rejections::on(MISSION_WAYPOINTS.name);
         let mut plan_digest = 0;
         let mut ready = false;
         let checkpoint = Checkpoint::if_supervised(bus.namespace(), bus.node_id());
@@ -69,16 +71,15 @@ fn main() -> ExitCode {
                     SdfRef::new(view.header(), view.values())?;
                     map = Some(view);
                 }
-                if let Some(plan) = plans.receive()?
+                let plan = plans.receive()?;
+                if let Some(plan) = &plan
+                    && let Some(why) = plan.problem()
+                {
+                    rejected_plans.reject(plan.stamp.seq, &why);
+                } else if let Some(plan) = plan
                     && (planner.is_none() || plan.digest() != plan_digest)
                 {
                     let count = plan.count as usize;
-                    if count > plan.waypoints.len() {
-                        return Err(format!(
-                            "mission/waypoints: count {count} exceeds the capacity"
-                        )
-                        .into());
-                    }
                     let mut fresh =
                         Planner::new(config, plan.waypoints[..count].to_vec(), plan.home);
                     plan_digest = plan.digest();
@@ -108,11 +109,11 @@ fn main() -> ExitCode {
                 }
                 let mut sent_again = false;
                 while let Some(state) = states.receive()? {
-                    if all_finite(state.position.iter().chain([&state.yaw])) {
+                    if let Some(why) = state.problem() {
+                        rejected_states.reject(state.stamp.seq, &why);
+                    } else {
                         sent_again = last.to(state.stamp.seq).is_some();
                         latest_state = Some(*state.payload());
-                    } else {
-                        rejected_states.reject(state.stamp.seq, "a non-finite position or yaw");
                     }
                 }
                 // Answered already; the same state again means the controller missed it.
@@ -122,7 +123,10 @@ fn main() -> ExitCode {
                     references.send(&reference)?;
                 }
                 while let Some(tether) = tethers.receive()? {
-                    latest_tether = Some(tether);
+                    match tether.problem() {
+                        Some(why) => rejected_tethers.reject(tether.stamp.seq, &why),
+                        None => latest_tether = Some(tether),
+                    }
                 }
                 let (Some(view), Some(planner)) = (map.as_ref(), planner.as_mut()) else {
                     return Ok(Flow::Continue);

@@ -14,9 +14,9 @@ use react_mapping::sdf::SdfRef;
 use react_tether::taut::{TautTether, TetherParams};
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Checkpoint;
-use shared_types::service::{Rejections, all_finite, parse_vec3, require_positive, run_main};
+use shared_types::service::{Rejections, parse_vec3, require_positive, run_main};
 use shared_types::topics::{ROV_STATE, TETHER_PATH};
-use shared_types::{Bus, Flow, Stamp};
+use shared_types::{Bus, Flow, Stamp, Valid};
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Publishes the taut-tether estimate on tether/path")]
@@ -131,11 +131,11 @@ fn main() -> ExitCode {
             };
             let field = SdfRef::new(view.header(), view.values())?;
             while let Some(state) = states.receive()? {
-                let position = Vector3::from(state.position);
-                if !all_finite(&state.position) {
-                    rejected.reject(state.stamp.seq, "a non-finite position");
+                if let Some(why) = state.problem() {
+                    rejected.reject(state.stamp.seq, &why);
                     continue;
                 }
+                let position = Vector3::from(state.position);
                 tether.update(&field, position);
                 seq += 1;
                 if let Some(checkpoint) = &checkpoint {
