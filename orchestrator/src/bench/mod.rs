@@ -10,6 +10,7 @@ mod recovery;
 mod replay_recovery;
 mod sdf;
 mod sim;
+mod soak;
 mod tether;
 
 use std::process::ExitCode;
@@ -81,6 +82,18 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Long real-time operation of the pipe graph: memory, file descriptors and /dev/shm
+    /// entries of every process, sampled, first quarter against last.
+    Soak {
+        /// Length of the run (min).
+        #[arg(long, default_value_t = 30.0)]
+        minutes: f64,
+        /// Sampling period (s).
+        #[arg(long, default_value_t = 30.0)]
+        every: f64,
+        #[arg(long)]
+        json: bool,
+    },
     /// The far side of `bench bus` (started by it).
     #[command(hide = true)]
     Peer {
@@ -111,6 +124,11 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
             repeats,
             json,
         } => sdf::run(&scan, repeats.max(1), json),
+        BenchCommand::Soak {
+            minutes,
+            every,
+            json,
+        } => soak::run(minutes, every, json),
         BenchCommand::Peer {
             namespace,
             plain,
