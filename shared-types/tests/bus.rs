@@ -142,3 +142,42 @@ fn the_map_is_read_in_place_from_the_received_sample() {
     assert_eq!(view.values().len(), 1000);
     assert_eq!(view.values()[999], 499.5);
 }
+
+use iceoryx2::prelude::ZeroCopySend;
+
+shared_types::fixed_layout! {
+    #[layout(type_name = "react::RovState", size = 8, align = 8)]
+    /// A foreign peer's idea of `rov/state`: the right type name, the wrong size.
+    pub struct WrongSizeState {
+        pub stamp_seq: u64,
+    }
+}
+
+impl Stamped for WrongSizeState {
+    fn stamp(&self) -> &Stamp {
+        unreachable!("never sent")
+    }
+    fn stamp_mut(&mut self) -> &mut Stamp {
+        unreachable!("never sent")
+    }
+}
+
+#[test]
+fn a_peer_with_the_wrong_message_size_is_refused_with_an_error_naming_the_topic() {
+    let ns = namespace("wrong-size");
+    let _sweep = Sweep(vec![ns.clone()]);
+    let graph = Bus::open("graph", &ns).unwrap();
+    let states = graph.publisher(&ROV_STATE).unwrap();
+    let inbox = graph.subscriber(&ROV_STATE).unwrap();
+    let peer = Bus::open("peer", &ns).unwrap();
+    let wrong = topics::Topic::<WrongSizeState>::new("rov/state", topics::Qos::STREAM);
+    let Err(err) = peer.publisher(&wrong) else {
+        panic!("a publisher of the wrong size was let in");
+    };
+    let err = err.to_string();
+    assert!(err.contains("rov/state"), "{err}");
+    assert!(peer.subscriber(&wrong).is_err());
+    // The graph's own topic is untouched.
+    states.send(&RovState::zeroed()).unwrap();
+    assert!(inbox.receive().unwrap().is_some());
+}
