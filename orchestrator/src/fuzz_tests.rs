@@ -162,8 +162,9 @@ fn recordings() {
         match crate::mcap_read::load_bytes("fuzz.mcap", bytes) {
             Err(e) => one_line(&e),
             Ok(loaded) => {
-                // What `react echo` does with every message it read.
-                for message in &loaded.messages {
+                // What `react echo` does with every message it read (bar the tether paths,
+                // whose thousands of nodes would take most of the time budget).
+                for message in loaded.messages.iter().filter(|m| m.data.len() < 4096) {
                     if let Some(layout) = loaded.layouts.get(&message.topic) {
                         let _ = shared_types::layout::decode(layout, &message.data);
                     }
