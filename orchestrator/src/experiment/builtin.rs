@@ -23,6 +23,9 @@ pub struct Experiment {
     /// The physical tether length: a tether that reaches it holds the vehicle back.
     pub l_phys: Option<f64>,
     pub seed: u64,
+    /// More flags for both planners' `react-replanner` (`--replanner-arg`); the baseline
+    /// ignores REACT's.
+    pub replanner_args: Vec<String>,
     /// What the paper reports for this experiment, for the report.
     pub paper: &'static str,
 }
@@ -44,6 +47,7 @@ fn pipe_sim() -> Experiment {
         l_max: 10.0,
         l_phys: None,
         seed: 7,
+        replanner_args: Vec::new(),
         paper: "the paper, FC-Planner's pipe at 1/10 scale with FC-Planner's trajectory, \
                 L_max = 10 m: REACT inspection 546 s, recovery 134 s, total 680 s, coverage \
                 99.91 %, max tether 10.52 m, 10.36 s over L_max; the conventional CPP 429 s, \
@@ -78,6 +82,7 @@ fn basin() -> Experiment {
         l_max: 8.0,
         l_phys: Some(9.5),
         seed: 7,
+        replanner_args: Vec::new(),
         paper: "the paper's basin test (a pipe 0.7 m x 2.5 m, a helix, an 8 m soft limit): \
                 the baseline got tangled at t = 124 s and stopped at 80.9 % coverage; REACT \
                 finished with 95.6 %; its slowest replanning took 0.4822 s",
@@ -153,12 +158,13 @@ pub fn graph(experiment: &Experiment, planner: Planner, plan: &Path, home: [f64;
         "--clearance".into(),
         "0.2".into(),
     ];
-    let replanner = vec![
+    let mut replanner = vec![
         "--mode".to_string(),
         planner.name().into(),
         "--lmax".into(),
         experiment.l_max.to_string(),
     ];
+    replanner.extend(experiment.replanner_args.iter().cloned());
     let mut text = String::new();
     let _ = writeln!(
         text,

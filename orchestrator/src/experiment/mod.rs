@@ -50,6 +50,9 @@ pub struct ExperimentArgs {
     /// Another seed for both runs.
     #[arg(long)]
     seed: Option<u64>,
+    /// A flag for both graphs' replanner, e.g. `--replanner-arg=--look-ahead` (repeatable).
+    #[arg(long = "replanner-arg", allow_hyphen_values = true)]
+    replanner_args: Vec<String>,
     /// Also print `metrics.json` on stdout.
     #[arg(long)]
     json: bool,
@@ -79,6 +82,7 @@ fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
     if let Some(seed) = args.seed {
         e.seed = seed;
     }
+    e.replanner_args = args.replanner_args.clone();
     let default_is_viewpoints = e.plan.iter().any(|a| a == "viewpoints");
     if let Some(scene) = &args.scene {
         e.scene = scene.clone();

@@ -5,8 +5,9 @@
 //! within L_max; when it exceeds L_max it runs the disentanglement search and follows the
 //! recovery path (or, under the soft limit, the direct path) to the waypoint, then goes on.
 //! After the last waypoint it returns home by retracing the tether, which unwinds it. In
-//! `baseline` mode it ignores the tether: waypoints in order, then the same way home, which
-//! unwinds whatever the coverage wound.
+//! `baseline` mode it ignores the tether: waypoints in order, then home by its own route in
+//! reverse, the one way home that surely unwinds what the coverage wound for a planner that
+//! knows nothing of the tether.
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
@@ -39,6 +40,9 @@ pub struct PlannerConfig {
     pub tolerance: f64,
     /// How recovery paths are refined; `None` follows Algorithm 3's raw paths.
     pub refine: Option<RefineParams>,
+    /// Look ahead to each waypoint (REACT only): search for the recovery before heading
+    /// there when the tether simulated along the straight way would end beyond L_max.
+    pub look_ahead: bool,
 }
 
 /// What the planner is doing.
@@ -94,6 +98,9 @@ pub struct PlannerState {
     pub waypoint_index: usize,
     pub recovery_events: u32,
     pub mode: Mode,
+    /// The waypoint whose way was last looked ahead along (`--look-ahead`).
+    #[serde(default)]
+    pub looked_ahead: Option<usize>,
 }
 
 /// How far the mission has got: the waypoint, the mode, the point of a followed path.
@@ -105,6 +112,7 @@ pub struct Progress {
     pub mode: u8,
     /// The next point of the followed path.
     pub path_point: usize,
+    pub looked_ahead: Option<usize>,
 }
 
 /// Algorithm 2.
@@ -116,6 +124,7 @@ pub struct Planner {
     index: usize,
     mode: Mode,
     recovery_events: u32,
+    looked_ahead: Option<usize>,
 }
 
 impl Planner {
@@ -127,6 +136,7 @@ impl Planner {
             index: 0,
             mode: Mode::Normal,
             recovery_events: 0,
+            looked_ahead: None,
         }
     }
 
@@ -153,6 +163,7 @@ impl Planner {
             waypoint_index: self.index,
             recovery_events: self.recovery_events,
             mode: self.mode.clone(),
+            looked_ahead: self.looked_ahead,
         }
     }
 
@@ -170,6 +181,7 @@ impl Planner {
             recovery_events: self.recovery_events,
             mode,
             path_point,
+            looked_ahead: self.looked_ahead,
         }
     }
 
@@ -204,6 +216,7 @@ impl Planner {
         self.index = state.waypoint_index;
         self.recovery_events = state.recovery_events;
         self.mode = state.mode;
+        self.looked_ahead = state.looked_ahead;
         Ok(())
     }
 
@@ -230,7 +243,10 @@ impl Planner {
             match &mut self.mode {
                 Mode::Normal => {
                     let Some(w) = self.waypoints.get(self.index) else {
-                        self.mode = self.way_home(field, tether, position);
+                        self.mode = match self.config.kind {
+                            PlannerKind::React => self.way_home(field, tether, position),
+                            PlannerKind::Baseline => self.route_reversed(position),
+                        };
                         continue;
                     };
                     let target = Vector3::from(w.position);
@@ -238,9 +254,18 @@ impl Planner {
                         self.index += 1;
                         continue;
                     }
-                    let over = self.config.kind == PlannerKind::React
-                        && tether.length() > self.config.l_max;
-                    let found = over
+                    let react = self.config.kind == PlannerKind::React;
+                    let over = react && tether.length() > self.config.l_max;
+                    let predicted_over = react
+                        && self.config.look_ahead
+                        && !over
+                        && self.looked_ahead != Some(self.index)
+                        && {
+                            self.looked_ahead = Some(self.index);
+                            let straight = densify(&[position, target], PATH_SPACING);
+                            tether.simulate(field, &straight[1..]).length() > self.config.l_max
+                        };
+                    let found = (over || predicted_over)
                         .then(|| {
                             let (l_max, clearance) = (self.config.l_max, self.path_clearance());
                             match &self.config.refine {
@@ -251,7 +276,10 @@ impl Planner {
                                 None => search(field, tether, target, l_max, clearance),
                             }
                         })
-                        .and_then(Result::ok);
+                        .and_then(Result::ok)
+                        // Looking ahead acts only on a pivot that works; under the soft limit
+                        // the vehicle goes on as it would have.
+                        .filter(|found| over || !found.soft_limit);
                     if let Some(found) = found {
                         self.recovery_events += 1;
                         self.mode = Mode::Recovery {
@@ -339,9 +367,8 @@ impl Planner {
         self.config.clearance + self.config.tolerance
     }
 
-    /// Both planners go home back along the tether, which unwinds it: the paper's recovery
-    /// time is how long that takes. REACT's tether is short by then; the baseline's is as
-    /// wound as its coverage left it.
+    /// REACT goes home back along the tether, which unwinds it: the paper's recovery time is
+    /// how long that takes, and REACT's tether is short by then.
     ///
     /// The way back visits the tether's bends, pushed out to the vehicle's clearance. A thin
     /// tether can be drawn through gaps the vehicle cannot pass, so where two of them do not
@@ -365,6 +392,28 @@ impl Planner {
                 Err(_) => path.push(stop),
             }
         }
+        Mode::ReturnHome {
+            path: densify(&path, PATH_SPACING),
+            next: 1,
+        }
+    }
+}
+
+impl Planner {
+    /// The baseline's way home: its route in reverse, waypoint by waypoint, then home. It has
+    /// no tether estimate to follow, and retracing the route is what surely unwinds the tether
+    /// whatever it wound round (the paper's conventional CPP took 426 s to recover after
+    /// 429 s of inspection: its route back). The legs are the outbound legs reversed, straight
+    /// as the baseline flew them.
+    fn route_reversed(&self, position: Vector3<f64>) -> Mode {
+        let route = self.waypoints[..self.index.min(self.waypoints.len())]
+            .iter()
+            .rev()
+            .map(|w| Vector3::from(w.position));
+        let path: Vec<Vector3<f64>> = std::iter::once(position)
+            .chain(route)
+            .chain([self.home])
+            .collect();
         Mode::ReturnHome {
             path: densify(&path, PATH_SPACING),
             next: 1,

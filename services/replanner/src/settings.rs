@@ -30,6 +30,11 @@ pub struct PlannerArgs {
     /// perturbation, smoothing).
     #[arg(long)]
     pub no_refine: bool,
+    /// Before heading for each waypoint, simulate the tether along the straight way there;
+    /// if it would end beyond L_max, search for the recovery at once, from where the vehicle
+    /// is, instead of flying on until the limit is crossed and backtracking from there.
+    #[arg(long)]
+    pub look_ahead: bool,
     /// Report the mission failed after this much mission time without progress (s): no
     /// waypoint reached and the target no closer. 0 never gives up.
     #[arg(long, default_value_t = 60.0)]
@@ -54,6 +59,7 @@ impl PlannerArgs {
             l_max: self.lmax,
             clearance: self.clearance,
             tolerance: self.tolerance,
+            look_ahead: self.look_ahead,
             refine: (!self.no_refine).then(|| RefineParams {
                 seed,
                 ..RefineParams::default()

@@ -30,6 +30,7 @@ fn config(kind: PlannerKind, l_max: f64) -> PlannerConfig {
         l_max,
         clearance: 0.3,
         tolerance: 0.1,
+        look_ahead: false,
         refine: None,
     }
 }
@@ -58,10 +59,13 @@ struct Outcome {
 
 /// Flies the mission: the vehicle moves 2 cm a tick towards the planner's target.
 fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
+    fly_with(config(kind, l_max))
+}
+
+fn fly_with(config: PlannerConfig) -> Outcome {
     let pipe = Pipe::BASIN;
     let grid = SdfGrid::sample(&pipe.bounds().expanded(2.5), 0.05, |p| pipe.distance(p));
     let field = grid.view();
-    let config = config(kind, l_max);
     let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
     let mut tether = TautTether::new(
         Vector3::from(HOME),
@@ -134,7 +138,7 @@ fn wrapping_the_pipe_triggers_recovery_and_react_keeps_the_tether_near_l_max() {
         "baseline's coverage left the tether unwound: {}",
         baseline.turns_at_coverage_end
     );
-    // Both go home back along the tether, which unwinds it.
+    // The baseline goes home by its route in reverse, which unwinds it.
     assert!(
         baseline.final_turns.abs() < 0.1,
         "baseline came home wound: {}",
@@ -237,4 +241,29 @@ fn a_saved_state_that_does_not_fit_the_plan_is_refused() {
         0,
         "a refused state changes nothing"
     );
+}
+
+#[test]
+fn looking_ahead_recovers_before_the_limit_is_crossed() {
+    let l_max = 4.0;
+    let reactive = fly(PlannerKind::React, l_max);
+    let ahead = fly_with(PlannerConfig {
+        look_ahead: true,
+        ..config(PlannerKind::React, l_max)
+    });
+    eprintln!(
+        "reactive: max {:.3} m, {} recoveries; looking ahead: max {:.3} m, {} recoveries",
+        reactive.max_tether, reactive.recoveries, ahead.max_tether, ahead.recoveries
+    );
+    assert!(ahead.done, "the mission did not end");
+    assert!(ahead.recoveries >= 1);
+    assert!(ahead.final_turns.abs() < 0.1, "came home wound");
+    // Searched from within the limit, the recovery keeps the tether there: the reactive
+    // planner crosses L_max before it searches.
+    assert!(
+        ahead.max_tether <= l_max + 0.05,
+        "looking ahead, max {:.3} m",
+        ahead.max_tether
+    );
+    assert!(reactive.max_tether > ahead.max_tether);
 }
