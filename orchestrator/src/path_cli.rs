@@ -87,6 +87,9 @@ pub struct RecoverArgs {
     /// Clearance of the tether and of the path (m).
     #[arg(long, default_value_t = 0.2)]
     clearance: f64,
+    /// Where to go when no pivot keeps the tether within L_max.
+    #[arg(long, value_enum, default_value_t = react_replanner::recovery::SoftLimit::Direct)]
+    soft_limit: react_replanner::recovery::SoftLimit,
     /// Write the recovery path here as `x,y,z` rows.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -118,6 +121,7 @@ pub fn recover(args: &RecoverArgs) -> Result<(), String> {
         Vector3::from(args.waypoint),
         args.lmax,
         args.clearance,
+        args.soft_limit,
     )
     .map_err(|e| e.to_string())?;
     let time_ms = started.elapsed().as_secs_f64() * 1e3;

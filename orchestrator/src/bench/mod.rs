@@ -83,7 +83,7 @@ pub enum BenchCommand {
         json: bool,
     },
     /// Long real-time operation of the pipe graph: memory, file descriptors and /dev/shm
-    /// entries of every process, sampled, first quarter against last.
+    /// entries of every process, sampled, quarter by quarter.
     Soak {
         /// Length of the run (min).
         #[arg(long, default_value_t = 30.0)]

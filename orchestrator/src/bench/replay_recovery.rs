@@ -89,8 +89,16 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
         let mut last = None;
         for _ in 0..repeats.max(1) {
             let started = Instant::now();
-            let found = search_refined(&field, &tether, target, config.l_max, clearance, &refine)
-                .map_err(|e| format!("recovery event {events}: {e}"))?;
+            let found = search_refined(
+                &field,
+                &tether,
+                target,
+                config.l_max,
+                clearance,
+                config.soft_limit,
+                &refine,
+            )
+            .map_err(|e| format!("recovery event {events}: {e}"))?;
             times.push(started.elapsed().as_secs_f64() * 1e3);
             last = Some(found.0);
         }

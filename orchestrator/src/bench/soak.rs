@@ -1,7 +1,7 @@
 //! `react bench soak`: the pipe graph in real time for a long while (30 min by default),
 //! sampling every process's resident memory and open file descriptors and the run's files in
-//! /dev/shm and the iceoryx2 root. A leak shows as growth from the first quarter of the run
-//! to the last; the figures go into the README.
+//! /dev/shm and the iceoryx2 root. A leak shows as growth quarter after quarter of the run, a
+//! cache that fills as levelling off; the figures go into the README.
 //!
 //! The mission is the built-in pipe mission with its helix wound far more often than the run
 //! can fly, so the graph is busy (tracking, wrapping, recovering, recording) throughout.
@@ -106,18 +106,20 @@ fn sample(at: Duration, react_pid: u32, run_id: &str, namespace: &Namespace) -> 
     sample
 }
 
-/// Median of the first and of the last quarter of a series.
-fn quarters(values: &[u64]) -> (u64, u64) {
-    let quarter = (values.len() / 4).max(1);
+/// The median of each quarter of a series (a short series repeats samples): a leak grows
+/// quarter after quarter, a cache that fills levels off.
+fn quarters(values: &[u64]) -> [u64; 4] {
     let median = |part: &[u64]| {
         let mut part = part.to_vec();
         part.sort_unstable();
         part[part.len() / 2]
     };
-    (
-        median(&values[..quarter]),
-        median(&values[values.len() - quarter..]),
-    )
+    let n = values.len();
+    std::array::from_fn(|q| {
+        let start = (q * n / 4).min(n - 1);
+        let end = ((q + 1) * n / 4).max(start + 1);
+        median(&values[start..end])
+    })
 }
 
 fn print_report(samples: &[Sample], recorded: u64, left: usize, run: &str, json: bool) {
@@ -132,26 +134,21 @@ fn print_report(samples: &[Sample], recorded: u64, left: usize, run: &str, json:
     for node in &nodes {
         let rss = series(&|s| s.rss_kb.get(*node).copied());
         let fds = series(&|s| s.fds.get(*node).copied());
-        let (rss_first, rss_last) = quarters(&rss);
-        let (fds_first, fds_last) = quarters(&fds);
         rows.push(serde_json::json!({
             "process": node,
-            "rss_kb_first_quarter": rss_first,
-            "rss_kb_last_quarter": rss_last,
+            "rss_kb_quarters": quarters(&rss),
             "rss_kb_max": rss.iter().max(),
-            "fds_first_quarter": fds_first,
-            "fds_last_quarter": fds_last,
+            "fds_quarters": quarters(&fds),
             "fds_max": fds.iter().max(),
         }));
     }
     let files = series(&|s| Some(s.files));
-    let (files_first, files_last) = quarters(&files);
+    let [files_first, _, _, files_last] = quarters(&files);
     let summary = serde_json::json!({
         "minutes": last.at.as_secs_f64() / 60.0,
         "samples": samples.len(),
         "processes": rows,
-        "files_first_quarter": files_first,
-        "files_last_quarter": files_last,
+        "files_quarters": quarters(&files),
         "files_max": files.iter().max(),
         "files_left_after": left,
         "recording_bytes": recorded,
@@ -167,19 +164,27 @@ fn print_report(samples: &[Sample], recorded: u64, left: usize, run: &str, json:
         samples.len()
     );
     println!(
-        "{:<10} {:>14} {:>14} {:>10} {:>8} {:>8}",
-        "process", "RSS kB 1st ¼", "RSS kB last ¼", "RSS max", "fds 1st", "fds last"
+        "{:<10} {:>31} {:>8} {:>19}",
+        "process", "RSS kB, median of each quarter", "RSS max", "fds, each quarter"
     );
     for row in &rows {
-        let number = |key: &str| row[key].as_u64().unwrap_or(0);
+        let list = |key: &str| {
+            row[key]
+                .as_array()
+                .map(|v| {
+                    v.iter()
+                        .map(|x| x.as_u64().unwrap_or(0).to_string())
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                })
+                .unwrap_or_default()
+        };
         println!(
-            "{:<10} {:>14} {:>14} {:>10} {:>8} {:>8}",
+            "{:<10} {:>31} {:>8} {:>19}",
             row["process"].as_str().unwrap_or(""),
-            number("rss_kb_first_quarter"),
-            number("rss_kb_last_quarter"),
-            number("rss_kb_max"),
-            number("fds_first_quarter"),
-            number("fds_last_quarter")
+            list("rss_kb_quarters"),
+            row["rss_kb_max"].as_u64().unwrap_or(0),
+            list("fds_quarters")
         );
     }
     println!(
@@ -193,9 +198,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn quarters_are_the_medians_of_the_first_and_last_quarter() {
-        assert_eq!(quarters(&[5]), (5, 5));
-        assert_eq!(quarters(&[1, 9, 2, 3, 4, 5, 6, 8]), (9, 8));
-        assert_eq!(quarters(&[10, 10, 10, 10, 20, 20, 20, 30]), (10, 30));
+    fn quarters_are_the_medians_of_each_quarter() {
+        assert_eq!(quarters(&[5]), [5; 4]);
+        assert_eq!(quarters(&[1, 9, 2, 3, 4, 5, 6, 8]), [9, 3, 5, 8]);
+        assert_eq!(
+            quarters(&[10, 10, 10, 10, 20, 20, 20, 30]),
+            [10, 10, 20, 30]
+        );
+        assert_eq!(quarters(&[1, 2, 3]), [1, 1, 2, 3]);
     }
 }

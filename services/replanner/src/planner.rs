@@ -5,9 +5,11 @@
 //! within L_max; when it exceeds L_max it runs the disentanglement search and follows the
 //! recovery path (or, under the soft limit, the direct path) to the waypoint, then goes on.
 //! After the last waypoint it returns home by retracing the tether, which unwinds it. In
-//! `baseline` mode it ignores the tether: waypoints in order, then home by its own route in
-//! reverse, the one way home that surely unwinds what the coverage wound for a planner that
-//! knows nothing of the tether.
+//! `baseline` mode it ignores the tether: waypoints in order, then the same way home, which
+//! unwinds whatever the coverage wound. (Its own route in reverse, the way home of a planner
+//! with no tether estimate, was tried and does not unwind it here: on `pipe-network` the
+//! modelled tether grew from 40 m to 94 m on the way back, most likely because the
+//! controller cuts each corner on the other side and passes pipes on their other side.)
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
@@ -15,7 +17,7 @@ use react_tether::taut::TautTether;
 use serde::{Deserialize, Serialize};
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
-use crate::recovery::{PUSH_STEPS, Recovery, search, search_refined};
+use crate::recovery::{PUSH_STEPS, Recovery, SoftLimit, search, search_refined};
 use crate::refine::RefineParams;
 use crate::shortest::shortest_path;
 
@@ -43,6 +45,8 @@ pub struct PlannerConfig {
     /// Look ahead to each waypoint (REACT only): search for the recovery before heading
     /// there when the tether simulated along the straight way would end beyond L_max.
     pub look_ahead: bool,
+    /// Where to go when no pivot keeps the tether within L_max.
+    pub soft_limit: SoftLimit,
 }
 
 /// What the planner is doing.
@@ -243,10 +247,7 @@ impl Planner {
             match &mut self.mode {
                 Mode::Normal => {
                     let Some(w) = self.waypoints.get(self.index) else {
-                        self.mode = match self.config.kind {
-                            PlannerKind::React => self.way_home(field, tether, position),
-                            PlannerKind::Baseline => self.route_reversed(position),
-                        };
+                        self.mode = self.way_home(field, tether, position);
                         continue;
                     };
                     let target = Vector3::from(w.position);
@@ -269,11 +270,24 @@ impl Planner {
                         .then(|| {
                             let (l_max, clearance) = (self.config.l_max, self.path_clearance());
                             match &self.config.refine {
-                                Some(params) => {
-                                    search_refined(field, tether, target, l_max, clearance, params)
-                                        .map(|(found, _)| found)
-                                }
-                                None => search(field, tether, target, l_max, clearance),
+                                Some(params) => search_refined(
+                                    field,
+                                    tether,
+                                    target,
+                                    l_max,
+                                    clearance,
+                                    self.config.soft_limit,
+                                    params,
+                                )
+                                .map(|(found, _)| found),
+                                None => search(
+                                    field,
+                                    tether,
+                                    target,
+                                    l_max,
+                                    clearance,
+                                    self.config.soft_limit,
+                                ),
                             }
                         })
                         .and_then(Result::ok)
@@ -367,8 +381,9 @@ impl Planner {
         self.config.clearance + self.config.tolerance
     }
 
-    /// REACT goes home back along the tether, which unwinds it: the paper's recovery time is
-    /// how long that takes, and REACT's tether is short by then.
+    /// Both planners go home back along the tether, which unwinds it: the paper's recovery
+    /// time is how long that takes. REACT's tether is short by then; the baseline's is as
+    /// wound as its coverage left it.
     ///
     /// The way back visits the tether's bends, pushed out to the vehicle's clearance. A thin
     /// tether can be drawn through gaps the vehicle cannot pass, so where two of them do not
@@ -392,28 +407,6 @@ impl Planner {
                 Err(_) => path.push(stop),
             }
         }
-        Mode::ReturnHome {
-            path: densify(&path, PATH_SPACING),
-            next: 1,
-        }
-    }
-}
-
-impl Planner {
-    /// The baseline's way home: its route in reverse, waypoint by waypoint, then home. It has
-    /// no tether estimate to follow, and retracing the route is what surely unwinds the tether
-    /// whatever it wound round (the paper's conventional CPP took 426 s to recover after
-    /// 429 s of inspection: its route back). The legs are the outbound legs reversed, straight
-    /// as the baseline flew them.
-    fn route_reversed(&self, position: Vector3<f64>) -> Mode {
-        let route = self.waypoints[..self.index.min(self.waypoints.len())]
-            .iter()
-            .rev()
-            .map(|w| Vector3::from(w.position));
-        let path: Vec<Vector3<f64>> = std::iter::once(position)
-            .chain(route)
-            .chain([self.home])
-            .collect();
         Mode::ReturnHome {
             path: densify(&path, PATH_SPACING),
             next: 1,

@@ -6,7 +6,9 @@
 //! shortest path (with clearance) from the pivot to the waypoint; the tether model simulates
 //! the candidate from the current tether, and the first pivot whose simulated tether ends
 //! within L_max wins — the least backtracking that works. If none does, the limit becomes
-//! soft, as in the paper's basin test: the shortest path straight to the waypoint.
+//! soft, as in the paper's basin test: the shortest path straight to the waypoint, or, with
+//! [`SoftLimit::LeastTether`], whichever of that and the pivots' candidates ends with the
+//! shortest tether: over the limit by as little as any way the search knows.
 //!
 //! [`search_refined`] then refines the chosen path ([`crate::refine`]) and keeps the refined
 //! one only if the tether model still ends within L_max along it.
@@ -22,10 +24,21 @@ use crate::paths_to::PathsTo;
 use crate::refine::{RefineParams, refine};
 use crate::shortest::PathError;
 
+/// Where to go when no pivot keeps the tether within L_max.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum SoftLimit {
+    /// The shortest path straight to the waypoint (the paper).
+    #[default]
+    Direct,
+    /// The candidate, direct or by a pivot, that ends with the shortest tether.
+    LeastTether,
+}
+
 /// The outcome of one search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recovery {
-    /// Index into the tether's vertices of the chosen pivot; `None` under the soft limit.
+    /// Index into the tether's vertices of the chosen pivot; `None` when heading straight
+    /// for the waypoint under the soft limit.
     pub pivot: Option<usize>,
     /// The path to follow, from the vehicle to the waypoint.
     pub path: Vec<Vector3<f64>>,
@@ -44,6 +57,7 @@ pub fn search(
     waypoint: Vector3<f64>,
     l_max: f64,
     clearance: f64,
+    soft_limit: SoftLimit,
 ) -> Result<Recovery, PathError> {
     let vertices = tether.vertices();
     let vehicle = tether.vehicle();
@@ -51,6 +65,8 @@ pub fn search(
     // Bends from the vehicle back, then the anchor.
     let pivots = (0..vertices.len() - 1).rev();
     let mut evaluated = 0;
+    // Under the soft limit: the candidate that ends with the shortest tether.
+    let mut shortest_over: Option<(f64, usize, Vec<Vector3<f64>>)> = None;
     for pivot in pivots {
         evaluated += 1;
         // A bend lies on the tether's clearance surface; the vehicle's path may want more.
@@ -68,6 +84,13 @@ pub fn search(
         let candidate = [retrace.as_slice(), &onward].concat();
         let end = tether.simulate(field, &candidate);
         if end.length() > l_max {
+            if soft_limit == SoftLimit::LeastTether
+                && shortest_over
+                    .as_ref()
+                    .is_none_or(|(length, ..)| end.length() < *length)
+            {
+                shortest_over = Some((end.length(), pivot, candidate));
+            }
             continue;
         }
         // The rough path judged the pivot; the taut one is shorter to fly, and is kept if the
@@ -90,6 +113,17 @@ pub fn search(
     let rough = paths.rough_from(vehicle)?;
     let path = paths.taut(rough);
     let predicted_length = tether.simulate(field, &path[1..]).length();
+    if let Some((length, pivot, candidate)) = shortest_over
+        && length < predicted_length
+    {
+        return Ok(Recovery {
+            pivot: Some(pivot),
+            path: [&[vehicle], candidate.as_slice()].concat(),
+            predicted_length: length,
+            soft_limit: true,
+            evaluated,
+        });
+    }
     Ok(Recovery {
         pivot: None,
         path,
@@ -108,9 +142,10 @@ pub fn search_refined(
     waypoint: Vector3<f64>,
     l_max: f64,
     clearance: f64,
+    soft_limit: SoftLimit,
     params: &RefineParams,
 ) -> Result<(Recovery, bool), PathError> {
-    let mut found = search(field, tether, waypoint, l_max, clearance)?;
+    let mut found = search(field, tether, waypoint, l_max, clearance, soft_limit)?;
     let refined = refine(field, &found.path, clearance, params);
     if refined.attempt.is_none() {
         return Ok((found, false));

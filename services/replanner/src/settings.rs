@@ -5,6 +5,7 @@ use react_tether::taut::TetherParams;
 use shared_types::service::require_positive;
 
 use crate::planner::{PlannerConfig, PlannerKind};
+use crate::recovery::SoftLimit;
 use crate::refine::RefineParams;
 
 /// `react-replanner`'s flags.
@@ -35,6 +36,10 @@ pub struct PlannerArgs {
     /// is, instead of flying on until the limit is crossed and backtracking from there.
     #[arg(long)]
     pub look_ahead: bool,
+    /// Where to go when no pivot keeps the tether within L_max: straight to the waypoint (the
+    /// paper), or the way that ends with the least tether.
+    #[arg(long, value_enum, default_value_t = SoftLimit::Direct)]
+    pub soft_limit: SoftLimit,
     /// Report the mission failed after this much mission time without progress (s): no
     /// waypoint reached and the target no closer. 0 never gives up.
     #[arg(long, default_value_t = 60.0)]
@@ -60,6 +65,7 @@ impl PlannerArgs {
             clearance: self.clearance,
             tolerance: self.tolerance,
             look_ahead: self.look_ahead,
+            soft_limit: self.soft_limit,
             refine: (!self.no_refine).then(|| RefineParams {
                 seed,
                 ..RefineParams::default()

@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use react_mapping::scene::Pipe;
 use react_mapping::sdf::SdfGrid;
 use react_replanner::planner::{Mode, Planner, PlannerConfig, PlannerKind};
+use react_replanner::recovery::SoftLimit;
 use react_tether::taut::{TautTether, TetherParams};
 use shared_types::{PlannerReference, Waypoint};
 
@@ -31,6 +32,7 @@ fn config(kind: PlannerKind, l_max: f64) -> PlannerConfig {
         clearance: 0.3,
         tolerance: 0.1,
         look_ahead: false,
+        soft_limit: SoftLimit::Direct,
         refine: None,
     }
 }
@@ -138,7 +140,7 @@ fn wrapping_the_pipe_triggers_recovery_and_react_keeps_the_tether_near_l_max() {
         "baseline's coverage left the tether unwound: {}",
         baseline.turns_at_coverage_end
     );
-    // The baseline goes home by its route in reverse, which unwinds it.
+    // Both go home back along the tether, which unwinds it.
     assert!(
         baseline.final_turns.abs() < 0.1,
         "baseline came home wound: {}",

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use react_mapping::scene::Pipe;
 use react_mapping::sdf::SdfGrid;
-use react_replanner::recovery::search;
+use react_replanner::recovery::{SoftLimit, search};
 use react_tether::taut::{TautTether, TetherParams};
 
 const CLEARANCE: f64 = 0.2;
@@ -59,7 +59,15 @@ fn a_wrapped_tether_is_unwound_by_retracing_to_a_pivot() {
     let l_max = 3.0;
     assert!(wrapped > l_max + 1.0, "wrapped tether {wrapped} m");
 
-    let recovery = search(&field, &tether, waypoint, l_max, CLEARANCE).unwrap();
+    let recovery = search(
+        &field,
+        &tether,
+        waypoint,
+        l_max,
+        CLEARANCE,
+        SoftLimit::Direct,
+    )
+    .unwrap();
     assert!(!recovery.soft_limit);
     let pivot = recovery.pivot.unwrap();
     assert!(
@@ -123,10 +131,33 @@ fn below_the_shortest_possible_tether_the_limit_becomes_soft() {
     let tether = wrapped_tether(&grid);
     let waypoint = Vector3::new(0.0, -1.5, 1.5);
     // The anchor is 1 m from the waypoint: no tether there can be shorter.
-    let recovery = search(&field, &tether, waypoint, 0.5, CLEARANCE).unwrap();
+    let recovery = search(&field, &tether, waypoint, 0.5, CLEARANCE, SoftLimit::Direct).unwrap();
     assert!(recovery.soft_limit);
     assert_eq!(recovery.pivot, None);
     assert_eq!(recovery.path[0], tether.vehicle());
+    // The least-tether choice is never worse than going direct, and its prediction is what
+    // the model gives along its path.
+    let least = search(
+        &field,
+        &tether,
+        waypoint,
+        0.5,
+        CLEARANCE,
+        SoftLimit::LeastTether,
+    )
+    .unwrap();
+    assert!(least.soft_limit);
+    assert!(least.predicted_length <= recovery.predicted_length + 1e-9);
+    let along = tether.simulate(&field, &least.path[1..]).length();
+    assert!(
+        (along - least.predicted_length).abs() < 1e-9,
+        "{along} against {}",
+        least.predicted_length
+    );
+    eprintln!(
+        "soft limit: direct {:.3} m, least tether {:.3} m (pivot {:?})",
+        recovery.predicted_length, least.predicted_length, least.pivot
+    );
     assert_eq!(*recovery.path.last().unwrap(), waypoint);
     assert!(
         recovery.evaluated >= tether.vertices().len() - 1,
@@ -144,6 +175,7 @@ fn a_waypoint_inside_the_pipe_is_refused() {
         Vector3::new(0.0, 0.0, 1.5),
         3.0,
         CLEARANCE,
+        SoftLimit::Direct,
     )
     .unwrap_err();
     assert!(
@@ -164,11 +196,27 @@ fn the_refined_recovery_path_is_smooth_clear_and_still_unwinds() {
     let waypoint = Vector3::new(0.0, -1.5, 1.5);
     let (l_max, clearance) = (3.0, 0.45);
     let started = std::time::Instant::now();
-    let raw = search(&field, &tether, waypoint, l_max, clearance).unwrap();
+    let raw = search(
+        &field,
+        &tether,
+        waypoint,
+        l_max,
+        clearance,
+        SoftLimit::Direct,
+    )
+    .unwrap();
     let searched = started.elapsed();
     let params = RefineParams::default();
-    let (refined, used) =
-        search_refined(&field, &tether, waypoint, l_max, clearance, &params).unwrap();
+    let (refined, used) = search_refined(
+        &field,
+        &tether,
+        waypoint,
+        l_max,
+        clearance,
+        SoftLimit::Direct,
+        &params,
+    )
+    .unwrap();
     eprintln!(
         "search {searched:?}, search and refinement {:?}",
         started.elapsed() - searched
