@@ -1,9 +1,11 @@
 //! State a node recovers after a restart: one JSON file per node and run, replaced atomically.
 //!
 //! A latched topic does not serve: the history of a killed publisher dies with it. The file
-//! lies under the iceoryx2 root with the run's file prefix, so it lives exactly as long as
-//! the run's other resources, and the run's cleanup (or `react clean` after a crash) removes
-//! it with them.
+//! lies in `/dev/shm` beside the run's shared-memory segments, with the run's file prefix, so
+//! it lives exactly as long as the run's other resources, and the run's cleanup (or
+//! `react clean` after a crash) removes it with them. tmpfs, because the sim, the tether and
+//! the controller save every tick: on a disk file system each replacing rename costs a
+//! journal commit (it halved the speed of a lockstep mission).
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +13,9 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 
 use crate::Namespace;
+
+/// Where checkpoints live: the shared-memory file system, which the run's sweep covers.
+const CHECKPOINT_DIR: &str = "/dev/shm";
 
 /// A node's checkpoint file.
 #[derive(Debug, Clone)]
@@ -21,9 +26,9 @@ pub struct Checkpoint {
 impl Checkpoint {
     /// The checkpoint of node `node_id` in `namespace`.
     pub fn of(namespace: &Namespace, node_id: &str) -> Checkpoint {
-        let root = namespace.iceoryx_config().global.root_path().to_string();
         Checkpoint {
-            path: Path::new(&root).join(format!("{}state_{node_id}.json", namespace.file_prefix())),
+            path: Path::new(CHECKPOINT_DIR)
+                .join(format!("{}state_{node_id}.json", namespace.file_prefix())),
         }
     }
 
