@@ -267,30 +267,8 @@ impl Planner {
                             tether.simulate(field, &straight[1..]).length() > self.config.l_max
                         };
                     let found = (over || predicted_over)
-                        .then(|| {
-                            let (l_max, clearance) = (self.config.l_max, self.path_clearance());
-                            match &self.config.refine {
-                                Some(params) => search_refined(
-                                    field,
-                                    tether,
-                                    target,
-                                    l_max,
-                                    clearance,
-                                    self.config.soft_limit,
-                                    params,
-                                )
-                                .map(|(found, _)| found),
-                                None => search(
-                                    field,
-                                    tether,
-                                    target,
-                                    l_max,
-                                    clearance,
-                                    self.config.soft_limit,
-                                ),
-                            }
-                        })
-                        .and_then(Result::ok)
+                        .then(|| self.recovery_to(field, tether, target))
+                        .flatten()
                         // Looking ahead acts only on a pivot that works; under the soft limit
                         // the vehicle goes on as it would have.
                         .filter(|found| over || !found.soft_limit);
@@ -345,6 +323,24 @@ impl Planner {
                 }
             }
         }
+    }
+
+    /// The disentanglement search towards `target`, refined as configured; `None` if no
+    /// path leads there.
+    fn recovery_to(
+        &self,
+        field: &SdfRef,
+        tether: &TautTether,
+        target: Vector3<f64>,
+    ) -> Option<Recovery> {
+        let (l_max, soft) = (self.config.l_max, self.config.soft_limit);
+        let clearance = self.path_clearance();
+        let found = match &self.config.refine {
+            Some(refine) => search_refined(field, tether, target, l_max, clearance, soft, refine)
+                .map(|(found, _)| found),
+            None => search(field, tether, target, l_max, clearance, soft),
+        };
+        found.ok()
     }
 
     fn target(
