@@ -28,6 +28,9 @@ pub enum TetherCommand {
         /// Clearance from surfaces (m).
         #[arg(long, default_value_t = 0.2)]
         clearance: f64,
+        /// Then settle the final tether: at most this many passes over all its bends.
+        #[arg(long, default_value_t = 0)]
+        settle: usize,
         /// Write the final tether's nodes here as `x,y,z` rows.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -85,6 +88,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
         path,
         delta,
         clearance,
+        settle,
         out,
         json,
     } = command;
@@ -99,6 +103,9 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
         let started = Instant::now();
         tether.update(&field, *p);
         times_us.push(started.elapsed().as_secs_f64() * 1e6);
+    }
+    if settle > 0 {
+        tether.settle(&field, settle);
     }
     let mut message = shared_types::TetherPath::zeroed();
     tether.fill(&mut message);

@@ -94,6 +94,23 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
         report["node_count"].as_u64().unwrap() as usize
     );
 
+    // Settling a tether that is already straight leaves it as it is.
+    let settled = react(&[
+        "tether",
+        "simulate",
+        "--map",
+        "scene:pipe",
+        "--anchor=-3,-1,0.5",
+        "--path",
+        path.to_str().unwrap(),
+        "--settle",
+        "10",
+        "--json",
+    ]);
+    let settled: serde_json::Value = serde_json::from_slice(&settled.stdout).unwrap();
+    assert_eq!(settled["length"], report["length"]);
+    assert_eq!(settled["contacts"], report["contacts"]);
+
     std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,oops,0.5\n").unwrap();
     let bad = react(&[
         "tether",

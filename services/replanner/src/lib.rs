@@ -1,6 +1,7 @@
 //! Planning for the REACT graph: shortest paths with clearance, the disentanglement search
 //! and the planner state machine. No IPC here; `react-replanner` publishes what they decide.
 
+pub mod follow;
 pub mod lattice;
 pub mod paths_to;
 pub mod planner;

@@ -5,11 +5,14 @@
 //! within L_max; when it exceeds L_max it runs the disentanglement search and follows the
 //! recovery path (or, under the soft limit, the direct path) to the waypoint, then goes on.
 //! After the last waypoint it returns home by retracing the tether, which unwinds it. In
-//! `baseline` mode it ignores the tether: waypoints in order, then the same way home, which
-//! unwinds whatever the coverage wound. (Its own route in reverse, the way home of a planner
-//! with no tether estimate, was tried and does not unwind it here: on `pipe-network` the
-//! modelled tether grew from 40 m to 94 m on the way back, most likely because the
-//! controller cuts each corner on the other side and passes pipes on their other side.)
+//! `baseline` mode it ignores the tether: waypoints in order, then home by the way it came,
+//! flown backwards. A conventional coverage planner has no tether estimate, so retracing its
+//! own track is the one way home it knows unwinds the tether: it passes every obstacle on
+//! the side it passed it before (the paper's CPP recovery, 426 s after 429 s of inspection,
+//! is about as long as the coverage, as a retrace is). The track is where the vehicle was,
+//! not the waypoints: flying the waypoints backwards lets the controller cut corners and pass
+//! pipes on their other side, which wound the modelled tether on `pipe-network` from 40 m to
+//! 94 m on the way back.
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
@@ -17,6 +20,7 @@ use react_tether::taut::TautTether;
 use serde::{Deserialize, Serialize};
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
+use crate::follow::{carrot, first_unpassed};
 use crate::recovery::{PUSH_STEPS, Recovery, SoftLimit, search, search_refined};
 use crate::refine::RefineParams;
 use crate::shortest::shortest_path;
@@ -47,6 +51,21 @@ pub struct PlannerConfig {
     pub look_ahead: bool,
     /// Where to go when no pivot keeps the tether within L_max.
     pub soft_limit: SoftLimit,
+    /// Send the controller a carrot along followed paths ([`crate::follow`]) instead of
+    /// their points one by one.
+    pub carrot: bool,
+    /// The baseline's way home.
+    pub baseline_home: BaselineHome,
+}
+
+/// How the baseline goes home after its coverage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum BaselineHome {
+    /// Back along the tether as the model estimates it, as REACT does.
+    #[default]
+    Tether,
+    /// Back along its own track: the one way home a planner without a tether estimate has.
+    Track,
 }
 
 /// What the planner is doing.
@@ -105,6 +124,9 @@ pub struct PlannerState {
     /// The waypoint whose way was last looked ahead along (`--look-ahead`).
     #[serde(default)]
     pub looked_ahead: Option<usize>,
+    /// The baseline's track so far, for its way home.
+    #[serde(default)]
+    pub track: Vec<Vector3<f64>>,
 }
 
 /// How far the mission has got: the waypoint, the mode, the point of a followed path.
@@ -129,7 +151,13 @@ pub struct Planner {
     mode: Mode,
     recovery_events: u32,
     looked_ahead: Option<usize>,
+    /// Where the baseline's vehicle has been, [`TRACK_SPACING`] apart: its way home.
+    track: Vec<Vector3<f64>>,
 }
+
+/// Points of the baseline's track are this far apart (m): as close as the points of a
+/// followed path, so that the retrace passes each obstacle as the coverage did.
+const TRACK_SPACING: f64 = 0.3;
 
 impl Planner {
     pub fn new(config: PlannerConfig, waypoints: Vec<Waypoint>, home: [f64; 3]) -> Self {
@@ -141,6 +169,7 @@ impl Planner {
             mode: Mode::Normal,
             recovery_events: 0,
             looked_ahead: None,
+            track: Vec::new(),
         }
     }
 
@@ -160,6 +189,12 @@ impl Planner {
         self.recovery_events
     }
 
+    /// Points of the baseline's track: it grows while [`Planner::progress`] may not, and a
+    /// restarted baseline must go home the whole way it came.
+    pub fn track_len(&self) -> usize {
+        self.track.len()
+    }
+
     /// The state to save, for the plan with digest `plan_digest`.
     pub fn state(&self, plan_digest: u64) -> PlannerState {
         PlannerState {
@@ -168,6 +203,7 @@ impl Planner {
             recovery_events: self.recovery_events,
             mode: self.mode.clone(),
             looked_ahead: self.looked_ahead,
+            track: self.track.clone(),
         }
     }
 
@@ -204,6 +240,9 @@ impl Planner {
             }
             Mode::Normal | Mode::Done => None,
         };
+        if state.track.iter().any(|p| !p.iter().all(|v| v.is_finite())) {
+            return Err("a non-finite point in the track".into());
+        }
         if let Some((path, next)) = followed {
             if next > path.len() || path.iter().any(|p| !p.iter().all(|v| v.is_finite())) {
                 return Err(format!(
@@ -221,6 +260,7 @@ impl Planner {
         self.recovery_events = state.recovery_events;
         self.mode = state.mode;
         self.looked_ahead = state.looked_ahead;
+        self.track = state.track;
         Ok(())
     }
 
@@ -243,6 +283,9 @@ impl Planner {
     ) -> Step {
         let tolerance = self.config.tolerance;
         let mut recovery = None;
+        if self.retraces() && self.mode == Mode::Normal {
+            self.extend_track(position);
+        }
         loop {
             match &mut self.mode {
                 Mode::Normal => {
@@ -289,16 +332,14 @@ impl Planner {
                     next,
                     soft_limit,
                 } => {
-                    while *next < path.len() && (path[*next] - position).norm() <= tolerance {
-                        *next += 1;
-                    }
-                    if *next >= path.len() {
+                    let (passed, target) = follow(&self.config, field, path, *next, position);
+                    *next = passed;
+                    let Some(target) = target else {
                         // The recovery path ends at the waypoint: it is reached.
                         self.index += 1;
                         self.mode = Mode::Normal;
                         continue;
-                    }
-                    let target = path[*next];
+                    };
                     let mode = if *soft_limit {
                         PlannerReference::MODE_SOFT_LIMIT
                     } else {
@@ -308,14 +349,12 @@ impl Planner {
                     return self.target(target, yaw, mode, recovery);
                 }
                 Mode::ReturnHome { path, next } => {
-                    while *next < path.len() && (path[*next] - position).norm() <= tolerance {
-                        *next += 1;
-                    }
-                    if *next >= path.len() {
+                    let (passed, target) = follow(&self.config, field, path, *next, position);
+                    *next = passed;
+                    let Some(target) = target else {
                         self.mode = Mode::Done;
                         continue;
-                    }
-                    let target = path[*next];
+                    };
                     return self.target(target, yaw, PlannerReference::MODE_RETURN_HOME, recovery);
                 }
                 Mode::Done => {
@@ -377,9 +416,21 @@ impl Planner {
         self.config.clearance + self.config.tolerance
     }
 
-    /// Both planners go home back along the tether, which unwinds it: the paper's recovery
-    /// time is how long that takes. REACT's tether is short by then; the baseline's is as
-    /// wound as its coverage left it.
+    /// Records `position` in the baseline's track once it is [`TRACK_SPACING`] from the last
+    /// point, and always the first.
+    fn extend_track(&mut self, position: Vector3<f64>) {
+        if self
+            .track
+            .last()
+            .is_none_or(|last| (position - last).norm() >= TRACK_SPACING)
+        {
+            self.track.push(position);
+        }
+    }
+
+    /// The way home: REACT's back along its tether, which unwinds it (short by then); the
+    /// baseline's back along its track ([`Planner::retrace`]). The paper's recovery time is
+    /// how long it takes.
     ///
     /// The way back visits the tether's bends, pushed out to the vehicle's clearance. A thin
     /// tether can be drawn through gaps the vehicle cannot pass, so where two of them do not
@@ -387,6 +438,9 @@ impl Planner {
     /// them, which stays on the same side of the structure; a bend that cannot be cleared at
     /// all is left out.
     fn way_home(&self, field: &SdfRef, tether: &TautTether, position: Vector3<f64>) -> Mode {
+        if self.retraces() {
+            return self.retrace(position);
+        }
         let clearance = self.path_clearance();
         let stops = tether
             .contacts()
@@ -408,6 +462,54 @@ impl Planner {
             next: 1,
         }
     }
+}
+
+impl Planner {
+    /// Whether this planner goes home along its track.
+    fn retraces(&self) -> bool {
+        self.config.kind == PlannerKind::Baseline
+            && self.config.baseline_home == BaselineHome::Track
+    }
+
+    /// The baseline's way home: its track backwards, from where the vehicle is.
+    fn retrace(&self, position: Vector3<f64>) -> Mode {
+        let path: Vec<Vector3<f64>> = [position]
+            .into_iter()
+            .chain(self.track.iter().rev().copied())
+            .chain([self.home])
+            .collect();
+        Mode::ReturnHome {
+            path: densify(&path, PATH_SPACING),
+            next: 1,
+        }
+    }
+}
+
+/// The index of the first point of `path` from `next` on not yet passed, and the target to
+/// send for it: the carrot ([`crate::follow`]) or the point itself; no target at the end.
+fn follow(
+    config: &PlannerConfig,
+    field: &SdfRef,
+    path: &[Vector3<f64>],
+    next: usize,
+    position: Vector3<f64>,
+) -> (usize, Option<Vector3<f64>>) {
+    let tolerance = config.tolerance;
+    let next = if config.carrot {
+        first_unpassed(path, next, position, tolerance)
+    } else {
+        (next..path.len())
+            .find(|&j| (path[j] - position).norm() > tolerance)
+            .unwrap_or(path.len())
+    };
+    let target = (next < path.len()).then(|| {
+        if config.carrot {
+            carrot(field, path, next, position, config.clearance)
+        } else {
+            path[next]
+        }
+    });
+    (next, target)
 }
 
 /// Points of a followed path are at most this far apart, so that the controller tracks the

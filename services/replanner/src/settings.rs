@@ -4,7 +4,7 @@
 use react_tether::taut::TetherParams;
 use shared_types::service::require_positive;
 
-use crate::planner::{PlannerConfig, PlannerKind};
+use crate::planner::{BaselineHome, PlannerConfig, PlannerKind};
 use crate::recovery::SoftLimit;
 use crate::refine::RefineParams;
 
@@ -40,6 +40,14 @@ pub struct PlannerArgs {
     /// paper), or the way that ends with the least tether.
     #[arg(long, value_enum, default_value_t = SoftLimit::Direct)]
     pub soft_limit: SoftLimit,
+    /// Follow recovery paths and the way home by a carrot up to 1 m ahead that the vehicle
+    /// sees with its clearance, instead of point by point (the controller brakes for each).
+    #[arg(long)]
+    pub carrot: bool,
+    /// The baseline's way home: back along the modelled tether, or back along its own track
+    /// (a planner without a tether estimate knows no other way that unwinds it).
+    #[arg(long, value_enum, default_value_t = BaselineHome::Tether)]
+    pub baseline_home: BaselineHome,
     /// Report the mission failed after this much mission time without progress (s): no
     /// waypoint reached and the target no closer. 0 never gives up.
     #[arg(long, default_value_t = 60.0)]
@@ -66,6 +74,8 @@ impl PlannerArgs {
             tolerance: self.tolerance,
             look_ahead: self.look_ahead,
             soft_limit: self.soft_limit,
+            carrot: self.carrot,
+            baseline_home: self.baseline_home,
             refine: (!self.no_refine).then(|| RefineParams {
                 seed,
                 ..RefineParams::default()

@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 use react_mapping::scene::Pipe;
 use react_mapping::sdf::SdfGrid;
-use react_replanner::planner::{Mode, Planner, PlannerConfig, PlannerKind};
+use react_replanner::planner::{BaselineHome, Mode, Planner, PlannerConfig, PlannerKind};
 use react_replanner::recovery::SoftLimit;
 use react_tether::taut::{TautTether, TetherParams};
 use shared_types::{PlannerReference, Waypoint};
@@ -33,6 +33,8 @@ fn config(kind: PlannerKind, l_max: f64) -> PlannerConfig {
         tolerance: 0.1,
         look_ahead: false,
         soft_limit: SoftLimit::Direct,
+        carrot: false,
+        baseline_home: BaselineHome::Tether,
         refine: None,
     }
 }
@@ -57,6 +59,9 @@ struct Outcome {
     final_turns: f64,
     /// Turns of the tether about the pipe when the way home began.
     turns_at_coverage_end: f64,
+    /// Ticks spent on the coverage and on the way home.
+    coverage_ticks: usize,
+    home_ticks: usize,
 }
 
 /// Flies the mission: the vehicle moves 2 cm a tick towards the planner's target.
@@ -79,8 +84,14 @@ fn fly_with(config: PlannerConfig) -> Outcome {
     let mut vehicle = Vector3::from(HOME);
     let (mut max_tether, mut modes) = (0.0f64, Vec::new());
     let mut turns_at_coverage_end = 0.0;
+    let (mut coverage_ticks, mut home_ticks) = (0, 0);
     for _ in 0..20_000 {
         let step = planner.step(&field, &tether, vehicle, 0.0);
+        match step.mode {
+            PlannerReference::MODE_RETURN_HOME => home_ticks += 1,
+            PlannerReference::MODE_DONE => {}
+            _ => coverage_ticks += 1,
+        }
         if modes.last() != Some(&step.mode) {
             modes.push(step.mode);
             if step.mode == PlannerReference::MODE_RETURN_HOME {
@@ -103,6 +114,8 @@ fn fly_with(config: PlannerConfig) -> Outcome {
         done: *planner.mode() == Mode::Done,
         final_turns: tether.turns_about(Vector3::new(0.0, 0.0, 1.5), Vector3::x()),
         turns_at_coverage_end,
+        coverage_ticks,
+        home_ticks,
     }
 }
 
@@ -268,4 +281,52 @@ fn looking_ahead_recovers_before_the_limit_is_crossed() {
         ahead.max_tether
     );
     assert!(reactive.max_tether > ahead.max_tether);
+}
+
+#[test]
+fn the_baseline_going_home_by_its_own_track_unwinds_what_its_coverage_wound() {
+    let track = fly_with(PlannerConfig {
+        baseline_home: BaselineHome::Track,
+        ..config(PlannerKind::Baseline, 4.0)
+    });
+    assert!(track.done);
+    // Back the way it came takes about as long as the coverage.
+    assert!(
+        track.home_ticks as f64 > 0.8 * track.coverage_ticks as f64,
+        "home in {} ticks after {} of coverage",
+        track.home_ticks,
+        track.coverage_ticks
+    );
+    assert!(
+        track.turns_at_coverage_end.abs() > 0.5,
+        "the coverage left the tether unwound: {}",
+        track.turns_at_coverage_end
+    );
+    assert!(
+        track.final_turns.abs() < 0.1 && track.final_tether < 0.2,
+        "came home wound: {} turns, {} m",
+        track.final_turns,
+        track.final_tether
+    );
+}
+
+#[test]
+fn following_paths_by_a_carrot_keeps_reacts_tether_near_l_max_and_comes_home_unwound() {
+    let l_max = 4.0;
+    let carrot = fly_with(PlannerConfig {
+        carrot: true,
+        ..config(PlannerKind::React, l_max)
+    });
+    assert!(carrot.done && carrot.recoveries >= 1);
+    assert!(
+        carrot.max_tether < l_max * 1.25,
+        "max {}",
+        carrot.max_tether
+    );
+    assert!(
+        carrot.final_turns.abs() < 0.1 && carrot.final_tether < 0.2,
+        "came home wound: {} turns, {} m",
+        carrot.final_turns,
+        carrot.final_tether
+    );
 }

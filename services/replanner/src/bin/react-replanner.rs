@@ -100,7 +100,7 @@ fn main() -> ExitCode {
                         Some(_) => tracing::warn!("the saved state is of another plan: starting afresh"),
                         None => {}
                     }
-                    saved_progress = Some(fresh.progress());
+                    saved_progress = Some((fresh.progress(), fresh.track_len()));
                     planner = Some(fresh);
                 }
                 if !ready && map.is_some() && planner.is_some() {
@@ -151,10 +151,10 @@ fn main() -> ExitCode {
                 // Saved before the reference goes out: a replanner killed after sending it
                 // comes back past what it sent.
                 if let Some(checkpoint) = &checkpoint
-                    && saved_progress != Some(planner.progress())
+                    && saved_progress != Some((planner.progress(), planner.track_len()))
                 {
                     checkpoint.save(&planner.state(plan_digest))?;
-                    saved_progress = Some(planner.progress());
+                    saved_progress = Some((planner.progress(), planner.track_len()));
                 }
                 seq += 1;
                 let reference = PlannerReference {
