@@ -34,6 +34,9 @@ pub enum TetherCommand {
         /// Write the final tether's nodes here as `x,y,z` rows.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write the tether after every update here: `update,length,contacts` rows.
+        #[arg(long)]
+        trace: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -90,6 +93,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
         clearance,
         settle,
         out,
+        trace,
         json,
     } = command;
     shared_types::service::require_positive("--delta", delta)?;
@@ -99,10 +103,18 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     let positions = react_tether::points::read_csv(&path)?;
     let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });
     let mut times_us = Vec::with_capacity(positions.len());
-    for p in &positions {
+    let mut rows = String::from("update,length,contacts\n");
+    for (i, p) in positions.iter().enumerate() {
         let started = Instant::now();
         tether.update(&field, *p);
         times_us.push(started.elapsed().as_secs_f64() * 1e6);
+        if trace.is_some() {
+            let contacts = tether.contacts().len();
+            rows.push_str(&format!("{},{},{contacts}\n", i + 1, tether.length()));
+        }
+    }
+    if let Some(trace) = &trace {
+        std::fs::write(trace, rows).map_err(|e| format!("{}: {e}", trace.display()))?;
     }
     if settle > 0 {
         tether.settle(&field, settle);

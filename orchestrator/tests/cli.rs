@@ -95,6 +95,7 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
     );
 
     // Settling a tether that is already straight leaves it as it is.
+    let trace = dir.join("trace.csv");
     let settled = react(&[
         "tether",
         "simulate",
@@ -105,11 +106,26 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
         path.to_str().unwrap(),
         "--settle",
         "10",
+        "--trace",
+        trace.to_str().unwrap(),
         "--json",
     ]);
     let settled: serde_json::Value = serde_json::from_slice(&settled.stdout).unwrap();
     assert_eq!(settled["length"], report["length"]);
     assert_eq!(settled["contacts"], report["contacts"]);
+    // The trace has the tether after each update: 1 m, 2 m, 3 m from the anchor.
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&trace)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row[0], (i + 1) as f64);
+        assert!((row[1] - (i + 1) as f64).abs() < 1e-9, "{row:?}");
+        assert_eq!(row[2], 0.0);
+    }
 
     std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,oops,0.5\n").unwrap();
     let bad = react(&[
