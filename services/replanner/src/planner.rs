@@ -5,14 +5,16 @@
 //! within L_max; when it exceeds L_max it runs the disentanglement search and follows the
 //! recovery path (or, under the soft limit, the direct path) to the waypoint, then goes on.
 //! After the last waypoint it returns home by retracing the tether, which unwinds it. In
-//! `baseline` mode it ignores the tether: waypoints in order, then home by the way it came,
-//! flown backwards. A conventional coverage planner has no tether estimate, so retracing its
-//! own track is the one way home it knows unwinds the tether: it passes every obstacle on
-//! the side it passed it before (the paper's CPP recovery, 426 s after 429 s of inspection,
-//! is about as long as the coverage, as a retrace is). The track is where the vehicle was,
-//! not the waypoints: flying the waypoints backwards lets the controller cut corners and pass
-//! pipes on their other side, which wound the modelled tether on `pipe-network` from 40 m to
-//! 94 m on the way back.
+//! `baseline` mode it ignores the tether: waypoints in order, then home back along the
+//! tether as well ([`BaselineHome::Tether`]), which unwinds whatever the coverage wound.
+//!
+//! [`BaselineHome::Track`] sends the baseline home by the way it came instead, flown
+//! backwards: a planner with no tether estimate knows no other way (the paper's CPP
+//! recovery, 426 s after 429 s of inspection, is about as long as such a retrace). The
+//! track is where the vehicle was, 0.3 m apart, not the waypoints, which let the controller
+//! cut corners on the way back. It is not a sure way to unwind the tether: on
+//! `pipe-network` the tether slips along pipes on the way out and does not slip back, and
+//! the modelled tether grew from 40 m to 86 m on the way home (README, issue 8 figures).
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
