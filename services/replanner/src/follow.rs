@@ -6,9 +6,13 @@
 //! stops at the target), and the vehicle crawled along recovery paths at three quarters of
 //! its cruise speed. So the controller gets a carrot: the farthest point within
 //! [`CARROT_REACH`] along the path that the vehicle sees with its clearance, and every point
-//! before it as well. The straight way to the carrot then stays clear, and it cannot pass an
-//! obstacle on the other side than the path does: an obstacle between the chord and the path
-//! would cut the sight line to one of the points in between.
+//! before it as well, on a stretch that turns by at most [`MAX_TURN`].
+//!
+//! Corners must be flown, not cut. A recovery path often goes back round a bend of the
+//! tether and returns beside its own way out: the U-turn there is what unwinds the tether,
+//! and a vehicle that cut it by a few decimetres came back with the tether still wound
+//! (ending at 9.98 m where the model predicted 5.69 m for the path). So the carrot stops at
+//! the first corner, and a corner is passed only within the reach tolerance.
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, line_of_sight};
@@ -17,49 +21,68 @@ use react_mapping::sdf::{SdfRef, line_of_sight};
 /// at cruise speed (0.5 m/s × 2 s), so that it does not brake before it.
 pub const CARROT_REACH: f64 = 1.0;
 
+/// The most a path may turn between the vehicle's next point and the carrot (rad, 30°);
+/// a point where it turns more is a corner.
+pub const MAX_TURN: f64 = std::f64::consts::PI / 6.0;
+
 /// A point counts as passed within this distance (m) once the vehicle is beyond it along the
-/// path, though never within the reach tolerance of it: cutting a corner towards the carrot
-/// misses the corner point.
+/// path, though never within the reach tolerance of it: flying straight to the carrot
+/// misses the points on the way by a little.
 const PASS_RADIUS: f64 = 0.6;
+
+/// The turn of `path` at point `j` (rad): between the legs into it and out of it; none at
+/// the ends.
+fn turn_at(path: &[Vector3<f64>], j: usize) -> f64 {
+    if j == 0 || j + 1 >= path.len() {
+        return 0.0;
+    }
+    let (into, out) = (path[j] - path[j - 1], path[j + 1] - path[j]);
+    if into.norm() < 1e-12 || out.norm() < 1e-12 {
+        return 0.0;
+    }
+    into.angle(&out)
+}
 
 /// The index of the first point of `path` from `next` on that the vehicle at `position` has
 /// not passed. A point is passed when the vehicle is within `tolerance` of it, or near it and
-/// beyond it along the path, or has passed a later one: a vehicle that flew straight to the
-/// carrot left the points before it a metre away. The last point must be reached within
-/// `tolerance`.
+/// beyond it along the path (a corner only within `tolerance`), or has passed a later one on
+/// the same stretch: a vehicle that flew straight to the carrot left the points before it a
+/// metre away. The last point must be reached within `tolerance`.
 pub fn first_unpassed(
     path: &[Vector3<f64>],
     next: usize,
     position: Vector3<f64>,
     tolerance: f64,
 ) -> usize {
-    let passed = |j: usize| {
+    let passed = |j: usize, corner: bool| {
         let point = path[j];
         let distance = (point - position).norm();
         let beyond = path
             .get(j + 1)
             .is_some_and(|after| (position - point).dot(&(after - point)) > 0.0);
-        distance <= tolerance || (beyond && distance <= PASS_RADIUS)
+        distance <= tolerance || (!corner && beyond && distance <= PASS_RADIUS)
     };
     let mut first = next;
-    let mut along = 0.0;
+    let (mut along, mut turned) = (0.0, 0.0);
     for j in next..path.len() {
         if j > next {
             along += (path[j] - path[j - 1]).norm();
-            if along > CARROT_REACH + PASS_RADIUS {
+            if along > CARROT_REACH + PASS_RADIUS || turned > MAX_TURN {
                 break;
             }
         }
-        if passed(j) {
+        let turn = turn_at(path, j);
+        if passed(j, turn > MAX_TURN) {
             first = j + 1;
         }
+        turned += turn;
     }
     first
 }
 
 /// The target to send while `path[next]` is the first point not passed: the farthest point
-/// within [`CARROT_REACH`] along the path such that it and every point before it are in
-/// sight of `position` with `clearance`.
+/// within [`CARROT_REACH`] along the path, no further than the first corner, such that it and
+/// every point before it are in sight of `position` with `clearance`.
 pub fn carrot(
     field: &SdfRef,
     path: &[Vector3<f64>],
@@ -70,12 +93,17 @@ pub fn carrot(
     let step = field.voxel_size() * 0.5;
     let mut target = path[next];
     let mut along = 0.0;
+    let mut turned = turn_at(path, next);
     for j in next + 1..path.len() {
         along += (path[j] - path[j - 1]).norm();
-        if along > CARROT_REACH || !line_of_sight(field, position, path[j], clearance, step) {
+        if along > CARROT_REACH
+            || turned > MAX_TURN
+            || !line_of_sight(field, position, path[j], clearance, step)
+        {
             break;
         }
         target = path[j];
+        turned += turn_at(path, j);
     }
     target
 }
@@ -112,6 +140,28 @@ mod tests {
         let path = line(8);
         // At point 4, 1.2 m along from point 0, none of 0..=3 within the tolerance.
         assert_eq!(first_unpassed(&path, 0, path[4], 0.15), 5);
+    }
+
+    #[test]
+    fn a_corner_is_passed_only_within_the_tolerance_and_hides_what_lies_beyond_it() {
+        // Out along x for 0.6 m, then a U-turn back beside the way out, 0.2 m off.
+        let path: Vec<Vector3<f64>> = [[0.0, 0.0], [0.3, 0.0], [0.6, 0.0], [0.6, 0.2], [0.3, 0.2]]
+            .iter()
+            .map(|&[x, y]| Vector3::new(x, y, 0.0))
+            .collect();
+        // Between the legs, 0.1 m from points 1 and 4: point 1 (straight on) is passed, but
+        // not the corners 2 and 3, nor point 4 behind them.
+        let between = Vector3::new(0.3, 0.1, 0.0);
+        assert_eq!(first_unpassed(&path, 0, between, 0.15), 2);
+        // Just beyond the corner at 2 on its outgoing leg, not within the tolerance: not passed.
+        assert_eq!(
+            first_unpassed(&path, 2, Vector3::new(0.75, 0.05, 0.0), 0.15),
+            2
+        );
+        assert_eq!(
+            first_unpassed(&path, 2, Vector3::new(0.62, 0.02, 0.0), 0.15),
+            3
+        );
     }
 
     #[test]
