@@ -67,7 +67,7 @@ fn a_pipe_mission_with_a_dozen_services_killed_or_stalled_ends_as_the_undisturbe
             "--chaos",
             "2",
             "--chaos-interval",
-            "0.4",
+            "0.2",
             "--chaos-faults",
             "13",
             "--chaos-stall",
@@ -116,8 +116,23 @@ fn a_pipe_mission_with_a_dozen_services_killed_or_stalled_ends_as_the_undisturbe
             expected.insert(0, GraphEvent::KIND_HUNG_KILLED);
         }
         let kinds: Vec<u32> = after.iter().take(expected.len()).map(|e| e.kind).collect();
-        assert_eq!(kinds, expected, "{node}: after its fault");
-        let exit = after[expected.len() - 3];
+        // A fault in the mission's last moments: the graph stops before the restart is due.
+        let ended_first = chaos.events.iter().any(|e| {
+            e.kind == GraphEvent::KIND_MISSION_DONE
+                && e.stamp.seq > fault.stamp.seq
+                && after
+                    .get(kinds.len().saturating_sub(1))
+                    .is_none_or(|last| e.stamp.seq > last.stamp.seq)
+        });
+        if ended_first && kinds.len() < expected.len() {
+            assert_eq!(kinds, expected[..kinds.len()], "{node}: after its fault");
+        } else {
+            assert_eq!(kinds, expected, "{node}: after its fault");
+        }
+        let exit = after
+            .iter()
+            .find(|e| e.kind == GraphEvent::KIND_EXITED)
+            .unwrap_or_else(|| panic!("{node}: no exit after its fault"));
         assert_eq!(exit.pid, fault.pid, "{node}: the faulted process exited");
         assert_eq!(exit.exit_status, -libc::SIGKILL, "{node}");
     }
@@ -127,6 +142,12 @@ fn a_pipe_mission_with_a_dozen_services_killed_or_stalled_ends_as_the_undisturbe
     assert_eq!(calm.waypoints, every, "undisturbed");
     assert_eq!(chaos.waypoints, every, "under chaos");
     assert_eq!(chaos.plan_count, calm.plan_count);
+    eprintln!(
+        "{} faults; coverage {:.4} under chaos, {:.4} undisturbed",
+        faults.len(),
+        chaos.coverage,
+        calm.coverage
+    );
     assert!(
         (chaos.coverage - calm.coverage).abs() <= 0.005,
         "coverage {:.4} under chaos, {:.4} undisturbed",
