@@ -40,10 +40,10 @@ pub struct PlannerArgs {
     /// paper), or the way that ends with the least tether.
     #[arg(long, value_enum, default_value_t = SoftLimit::Direct)]
     pub soft_limit: SoftLimit,
-    /// Follow recovery paths and the way home point by point, 0.3 m apart, braking for
-    /// each, instead of by a carrot up to 1 m ahead that stops at corners (the default).
+    /// Follow recovery paths and the way home by a carrot up to 1 m ahead that stops at
+    /// corners, instead of point by point, 0.3 m apart, braking for each (not in the paper).
     #[arg(long)]
-    pub no_carrot: bool,
+    pub carrot: bool,
     /// The baseline's way home: back along the modelled tether, or back along its own track
     /// (a planner without a tether estimate knows no other way that unwinds it).
     #[arg(long, value_enum, default_value_t = BaselineHome::Tether)]
@@ -74,7 +74,7 @@ impl PlannerArgs {
             tolerance: self.tolerance,
             look_ahead: self.look_ahead,
             soft_limit: self.soft_limit,
-            carrot: !self.no_carrot,
+            carrot: self.carrot,
             baseline_home: self.baseline_home,
             refine: (!self.no_refine).then(|| RefineParams {
                 seed,
