@@ -56,6 +56,22 @@ fn the_built_in_graph_is_known_by_name() {
     one_line_error(&react(&["run", "no-such-graph"]), "built-in graphs: pipe");
 }
 
+/// `react tether simulate` on the pipe scene from an anchor beside the pipe, with `extra`.
+fn simulate_beside_the_pipe(path: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let path = path.to_str().unwrap();
+    let mut args = vec![
+        "tether",
+        "simulate",
+        "--map",
+        "scene:pipe",
+        "--anchor=-3,-1,0.5",
+        "--path",
+        path,
+    ];
+    args.extend_from_slice(extra);
+    react(&args)
+}
+
 #[test]
 fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
     let dir = std::env::temp_dir().join(format!("react-cli-tether-{}", std::process::id()));
@@ -64,18 +80,7 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
     let path = dir.join("path.csv");
     std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,1,0.5\n-3,2,0.5\n").unwrap();
     let nodes = dir.join("nodes.csv");
-    let out = react(&[
-        "tether",
-        "simulate",
-        "--map",
-        "scene:pipe",
-        "--anchor=-3,-1,0.5",
-        "--path",
-        path.to_str().unwrap(),
-        "--out",
-        nodes.to_str().unwrap(),
-        "--json",
-    ]);
+    let out = simulate_beside_the_pipe(&path, &["--out", nodes.to_str().unwrap(), "--json"]);
     assert!(
         out.status.success(),
         "{}",
@@ -96,20 +101,16 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
 
     // Settling a tether that is already straight leaves it as it is.
     let trace = dir.join("trace.csv");
-    let settled = react(&[
-        "tether",
-        "simulate",
-        "--map",
-        "scene:pipe",
-        "--anchor=-3,-1,0.5",
-        "--path",
-        path.to_str().unwrap(),
-        "--settle",
-        "10",
-        "--trace",
-        trace.to_str().unwrap(),
-        "--json",
-    ]);
+    let settled = simulate_beside_the_pipe(
+        &path,
+        &[
+            "--settle",
+            "10",
+            "--trace",
+            trace.to_str().unwrap(),
+            "--json",
+        ],
+    );
     let settled: serde_json::Value = serde_json::from_slice(&settled.stdout).unwrap();
     assert_eq!(settled["length"], report["length"]);
     assert_eq!(settled["contacts"], report["contacts"]);
@@ -128,15 +129,7 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
     }
 
     std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,oops,0.5\n").unwrap();
-    let bad = react(&[
-        "tether",
-        "simulate",
-        "--map",
-        "scene:pipe",
-        "--anchor=-3,-1,0.5",
-        "--path",
-        path.to_str().unwrap(),
-    ]);
+    let bad = simulate_beside_the_pipe(&path, &[]);
     one_line_error(
         &bad,
         &format!("{}:3: expected three finite numbers", path.display()),

@@ -497,20 +497,14 @@ fn follow(
     position: Vector3<f64>,
 ) -> (usize, Option<Vector3<f64>>) {
     let tolerance = config.tolerance;
-    let next = if config.carrot {
-        first_unpassed(path, next, position, tolerance)
-    } else {
-        (next..path.len())
+    if !config.carrot {
+        let next = (next..path.len())
             .find(|&j| (path[j] - position).norm() > tolerance)
-            .unwrap_or(path.len())
-    };
-    let target = (next < path.len()).then(|| {
-        if config.carrot {
-            carrot(field, path, next, position, config.clearance)
-        } else {
-            path[next]
-        }
-    });
+            .unwrap_or(path.len());
+        return (next, path.get(next).copied());
+    }
+    let next = first_unpassed(path, next, position, tolerance);
+    let target = (next < path.len()).then(|| carrot(field, path, next, position, config.clearance));
     (next, target)
 }
 
