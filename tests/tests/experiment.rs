@@ -11,11 +11,14 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
     let dir = TempDir::new("experiment");
     let out = dir.path().join("pipe-sim");
     // The first 40 waypoints of the viewpoints plan of the built-in pipe network, on 10 cm
-    // maps, with the experiment's L_max of 10 m.
+    // maps, with the experiment's L_max of 10 m, deployed at a corner of the structure: from
+    // its middle (the experiment's home) the first 50 waypoints keep within L_max even for
+    // the baseline.
     let l_max = 10.0;
     let child = spawn_react(&[
         "experiment",
         "pipe-sim",
+        "--home=-4.5,0,0.5",
         "--waypoints",
         "40",
         "--voxel",

@@ -42,7 +42,11 @@ fn pipe_sim() -> Experiment {
         scale: 1.0,
         voxel: 0.05,
         margin: 1.0,
-        home: Some([-4.5, 0.0, 0.5]),
+        // Deployed in the middle of the structure, in free space 0.78 m from the nearest
+        // pipe, as in the paper: FC-Planner's trajectory starts near the middle of its pipe
+        // (no viewpoint more than 6.3 m away). From a corner such as (-4.5, 0, 0.5) three
+        // viewpoints lie over 10 m away in a straight line, beyond any tether within L_max.
+        home: Some([0.0, 0.5, 3.5]),
         plan: args(&["--source", "viewpoints", "--scene", "scene:pipe-network"]),
         l_max: 10.0,
         l_phys: None,

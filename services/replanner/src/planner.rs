@@ -5,16 +5,17 @@
 //! within L_max; when it exceeds L_max it runs the disentanglement search and follows the
 //! recovery path (or, under the soft limit, the direct path) to the waypoint, then goes on.
 //! After the last waypoint it returns home by retracing the tether, which unwinds it. In
-//! `baseline` mode it ignores the tether: waypoints in order, then home back along the
-//! tether as well ([`BaselineHome::Tether`]), which unwinds whatever the coverage wound.
+//! `baseline` mode it ignores the tether: waypoints in order, then home by the way it came,
+//! flown backwards ([`BaselineHome::Track`]): a planner with no tether estimate knows no
+//! other way that unwinds the tether, and the paper's CPP recovery (426 s after 429 s of
+//! inspection) is about as long as such a retrace. The track is where the vehicle was,
+//! 0.3 m apart, not the waypoints, which let the controller cut corners on the way back.
 //!
-//! [`BaselineHome::Track`] sends the baseline home by the way it came instead, flown
-//! backwards: a planner with no tether estimate knows no other way (the paper's CPP
-//! recovery, 426 s after 429 s of inspection, is about as long as such a retrace). The
-//! track is where the vehicle was, 0.3 m apart, not the waypoints, which let the controller
-//! cut corners on the way back. It is not a sure way to unwind the tether: on
-//! `pipe-network` the tether slips along pipes on the way out and does not slip back, and
-//! the modelled tether grew from 40 m to 86 m on the way home (README, issue 8 figures).
+//! [`BaselineHome::Tether`] sends the baseline home back along the modelled tether instead,
+//! as REACT goes: a baseline that borrows REACT's tether estimate for its way home, the
+//! cheapest way home there is. Neither is a sure way to unwind the modelled tether: on
+//! `pipe-network` from the corner deployment the tether slips along pipes on the way out
+//! and does not slip back, and it grew from 40 m to 86 m on the retrace (README, issue 8).
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
@@ -63,11 +64,11 @@ pub struct PlannerConfig {
 /// How the baseline goes home after its coverage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum BaselineHome {
-    /// Back along the tether as the model estimates it, as REACT does.
-    #[default]
-    Tether,
     /// Back along its own track: the one way home a planner without a tether estimate has.
+    #[default]
     Track,
+    /// Back along the tether as the model estimates it, as REACT does.
+    Tether,
 }
 
 /// What the planner is doing.

@@ -44,9 +44,10 @@ pub struct PlannerArgs {
     /// corners, instead of point by point, 0.3 m apart, braking for each (not in the paper).
     #[arg(long)]
     pub carrot: bool,
-    /// The baseline's way home: back along the modelled tether, or back along its own track
-    /// (a planner without a tether estimate knows no other way that unwinds it).
-    #[arg(long, value_enum, default_value_t = BaselineHome::Tether)]
+    /// The baseline's way home: back along its own track (a planner without a tether
+    /// estimate knows no other way that unwinds it), or back along the modelled tether, as
+    /// REACT goes.
+    #[arg(long, value_enum, default_value_t = BaselineHome::Track)]
     pub baseline_home: BaselineHome,
     /// Report the mission failed after this much mission time without progress (s): no
     /// waypoint reached and the target no closer. 0 never gives up.
