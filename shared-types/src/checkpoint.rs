@@ -63,6 +63,13 @@ impl Checkpoint {
             .map_err(|e| format!("{}: {e}", self.path.display()))
     }
 
+    /// The append-only list of points `name` beside this checkpoint.
+    pub fn point_log(&self, name: &str) -> PointLog {
+        PointLog {
+            path: self.path.with_extension(format!("{name}.csv")),
+        }
+    }
+
     /// Replaces the saved state with `state`: written beside it, then renamed over it, so a
     /// crash mid-write leaves the previous state whole.
     pub fn save<T: Serialize>(&self, state: &T) -> Result<(), String> {
@@ -75,6 +82,78 @@ impl Checkpoint {
         partial.push(".partial");
         std::fs::write(&partial, text).map_err(|e| fail(&e))?;
         std::fs::rename(&partial, &self.path).map_err(|e| fail(&e))
+    }
+}
+
+/// Points a node's state gains one by one and never loses (the baseline's track), kept apart
+/// from its checkpoint: appending costs what the new points cost, where saving them with the
+/// checkpoint would rewrite every point so far each time, O(n²) over a mission. One `x,y,z`
+/// line a point, each value in Rust's shortest form that reads back exactly.
+#[derive(Debug, Clone)]
+pub struct PointLog {
+    path: PathBuf,
+}
+
+impl PointLog {
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Appends `points` to the log.
+    pub fn append(&self, points: &[[f64; 3]]) -> Result<(), String> {
+        use std::io::Write;
+        let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", self.path.display());
+        let text: String = points
+            .iter()
+            .map(|[x, y, z]| format!("{x},{y},{z}\n"))
+            .collect();
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&self.path)
+            .and_then(|mut file| file.write_all(text.as_bytes()))
+            .map_err(|e| fail(&e))
+    }
+
+    /// The logged points; none when there is no log. A last line without its newline is a
+    /// write the crash cut short and is left out; any other line that does not hold three
+    /// finite numbers is an error naming the file and the line.
+    pub fn load(&self) -> Result<Vec<[f64; 3]>, String> {
+        let text = match std::fs::read_to_string(&self.path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+            Err(e) => return Err(format!("{}: {e}", self.path.display())),
+        };
+        let whole = &text[..text.rfind('\n').map_or(0, |end| end + 1)];
+        whole
+            .lines()
+            .enumerate()
+            .map(|(i, line)| {
+                let values: Vec<f64> = line
+                    .split(',')
+                    .map(|v| v.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .unwrap_or_default();
+                match values[..] {
+                    [x, y, z] if values.iter().all(|v| v.is_finite()) => Ok([x, y, z]),
+                    _ => Err(format!(
+                        "{}: line {}: expected x,y,z, found '{line}'",
+                        self.path.display(),
+                        i + 1
+                    )),
+                }
+            })
+            .collect()
+    }
+
+    /// Removes the log: a fresh start has no points.
+    pub fn clear(&self) -> Result<(), String> {
+        match std::fs::remove_file(&self.path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                Err(format!("{}: {e}", self.path.display()))
+            }
+            _ => Ok(()),
+        }
     }
 }
 
@@ -96,6 +175,36 @@ mod tests {
             err.starts_with(&format!("{}: ", checkpoint.path().display())),
             "{err}"
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_point_log_reads_back_what_was_appended_exactly_and_leaves_out_a_torn_last_line() {
+        let dir = std::env::temp_dir().join(format!("react-point-log-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let log = Checkpoint::at(dir.join("node.json")).point_log("track");
+        assert_eq!(log.path(), dir.join("node.track.csv"));
+        assert_eq!(log.load().unwrap(), Vec::<[f64; 3]>::new());
+        let points = [[0.1, -2.0 / 3.0, 1e-300], [f64::MAX, -0.0, 3.25]];
+        log.append(&points[..1]).unwrap();
+        log.append(&points[1..]).unwrap();
+        assert_eq!(log.load().unwrap(), points);
+        // A crash mid-append leaves part of a line.
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(log.path())
+            .and_then(|mut f| std::io::Write::write_all(&mut f, b"4.5,1"))
+            .unwrap();
+        assert_eq!(log.load().unwrap(), points);
+        std::fs::write(log.path(), "1,2,3\n1,x,3\n").unwrap();
+        let err = log.load().unwrap_err();
+        assert!(
+            err.ends_with("node.track.csv: line 2: expected x,y,z, found '1,x,3'"),
+            "{err}"
+        );
+        log.clear().unwrap();
+        log.clear().unwrap();
+        assert_eq!(log.load().unwrap(), Vec::<[f64; 3]>::new());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -213,7 +213,7 @@ fn the_baseline_planner_winds_the_tether_round_the_pipe_and_unwinds_it_only_on_t
         "tether {} m when the coverage ended",
         homing.tether_length
     );
-    // Back along it, the way home unwinds it.
+    // Back the way it came, the way home unwinds it.
     let tether = TetherPath::from_bytes(&rec.on("tether/path").last().unwrap().data).unwrap();
     assert!(
         tether.length < 0.5,

@@ -6,7 +6,8 @@ use std::time::Duration;
 use nalgebra::Vector3;
 use react_e2e::*;
 use shared_types::{
-    GraphEvent, MissionStatus, PlannerReference, RovState, WaypointList, decode_node_id,
+    GraphEvent, MissionStatus, PlainBytes, PlannerReference, RovState, TetherPath, WaypointList,
+    decode_node_id,
 };
 
 /// The pipe graph in lockstep with a twelve-turn helix and
@@ -110,6 +111,72 @@ fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_rep
     let status = rec.decode::<MissionStatus>("mission/status");
     assert_eq!(status.last().unwrap().phase, MissionStatus::PHASE_DONE);
     assert!(processes_of_run(&run.id).is_empty());
+    assert!(
+        leftover_files(&run.id).is_empty(),
+        "{:?}",
+        leftover_files(&run.id)
+    );
+}
+
+#[test]
+fn a_killed_baseline_goes_home_the_whole_way_it_came_and_unwinds_the_tether() {
+    let graph = pipe_graph_with_planner("lockstep", "-3,0,0.5", "baseline");
+    let restarting = graph.replace(
+        r#"args = ["--mode", "baseline", "--lmax", "6"]"#,
+        "args = [\"--mode\", \"baseline\", \"--lmax\", \"6\"]\n\
+         restart = { policy = \"on-failure\", max = 5, backoff_ms = 50 }",
+    );
+    assert!(restarting != graph, "the test graph changed shape");
+    let run = TestGraph::from_text("resume-baseline", &restarting);
+    let child = run.spawn(&[]);
+    run.wait_until_up();
+    // Kill the baseline's replanner halfway through its coverage (8 of 16 waypoints), when
+    // its track holds the first turn round the pipe.
+    let namespace = shared_types::Namespace::new(&run.id).unwrap();
+    let checkpoint = shared_types::checkpoint::Checkpoint::of(&namespace, "replanner");
+    let track = checkpoint.point_log("track");
+    assert!(
+        eventually(Duration::from_secs(60), || checkpoint
+            .load::<serde_json::Value>()
+            .ok()
+            .flatten()
+            .and_then(|state| state["waypoint_index"].as_u64())
+            .is_some_and(|index| index >= 8)),
+        "the replanner never got past waypoint 8"
+    );
+    let logged = track.load().unwrap().len();
+    assert!(logged > 10, "{logged} points of track logged");
+    let pid = run.pid_of("replanner").expect("a replanner runs");
+    send_signal(pid, libc::SIGKILL);
+    let out = wait_with_limit(child, Duration::from_secs(120));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rec = Recording::read(&run.record);
+    let references = rec.decode::<PlannerReference>("planner/reference");
+    let restarts = references
+        .windows(2)
+        .filter(|w| w[1].stamp.seq < w[0].stamp.seq)
+        .count();
+    assert_eq!(restarts, 1, "one restart in the references");
+    let homing = references
+        .iter()
+        .find(|r| r.mode == PlannerReference::MODE_RETURN_HOME)
+        .expect("the baseline goes home");
+    assert!(
+        homing.tether_length > 8.0,
+        "tether {} m when the coverage ended",
+        homing.tether_length
+    );
+    // Home by the whole track, from before the restart as well: the tether is unwound.
+    let tether = TetherPath::from_bytes(&rec.on("tether/path").last().unwrap().data).unwrap();
+    assert!(
+        tether.length < 0.5,
+        "home with {} m of tether out",
+        tether.length
+    );
     assert!(
         leftover_files(&run.id).is_empty(),
         "{:?}",

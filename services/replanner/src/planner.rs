@@ -192,21 +192,29 @@ impl Planner {
         self.recovery_events
     }
 
-    /// Points of the baseline's track: it grows while [`Planner::progress`] may not, and a
-    /// restarted baseline must go home the whole way it came.
-    pub fn track_len(&self) -> usize {
-        self.track.len()
+    /// The baseline's track so far.
+    pub fn track(&self) -> &[Vector3<f64>] {
+        &self.track
     }
 
-    /// The state to save, for the plan with digest `plan_digest`.
+    /// The whole state to save, for the plan with digest `plan_digest`.
     pub fn state(&self, plan_digest: u64) -> PlannerState {
+        PlannerState {
+            track: self.track.clone(),
+            ..self.state_without_track(plan_digest)
+        }
+    }
+
+    /// [`Planner::state`] but for the track, which only grows and is saved apart, appended
+    /// point by point ([`Planner::track`]).
+    pub fn state_without_track(&self, plan_digest: u64) -> PlannerState {
         PlannerState {
             plan_digest,
             waypoint_index: self.index,
             recovery_events: self.recovery_events,
             mode: self.mode.clone(),
             looked_ahead: self.looked_ahead,
-            track: self.track.clone(),
+            track: Vec::new(),
         }
     }
 

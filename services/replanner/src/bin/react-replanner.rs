@@ -57,7 +57,11 @@ fn main() -> ExitCode {
         let mut plan_digest = 0;
         let mut ready = false;
         let checkpoint = Checkpoint::if_supervised(bus.namespace(), bus.node_id());
+        // The baseline's track grows while its progress may not, and a restarted baseline
+        // must go home the whole way it came: appended to a log of its own.
+        let track_log = checkpoint.as_ref().map(|c| c.point_log("track"));
         let mut saved_progress = None;
+        let mut logged_track = 0;
         let mut stuck_watch = StuckWatch::new(args.stuck_after);
         bus.event_loop()
             .wake_on(&maps)
@@ -89,7 +93,10 @@ fn main() -> ExitCode {
                         None => None,
                     };
                     match saved {
-                        Some(saved) if saved.plan_digest == plan_digest => {
+                        Some(mut saved) if saved.plan_digest == plan_digest => {
+                            if let Some(log) = &track_log {
+                                saved.track = log.load()?.into_iter().map(Vector3::from).collect();
+                            }
                             fresh.resume(saved).map_err(|e| format!("the saved state: {e}"))?;
                             tracing::info!(
                                 waypoint = fresh.waypoint_index(),
@@ -97,10 +104,14 @@ fn main() -> ExitCode {
                                 "resumed from the last replanner's state"
                             );
                         }
-                        Some(_) => tracing::warn!("the saved state is of another plan: starting afresh"),
-                        None => {}
+                        Some(_) => {
+                            tracing::warn!("the saved state is of another plan: starting afresh");
+                            track_log.as_ref().map_or(Ok(()), |log| log.clear())?;
+                        }
+                        None => track_log.as_ref().map_or(Ok(()), |log| log.clear())?,
                     }
-                    saved_progress = Some((fresh.progress(), fresh.track_len()));
+                    saved_progress = Some(fresh.progress());
+                    logged_track = fresh.track().len();
                     planner = Some(fresh);
                 }
                 if !ready && map.is_some() && planner.is_some() {
@@ -150,11 +161,19 @@ fn main() -> ExitCode {
                 let planning_time_ns = started.elapsed().as_nanos() as u64;
                 // Saved before the reference goes out: a replanner killed after sending it
                 // comes back past what it sent.
-                if let Some(checkpoint) = &checkpoint
-                    && saved_progress != Some((planner.progress(), planner.track_len()))
+                if let Some(log) = &track_log
+                    && planner.track().len() > logged_track
                 {
-                    checkpoint.save(&planner.state(plan_digest))?;
-                    saved_progress = Some((planner.progress(), planner.track_len()));
+                    let new: Vec<[f64; 3]> =
+                        planner.track()[logged_track..].iter().map(|p| (*p).into()).collect();
+                    log.append(&new)?;
+                    logged_track = planner.track().len();
+                }
+                if let Some(checkpoint) = &checkpoint
+                    && saved_progress != Some(planner.progress())
+                {
+                    checkpoint.save(&planner.state_without_track(plan_digest))?;
+                    saved_progress = Some(planner.progress());
                 }
                 seq += 1;
                 let reference = PlannerReference {
