@@ -2,8 +2,10 @@
 //! find where to go back to so that the way on to the waypoint keeps it within L_max.
 //!
 //! The pivots are the tether's bends, searched backwards from the vehicle, then the anchor.
-//! For each, the candidate path is the retrace along the tether to the pivot followed by the
-//! shortest path (with clearance) from the pivot to the waypoint; the tether model simulates
+//! For each, the candidate path is the retrace along the tether to the pivot (its bends
+//! pushed out to the path's clearance, joined round the obstacle where a straight leg would
+//! cut into it) followed by the shortest path (with clearance) from the pivot to the
+//! waypoint; the tether model simulates
 //! the candidate from the current tether, and the first pivot whose simulated tether ends
 //! within L_max wins — the least backtracking that works. If none does, the limit becomes
 //! soft, as in the paper's basin test: the shortest path straight to the waypoint, or, with
@@ -14,15 +16,16 @@
 //! one only if the tether model still ends within L_max along it.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{SdfRef, push_out};
+use react_mapping::sdf::{DistanceField, SdfRef, line_of_sight, push_out};
 use react_tether::taut::TautTether;
 
 /// Newton steps that move a tether bend out to a path's larger clearance.
 pub const PUSH_STEPS: usize = 8;
 
+use crate::lattice::Lattice;
 use crate::paths_to::PathsTo;
 use crate::refine::{RefineParams, refine};
-use crate::shortest::PathError;
+use crate::shortest::{PathError, rough_between};
 
 /// Where to go when no pivot keeps the tether within L_max.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -67,21 +70,22 @@ pub fn search(
     let mut evaluated = 0;
     // Under the soft limit: the candidate that ends with the shortest tether.
     let mut shortest_over: Option<(f64, usize, Vec<Vector3<f64>>)> = None;
+    // Back along the tether from the vehicle, bend by bend, as far as the pivots have gone;
+    // it ends at the last pivot tried.
+    let mut way_back: Vec<Vector3<f64>> = Vec::new();
     for pivot in pivots {
         evaluated += 1;
         // A bend lies on the tether's clearance surface; the vehicle's path may want more.
         let from = push_out(field, vertices[pivot], clearance, PUSH_STEPS);
+        let last = way_back.last().copied().unwrap_or(vehicle);
+        way_back.extend(leg(paths.lattice(), last, from));
         let Ok(onward) = paths.rough_from(from) else {
             // No way on from this pivot: try the next one back.
             continue;
         };
         // Back along the tether to the pivot, then on to the waypoint.
-        let retrace: Vec<Vector3<f64>> = vertices[pivot + 1..vertices.len() - 1]
-            .iter()
-            .rev()
-            .map(|v| push_out(field, *v, clearance, PUSH_STEPS))
-            .collect();
-        let candidate = [retrace.as_slice(), &onward].concat();
+        let retrace = &way_back[..way_back.len() - 1];
+        let candidate = [retrace, &onward].concat();
         let end = tether.simulate(field, &candidate);
         if end.length() > l_max {
             if soft_limit == SoftLimit::LeastTether
@@ -95,7 +99,7 @@ pub fn search(
         }
         // The rough path judged the pivot; the taut one is shorter to fly, and is kept if the
         // tether still ends within L_max along it.
-        let taut = [retrace.as_slice(), &paths.taut(onward)].concat();
+        let taut = [retrace, &paths.taut(onward)].concat();
         let taut_end = tether.simulate(field, &taut);
         let (path, predicted_length) = if taut_end.length() <= l_max {
             (taut, taut_end.length())
@@ -133,6 +137,31 @@ pub fn search(
     })
 }
 
+/// The points after `from` of the vehicle's way to `to`: straight if the two see each other
+/// with the lattice's clearance to within a voxel, else round by the shortest path. Two
+/// bends far round a pipe junction may not: the straight leg between them cuts into the
+/// tether's own clearance, and the tether model, rightly, winds the tether the other way
+/// round instead of unwinding it (on FC-Planner's pipe a retrace to the anchor made the
+/// tether 17.6 m long instead of zero, and no pivot worked). The voxel of slack keeps the
+/// straight legs that only graze the clearance, as a chord between two bends on a pipe does.
+fn leg(lattice: &Lattice, from: Vector3<f64>, to: Vector3<f64>) -> Vec<Vector3<f64>> {
+    let voxel = lattice.field.resolution();
+    if line_of_sight(
+        lattice.field,
+        from,
+        to,
+        lattice.clearance - voxel,
+        voxel * 0.5,
+    ) {
+        return vec![to];
+    }
+    match rough_between(lattice, from, to) {
+        Ok(path) => path[1..].to_vec(),
+        // The vehicle or the bend is inside the path's clearance: as straight as before.
+        Err(_) => vec![to],
+    }
+}
+
 /// [`search`], then the refinement of the chosen path: offset, perturbation and smoothing,
 /// collision-checked. The refined path replaces the raw one when the tether simulated along
 /// it still ends within L_max (or, under the soft limit, no longer than along the raw one).
@@ -162,4 +191,69 @@ pub fn search_refined(
     found.path = refined.path;
     found.predicted_length = length;
     Ok((found, true))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use react_mapping::sdf::{Bounds, SdfGrid};
+
+    /// A wall 0.5 m thick, from below the map up to z = 2 m, across the whole map in y: the
+    /// only way from one side to the other is over its top.
+    fn wall() -> SdfGrid {
+        let bounds = Bounds {
+            min: [-2.0, -1.0, 0.0],
+            max: [2.0, 1.0, 3.5],
+        };
+        SdfGrid::sample(&bounds, 0.05, |[x, _, z]| {
+            let (dx, dz) = (x.abs() - 0.25, z - 2.0);
+            if dx > 0.0 && dz > 0.0 {
+                dx.hypot(dz)
+            } else {
+                dx.max(dz)
+            }
+        })
+    }
+
+    fn lowest_clearance(field: &SdfRef, from: Vector3<f64>, way: &[Vector3<f64>]) -> f64 {
+        std::iter::once(from)
+            .chain(way.iter().copied())
+            .collect::<Vec<_>>()
+            .windows(2)
+            .flat_map(|w| (0..=100).map(move |k| w[0] + (w[1] - w[0]) * (k as f64 / 100.0)))
+            .map(|p| field.distance(p))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_leg_between_two_sides_of_a_wall_goes_over_it_keeping_the_clearance() {
+        let grid = wall();
+        let field = grid.view();
+        let lattice = Lattice::new(&field, 0.45);
+        let (from, to) = (Vector3::new(-1.0, 0.0, 1.0), Vector3::new(1.0, 0.0, 1.0));
+        let way = leg(&lattice, from, to);
+        assert_eq!(way.last(), Some(&to));
+        assert!(way.len() >= 2, "straight through the wall: {way:?}");
+        let lowest = lowest_clearance(&field, from, &way);
+        assert!(
+            lowest >= 0.45 - 0.05,
+            "the way comes {lowest:.3} m from the wall"
+        );
+        assert!(way.iter().any(|p| p.z > 2.3), "not over the top: {way:?}");
+    }
+
+    #[test]
+    fn a_leg_that_only_grazes_the_clearance_stays_straight() {
+        let grid = wall();
+        let field = grid.view();
+        let lattice = Lattice::new(&field, 0.45);
+        // Over the top at 0.42 m: within a voxel of the clearance.
+        let (from, to) = (Vector3::new(-1.0, 0.0, 2.42), Vector3::new(1.0, 0.0, 2.42));
+        assert_eq!(leg(&lattice, from, to), vec![to]);
+        // At 0.3 m it would cut into the clearance: it climbs.
+        let (from, to) = (Vector3::new(-1.0, 0.0, 2.3), Vector3::new(1.0, 0.0, 2.3));
+        let way = leg(&lattice, from, to);
+        assert!(way.len() >= 2, "{way:?}");
+        assert!(lowest_clearance(&field, from, &way) >= 0.45 - 0.05);
+    }
 }

@@ -64,6 +64,17 @@ pub fn shortest_path(
     clearance: f64,
 ) -> Result<Vec<Vector3<f64>>, PathError> {
     let lattice = Lattice::new(field, clearance);
+    let rough = rough_between(&lattice, start, goal)?;
+    Ok(pull_taut(&lattice, rough))
+}
+
+/// The any-angle path from `start` to `goal` on `lattice`: A*, string-pulled. Its segments
+/// keep the lattice's clearance; its bends are not yet on the clearance surface.
+pub(crate) fn rough_between(
+    lattice: &Lattice,
+    start: Vector3<f64>,
+    goal: Vector3<f64>,
+) -> Result<Vec<Vector3<f64>>, PathError> {
     lattice.check_start(start)?;
     lattice.check_goal(goal)?;
     if lattice.sees(start, goal) {
@@ -87,8 +98,7 @@ pub fn shortest_path(
     points.push(start);
     points.extend(lattice_path.into_iter().map(|n| lattice.at(n)));
     points.push(goal);
-    let rough = pull_strings(&points, |a, b| lattice.sees(a, b));
-    Ok(pull_taut(&lattice, rough))
+    Ok(pull_strings(&points, |a, b| lattice.sees(a, b)))
 }
 
 /// Costs in micrometres: pathfinding wants an integer, totally ordered cost.
