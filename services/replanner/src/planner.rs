@@ -385,12 +385,25 @@ impl Planner {
     ) -> Option<Recovery> {
         let (l_max, soft) = (self.config.l_max, self.config.soft_limit);
         let clearance = self.path_clearance();
-        let found = match &self.config.refine {
-            Some(refine) => search_refined(field, tether, target, l_max, clearance, soft, refine)
-                .map(|(found, _)| found),
-            None => search(field, tether, target, l_max, clearance, soft),
+        // A waypoint closer to the structure than the paths' clearance (FC-Planner's hug
+        // it) is searched for from just outside it, then flown to in a last short hop:
+        // refused as a goal, it left the vehicle flying on over L_max with no search.
+        let goal = if field.distance(target) < clearance {
+            push_out(field, target, clearance, PUSH_STEPS)
+        } else {
+            target
         };
-        found.ok()
+        let found = match &self.config.refine {
+            Some(refine) => search_refined(field, tether, goal, l_max, clearance, soft, refine)
+                .map(|(found, _)| found),
+            None => search(field, tether, goal, l_max, clearance, soft),
+        };
+        found.ok().map(|mut found| {
+            if goal != target {
+                found.path.push(target);
+            }
+            found
+        })
     }
 
     fn target(

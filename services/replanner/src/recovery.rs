@@ -2,10 +2,10 @@
 //! find where to go back to so that the way on to the waypoint keeps it within L_max.
 //!
 //! The pivots are the tether's bends, searched backwards from the vehicle, then the anchor.
-//! For each, the candidate path is the retrace along the tether to the pivot (its bends
-//! pushed out to the path's clearance, joined round the obstacle where a straight leg would
-//! cut into it) followed by the shortest path (with clearance) from the pivot to the
-//! waypoint; the tether model simulates
+//! For each, the candidate path is the retrace along the tether to the pivot (the tether
+//! offset out to the path's clearance, a point every [`OFFSET_SPACING`], joined round the
+//! obstacle where a straight leg would still cut into it) followed by the shortest path
+//! (with clearance) from the pivot to the waypoint; the tether model simulates
 //! the candidate from the current tether, and the first pivot whose simulated tether ends
 //! within L_max wins — the least backtracking that works. If none does, the limit becomes
 //! soft, as in the paper's basin test: the shortest path straight to the waypoint, or, with
@@ -21,6 +21,9 @@ use react_tether::taut::TautTether;
 
 /// Newton steps that move a tether bend out to a path's larger clearance.
 pub const PUSH_STEPS: usize = 8;
+/// The way back follows the tether's segments offset out to the path's clearance, a point
+/// this often (m).
+const OFFSET_SPACING: f64 = 0.25;
 
 use crate::lattice::Lattice;
 use crate::paths_to::PathsTo;
@@ -77,8 +80,20 @@ pub fn search(
         evaluated += 1;
         // A bend lies on the tether's clearance surface; the vehicle's path may want more.
         let from = push_out(field, vertices[pivot], clearance, PUSH_STEPS);
-        let last = way_back.last().copied().unwrap_or(vehicle);
-        way_back.extend(leg(paths.lattice(), last, from));
+        // Along the tether's segment from the last bend passed, offset out to the path's
+        // clearance: the same side of every pipe as the tether itself.
+        let (near, far) = (vertices[pivot + 1], vertices[pivot]);
+        let pieces = ((far - near).norm() / OFFSET_SPACING).ceil().max(1.0) as usize;
+        for k in 1..=pieces {
+            let on_tether = near + (far - near) * (k as f64 / pieces as f64);
+            let out = if k == pieces {
+                from
+            } else {
+                push_out(field, on_tether, clearance, PUSH_STEPS)
+            };
+            let last = way_back.last().copied().unwrap_or(vehicle);
+            way_back.extend(leg(paths.lattice(), last, out));
+        }
         let Ok(onward) = paths.rough_from(from) else {
             // No way on from this pivot: try the next one back.
             continue;
@@ -138,12 +153,17 @@ pub fn search(
 }
 
 /// The points after `from` of the vehicle's way to `to`: straight if the two see each other
-/// with the lattice's clearance to within a voxel, else round by the shortest path. Two
-/// bends far round a pipe junction may not: the straight leg between them cuts into the
-/// tether's own clearance, and the tether model, rightly, winds the tether the other way
-/// round instead of unwinding it (on FC-Planner's pipe a retrace to the anchor made the
-/// tether 17.6 m long instead of zero, and no pivot worked). The voxel of slack keeps the
-/// straight legs that only graze the clearance, as a chord between two bends on a pipe does.
+/// with the lattice's clearance to within a voxel, else round by the shortest path. The
+/// voxel of slack keeps the straight legs that only graze the clearance, as a chord between
+/// two points on a pipe does.
+///
+/// Why the way back is not just the bends pushed out, joined straight: two bends far round
+/// a pipe junction may not see each other, and the straight leg between them cuts into the
+/// tether's own clearance; the tether model then, rightly, winds the tether the other way
+/// round instead of unwinding it. On FC-Planner's pipe a retrace to the anchor made the
+/// tether 17.6 m long instead of zero, and no pivot worked. Offsetting the tether itself
+/// keeps the way on the tether's side of every pipe, and the legs short, so that a leg that
+/// must go round goes round locally, not by another side of the structure.
 fn leg(lattice: &Lattice, from: Vector3<f64>, to: Vector3<f64>) -> Vec<Vector3<f64>> {
     let voxel = lattice.field.resolution();
     if line_of_sight(

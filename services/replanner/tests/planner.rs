@@ -13,11 +13,16 @@ const HOME: [f64; 3] = [0.0, -2.5, 1.5];
 
 /// Waypoints that take the vehicle twice round the pipe's barrel at 0.8 m from the axis.
 fn wrapping_waypoints() -> Vec<Waypoint> {
+    wrapping_waypoints_at(0.8)
+}
+
+/// Twice round the barrel at `radius` from the axis.
+fn wrapping_waypoints_at(radius: f64) -> Vec<Waypoint> {
     (1..=16)
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / 8.0;
             Waypoint {
-                position: [0.0, -0.8 * a.cos(), 1.5 - 0.8 * a.sin()],
+                position: [0.0, -radius * a.cos(), 1.5 - radius * a.sin()],
                 yaw: 0.0,
                 pitch: 0.0,
             }
@@ -70,10 +75,14 @@ fn fly(kind: PlannerKind, l_max: f64) -> Outcome {
 }
 
 fn fly_with(config: PlannerConfig) -> Outcome {
+    fly_along(config, wrapping_waypoints())
+}
+
+fn fly_along(config: PlannerConfig, waypoints: Vec<Waypoint>) -> Outcome {
     let pipe = Pipe::BASIN;
     let grid = SdfGrid::sample(&pipe.bounds().expanded(2.5), 0.05, |p| pipe.distance(p));
     let field = grid.view();
-    let mut planner = Planner::new(config, wrapping_waypoints(), HOME);
+    let mut planner = Planner::new(config, waypoints, HOME);
     let mut tether = TautTether::new(
         Vector3::from(HOME),
         TetherParams {
@@ -328,5 +337,27 @@ fn following_paths_by_a_carrot_keeps_reacts_tether_near_l_max_and_comes_home_unw
         "came home wound: {} turns, {} m",
         carrot.final_turns,
         carrot.final_tether
+    );
+}
+
+#[test]
+fn waypoints_closer_to_the_pipe_than_the_paths_clearance_still_get_their_recoveries() {
+    // 0.3 m from the barrel (radius 0.35 m), inside the paths' 0.4 m clearance (0.3 m and
+    // the 0.1 m tolerance): searched for from just outside it, then flown to.
+    let l_max = 4.0;
+    let react = fly_along(
+        config(PlannerKind::React, l_max),
+        wrapping_waypoints_at(0.65),
+    );
+    eprintln!(
+        "max {:.2} m, {} recoveries, final {:.2} m",
+        react.max_tether, react.recoveries, react.final_tether
+    );
+    assert!(react.done);
+    assert!(react.recoveries >= 1, "no recovery triggered");
+    assert!(
+        react.max_tether < l_max * 1.25,
+        "the tether reached {:.2} m",
+        react.max_tether
     );
 }
