@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_replanner::recovery::search_refined;
+use react_replanner::recovery::search_towards;
 use react_tether::taut::TautTether;
 use shared_types::{PlannerReference, TetherPath, WaypointList};
 
@@ -89,18 +89,18 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
         let mut last = None;
         for _ in 0..repeats.max(1) {
             let started = Instant::now();
-            let found = search_refined(
+            let found = search_towards(
                 &field,
                 &tether,
                 target,
                 config.l_max,
                 clearance,
                 config.soft_limit,
-                &refine,
+                Some(&refine),
             )
             .map_err(|e| format!("recovery event {events}: {e}"))?;
             times.push(started.elapsed().as_secs_f64() * 1e3);
-            last = Some(found.0);
+            last = Some(found);
         }
         let found = last.expect("at least one repeat");
         times.sort_by(f64::total_cmp);

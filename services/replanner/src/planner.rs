@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
 use crate::follow::{carrot, first_unpassed};
-use crate::recovery::{PUSH_STEPS, Recovery, SoftLimit, search, search_refined};
+use crate::recovery::{PUSH_STEPS, Recovery, SoftLimit, search_towards};
 use crate::refine::RefineParams;
 use crate::shortest::shortest_path;
 
@@ -384,26 +384,17 @@ impl Planner {
         target: Vector3<f64>,
     ) -> Option<Recovery> {
         let (l_max, soft) = (self.config.l_max, self.config.soft_limit);
-        let clearance = self.path_clearance();
-        // A waypoint closer to the structure than the paths' clearance (FC-Planner's hug
-        // it) is searched for from just outside it, then flown to in a last short hop:
-        // refused as a goal, it left the vehicle flying on over L_max with no search.
-        let goal = if field.distance(target) < clearance {
-            push_out(field, target, clearance, PUSH_STEPS)
-        } else {
-            target
-        };
-        let found = match &self.config.refine {
-            Some(refine) => search_refined(field, tether, goal, l_max, clearance, soft, refine)
-                .map(|(found, _)| found),
-            None => search(field, tether, goal, l_max, clearance, soft),
-        };
-        found.ok().map(|mut found| {
-            if goal != target {
-                found.path.push(target);
-            }
-            found
-        })
+        let refine = self.config.refine.as_ref();
+        search_towards(
+            field,
+            tether,
+            target,
+            l_max,
+            self.path_clearance(),
+            soft,
+            refine,
+        )
+        .ok()
     }
 
     fn target(

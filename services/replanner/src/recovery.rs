@@ -182,6 +182,36 @@ fn leg(lattice: &Lattice, from: Vector3<f64>, to: Vector3<f64>) -> Vec<Vector3<f
     }
 }
 
+/// The search as the planner runs it: refined when `refine` is given, and towards a waypoint
+/// closer to the structure than `clearance` (FC-Planner's hug it) from just outside it,
+/// the waypoint itself appended as a last short hop. Refused as a goal, such a waypoint left
+/// the vehicle flying on over L_max with no search at all.
+pub fn search_towards(
+    field: &SdfRef,
+    tether: &TautTether,
+    waypoint: Vector3<f64>,
+    l_max: f64,
+    clearance: f64,
+    soft_limit: SoftLimit,
+    refine: Option<&RefineParams>,
+) -> Result<Recovery, PathError> {
+    let goal = if field.distance(waypoint) < clearance {
+        push_out(field, waypoint, clearance, PUSH_STEPS)
+    } else {
+        waypoint
+    };
+    let mut found = match refine {
+        Some(params) => {
+            search_refined(field, tether, goal, l_max, clearance, soft_limit, params)?.0
+        }
+        None => search(field, tether, goal, l_max, clearance, soft_limit)?,
+    };
+    if goal != waypoint {
+        found.path.push(waypoint);
+    }
+    Ok(found)
+}
+
 /// [`search`], then the refinement of the chosen path: offset, perturbation and smoothing,
 /// collision-checked. The refined path replaces the raw one when the tether simulated along
 /// it still ends within L_max (or, under the soft limit, no longer than along the raw one).
