@@ -5,6 +5,7 @@ use std::time::Duration;
 
 use nalgebra::Vector3;
 use react_e2e::*;
+use shared_types::checkpoint::Checkpoint;
 use shared_types::{
     GraphEvent, MissionStatus, PlainBytes, PlannerReference, RovState, TetherPath, WaypointList,
     decode_node_id,
@@ -15,16 +16,29 @@ use shared_types::{
 fn long_graph() -> String {
     let graph = pipe_graph_with_planner("lockstep", "-3,0,0.5", "react");
     let long = graph.replace(r#""--turns", "2""#, r#""--turns", "12""#);
-    let restarting = long.replace(
-        r#"args = ["--mode", "react", "--lmax", "6"]"#,
-        "args = [\"--mode\", \"react\", \"--lmax\", \"6\"]\n\
-         restart = { policy = \"on-failure\", max = 5, backoff_ms = 50 }",
+    assert!(long != graph, "the test graph changed shape");
+    restarting_replanner(&long, "react")
+}
+
+/// `graph` with its replanner (in `mode`) restarted by the supervisor when it dies.
+fn restarting_replanner(graph: &str, mode: &str) -> String {
+    let args = format!(r#"args = ["--mode", "{mode}", "--lmax", "6"]"#);
+    let restarting = graph.replace(
+        &args,
+        &format!("{args}\nrestart = {{ policy = \"on-failure\", max = 5, backoff_ms = 50 }}"),
     );
-    assert!(
-        restarting != long && long != graph,
-        "the test graph changed shape"
-    );
+    assert!(restarting != graph, "the test graph changed shape");
     restarting
+}
+
+/// Whether the replanner's saved state is past waypoint `past`.
+fn saved_past(checkpoint: &Checkpoint, past: u64) -> bool {
+    checkpoint
+        .load::<serde_json::Value>()
+        .ok()
+        .flatten()
+        .and_then(|state| state["waypoint_index"].as_u64())
+        .is_some_and(|index| index >= past)
 }
 
 #[test]
@@ -34,16 +48,11 @@ fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_rep
     run.wait_until_up();
     // Kill the replanner once it has passed waypoints 10 and 40, as its saved state says.
     let namespace = shared_types::Namespace::new(&run.id).unwrap();
-    let checkpoint = shared_types::checkpoint::Checkpoint::of(&namespace, "replanner");
+    let checkpoint = Checkpoint::of(&namespace, "replanner");
     let mut killed = Vec::new();
     for past in [10, 40] {
         assert!(
-            eventually(Duration::from_secs(60), || checkpoint
-                .load::<serde_json::Value>()
-                .ok()
-                .flatten()
-                .and_then(|state| state["waypoint_index"].as_u64())
-                .is_some_and(|index| index >= past)),
+            eventually(Duration::from_secs(60), || saved_past(&checkpoint, past)),
             "the replanner never got past waypoint {past}"
         );
         let pid = run.pid_of("replanner").expect("a replanner runs");
@@ -121,27 +130,16 @@ fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_rep
 #[test]
 fn a_killed_baseline_goes_home_the_whole_way_it_came_and_unwinds_the_tether() {
     let graph = pipe_graph_with_planner("lockstep", "-3,0,0.5", "baseline");
-    let restarting = graph.replace(
-        r#"args = ["--mode", "baseline", "--lmax", "6"]"#,
-        "args = [\"--mode\", \"baseline\", \"--lmax\", \"6\"]\n\
-         restart = { policy = \"on-failure\", max = 5, backoff_ms = 50 }",
-    );
-    assert!(restarting != graph, "the test graph changed shape");
-    let run = TestGraph::from_text("resume-baseline", &restarting);
+    let run = TestGraph::from_text("resume-baseline", &restarting_replanner(&graph, "baseline"));
     let child = run.spawn(&[]);
     run.wait_until_up();
     // Kill the baseline's replanner halfway through its coverage (8 of 16 waypoints), when
     // its track holds the first turn round the pipe.
     let namespace = shared_types::Namespace::new(&run.id).unwrap();
-    let checkpoint = shared_types::checkpoint::Checkpoint::of(&namespace, "replanner");
+    let checkpoint = Checkpoint::of(&namespace, "replanner");
     let track = checkpoint.point_log("track");
     assert!(
-        eventually(Duration::from_secs(60), || checkpoint
-            .load::<serde_json::Value>()
-            .ok()
-            .flatten()
-            .and_then(|state| state["waypoint_index"].as_u64())
-            .is_some_and(|index| index >= 8)),
+        eventually(Duration::from_secs(60), || saved_past(&checkpoint, 8)),
         "the replanner never got past waypoint 8"
     );
     let logged = track.load().unwrap().len();
