@@ -34,7 +34,8 @@ pub enum TetherCommand {
         /// Write the final tether's nodes here as `x,y,z` rows.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Write the tether after every update here: `update,length,contacts` rows.
+        /// Write the tether after every update here: `update,length,contacts,slips,slipping,us`
+        /// rows (`us`: the update's time in µs).
         #[arg(long)]
         trace: Option<PathBuf>,
         #[arg(long)]
@@ -103,14 +104,21 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     let positions = react_tether::points::read_csv(&path)?;
     let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });
     let mut times_us = Vec::with_capacity(positions.len());
-    let mut rows = String::from("update,length,contacts\n");
+    let mut rows = String::from("update,length,contacts,slips,slipping,us\n");
     for (i, p) in positions.iter().enumerate() {
         let started = Instant::now();
         tether.update(&field, *p);
         times_us.push(started.elapsed().as_secs_f64() * 1e6);
         if trace.is_some() {
             let contacts = tether.contacts().len();
-            rows.push_str(&format!("{},{},{contacts}\n", i + 1, tether.length()));
+            rows.push_str(&format!(
+                "{},{},{contacts},{},{},{:.1}\n",
+                i + 1,
+                tether.length(),
+                tether.slips(),
+                u8::from(tether.slipping()),
+                times_us[i]
+            ));
         }
     }
     if let Some(trace) = &trace {
@@ -125,6 +133,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     if let Some(out) = &out {
         react_tether::points::write_csv(out, nodes.iter().map(|n| n.map(f64::from)))?;
     }
+    let total_ms = times_us.iter().sum::<f64>() / 1e3;
     let update = Percentiles::of(&mut times_us);
     let contacts: Vec<[f64; 3]> = tether.contacts().iter().map(|c| [c.x, c.y, c.z]).collect();
     if json {
@@ -135,17 +144,24 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
                 "node_count": nodes.len(),
                 "contacts": contacts,
                 "winding": tether.winding(),
+                "slips": tether.slips(),
+                "last_slip": tether.last_slip().map(|p| [p.x, p.y, p.z]),
+                "bend_offset_m": tether.bend_offset(&field),
                 "updates": positions.len(),
                 "update_us": update,
+                "updates_ms": total_ms,
             })
         );
     } else {
         println!(
-            "tether length {:.3} m, {} nodes, {} contacts, winding {:.2} rad",
+            "tether length {:.3} m, {} nodes, {} contacts, winding {:.2} rad, {} slips, \
+             bends at most {:.3} m off the clearance surface",
             tether.length(),
             nodes.len(),
             contacts.len(),
-            tether.winding()
+            tether.winding(),
+            tether.slips(),
+            tether.bend_offset(&field)
         );
         println!(
             "{} updates: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",

@@ -17,8 +17,9 @@ use crate::stamp::Stamp;
 
 /// Capacity of a tether polyline: 4096 nodes is 204 m of tether at δ = 5 cm.
 pub const MAX_TETHER_NODES: usize = 4096;
-/// Capacity of the contact list of a tether.
-pub const MAX_TETHER_CONTACTS: usize = 256;
+/// Capacity of the contact list of a tether: an arc gets a bend every 0.2–0.3 m, so 1024
+/// hold a tether wound around pipes for most of its 204 m.
+pub const MAX_TETHER_CONTACTS: usize = 1024;
 /// Capacity of a coverage plan.
 pub const MAX_WAYPOINTS: usize = 4096;
 /// Capacity of a published recovery path.
@@ -60,7 +61,7 @@ impl RovState {
 }
 
 fixed_layout! {
-    #[layout(type_name = "react::TetherPath", size = 50232, align = 8)]
+    #[layout(type_name = "react::TetherPath", size = 53336, align = 8)]
     /// `tether/path` (the model's estimate) and `sim/tether_truth` (the sim's physical tether):
     /// a polyline from the anchor to the vehicle.
     pub struct TetherPath {
@@ -77,6 +78,16 @@ fixed_layout! {
         pub contacts: [u32; MAX_TETHER_CONTACTS],
         /// Net winding angle about the most-wound obstacle (rad), signed.
         pub winding: f64,
+        /// Largest distance of a bend from the clearance surface (m): about 0 for a taut
+        /// tether; a bend left hanging in free space shows here.
+        pub bend_offset: f64,
+        /// Slips so far: wraps that left the free end or edge of an obstacle.
+        pub slips: u32,
+        /// 1 when this update was part of a slip.
+        pub slipping: u32,
+        /// Where the last slip let go of the tether (m); zero before the first.
+        pub slip_at: [f32; 3],
+        pub _pad0: [u8; 4],
     }
 }
 

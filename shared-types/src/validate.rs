@@ -61,8 +61,12 @@ impl Valid for TetherPath {
             return over_capacity("contact_count", self.contact_count, self.contacts.len());
         }
         let nodes = &self.nodes[..self.node_count as usize];
-        if nodes.iter().flatten().any(|v| !v.is_finite()) || !self.length.is_finite() {
-            return nonfinite("node or length");
+        if nodes.iter().flatten().any(|v| !v.is_finite())
+            || !self.length.is_finite()
+            || !self.bend_offset.is_finite()
+            || !finite(&self.slip_at.map(f64::from))
+        {
+            return nonfinite("node, length, bend offset or slip place");
         }
         let contacts = &self.contacts[..self.contact_count as usize];
         if contacts.iter().any(|&c| c >= self.node_count) {

@@ -37,8 +37,14 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
-    /// The taut-tether model: update time while wrapping to 10 m, and a 10 m path simulation.
+    /// The taut-tether model: update time while wrapping to 10 m, and a 10 m path simulation;
+    /// with `--reversal`, a trajectory flown out and back.
     Tether {
+        /// Fly a trajectory out and back instead (FC-Planner's by default).
+        #[arg(long)]
+        reversal: bool,
+        #[command(flatten)]
+        track: tether::ReversalArgs,
         #[arg(long)]
         json: bool,
     },
@@ -110,7 +116,12 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
     match what {
         BenchCommand::Bus { samples, json } => latency::run(samples, json),
         BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
-        BenchCommand::Tether { json } => tether::run(json),
+        BenchCommand::Tether {
+            reversal: true,
+            track,
+            json,
+        } => tether::reversal(&track, json),
+        BenchCommand::Tether { json, .. } => tether::run(json),
         BenchCommand::Path { json } => path::run(json),
         BenchCommand::Sim { json } => sim::run(json),
         BenchCommand::Recovery {

@@ -100,3 +100,165 @@ pub fn run(json: bool) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// What `react bench tether --reversal` flies.
+#[derive(clap::Args, Debug)]
+pub struct ReversalArgs {
+    /// A trajectory in FC-Planner's format, flown out and then back through the same points.
+    #[arg(
+        long,
+        default_value = "../shared/data/fc-planner-pipe/TrajInfoPipe.txt"
+    )]
+    pub trajectory: std::path::PathBuf,
+    /// The map it is flown over: a scene file or `scene:NAME`, built at 5 cm.
+    #[arg(long, default_value = "../shared/data/fc-planner-pipe/pipe.pcd")]
+    pub scan: String,
+    /// Scale of both (FC-Planner's pipe is used at 0.1).
+    #[arg(long, default_value_t = 0.1)]
+    pub scale: f64,
+    /// Clearances to fly it at (m).
+    #[arg(long, value_delimiter = ',', default_value = "0.1,0.2")]
+    pub clearances: Vec<f64>,
+    /// Spacing of the vehicle positions along the trajectory (m).
+    #[arg(long, default_value_t = 0.02)]
+    pub step: f64,
+}
+
+/// One clearance's out-and-back.
+#[derive(Debug, serde::Serialize)]
+struct Reversal {
+    clearance_m: f64,
+    updates: usize,
+    at_turn_m: f64,
+    home_m: f64,
+    /// The straight line from the anchor to where the vehicle ends.
+    straight_home_m: f64,
+    /// How much longer the tether was on the way back than at the same point on the way out,
+    /// at most (m).
+    max_growth_m: f64,
+    slips_out: u32,
+    slips: u32,
+    jumps: u32,
+    max_bend_offset_m: f64,
+    updates_ms: f64,
+}
+
+/// Points `step` apart along the polyline through `positions`.
+fn resampled(positions: &[Vector3<f64>], step: f64) -> Vec<Vector3<f64>> {
+    let mut out = vec![positions[0]];
+    for &p in &positions[1..] {
+        let mut from = *out.last().expect("not empty");
+        while (p - from).norm() >= step {
+            from += (p - from).normalize() * step;
+            out.push(from);
+        }
+    }
+    out
+}
+
+/// Flies the trajectory out and back at every clearance: a taut tether retracing its track
+/// must not end longer than it went.
+pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
+    shared_types::service::require_positive("--step", args.step)?;
+    for &c in &args.clearances {
+        shared_types::service::require_positive("--clearances", c)?;
+    }
+    let samples = react_coverage::fc_planner::read(&args.trajectory, args.scale, [0.0; 3])?;
+    if samples.len() < 2 {
+        return Err(format!(
+            "{}: fewer than two samples",
+            args.trajectory.display()
+        ));
+    }
+    let positions: Vec<_> = samples.iter().map(|s| Vector3::from(s.position)).collect();
+    let out = resampled(&positions, args.step);
+    let anchor = out[0];
+    let track: Vec<_> = out[1..]
+        .iter()
+        .chain(out.iter().rev().skip(1))
+        .copied()
+        .collect();
+    let grid = crate::tether_cli::MapArgs {
+        map: args.scan.clone(),
+        voxel: 0.05,
+        margin: 3.0,
+        scale: args.scale,
+    }
+    .load()?;
+    let field = grid.view();
+    let mut results = Vec::new();
+    for &clearance in &args.clearances {
+        let params = TetherParams {
+            clearance,
+            delta: 0.05,
+        };
+        let mut tether = TautTether::new(anchor, params);
+        let mut continuity = react_tether::continuity::Continuity::default();
+        let mut lengths = Vec::with_capacity(track.len());
+        let (mut max_bend_offset, mut slips_out, mut elapsed) = (0.0f64, 0, 0.0);
+        for (k, p) in track.iter().enumerate() {
+            let started = Instant::now();
+            tether.update(&field, *p);
+            elapsed += started.elapsed().as_secs_f64();
+            lengths.push(tether.length());
+            continuity.record(tether.length(), *p, tether.slips(), tether.slipping());
+            max_bend_offset = max_bend_offset.max(tether.bend_offset(&field));
+            if k + 2 == out.len() {
+                slips_out = tether.slips();
+            }
+        }
+        let n = lengths.len();
+        // Update k of the way back (0 at the turn) is at the point of update n − 1 − k out.
+        let turn = out.len() - 2;
+        let max_growth_m = (0..=turn)
+            .map(|k| lengths[n - 1 - k] - lengths[k])
+            .fold(f64::NEG_INFINITY, f64::max);
+        results.push(Reversal {
+            clearance_m: clearance,
+            updates: n,
+            at_turn_m: lengths[turn],
+            home_m: tether.length(),
+            straight_home_m: (tether.vehicle() - anchor).norm(),
+            max_growth_m,
+            slips_out,
+            slips: tether.slips(),
+            jumps: continuity.jumps,
+            max_bend_offset_m: max_bend_offset,
+            updates_ms: elapsed * 1e3,
+        });
+    }
+    if json {
+        println!("{}", serde_json::json!({ "reversal": results }));
+        return Ok(());
+    }
+    println!(
+        "{} out and back, {:.1} m each way, {} cm steps, 5 cm map of {}:",
+        args.trajectory.display(),
+        fc_length(&out),
+        args.step * 100.0,
+        args.scan
+    );
+    println!(
+        "clearance  at turn  home (straight)  max growth  slips out/all  jumps  bend offset  updates"
+    );
+    for r in &results {
+        println!(
+            "{:>7.2} m {:>7.2} m {:>6.2} m ({:.2} m) {:>8.2} m {:>9}/{:<4} {:>6} {:>10.3} m {:>7.0} ms",
+            r.clearance_m,
+            r.at_turn_m,
+            r.home_m,
+            r.straight_home_m,
+            r.max_growth_m,
+            r.slips_out,
+            r.slips,
+            r.jumps,
+            r.max_bend_offset_m,
+            r.updates_ms
+        );
+    }
+    Ok(())
+}
+
+fn fc_length(points: &[Vector3<f64>]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}

@@ -25,6 +25,13 @@ pub struct Metrics {
     /// Longest the sim's physical tether (`sim/tether_truth`) got, when it has one (m).
     pub max_physical_tether_m: Option<f64>,
     pub l_max_m: f64,
+    /// Wraps of the model's tether that left the free end or edge of an obstacle.
+    pub tether_slips: u32,
+    /// Ticks where the model's length changed by more than the vehicle moved (+2 cm) with
+    /// no slip: a taut tether cannot do that, so anything but 0 is a defect of the model.
+    pub tether_jumps: u32,
+    /// Largest distance of a bend of the model's tether from its clearance surface (m).
+    pub max_bend_offset_m: f64,
     pub time_over_l_max_s: f64,
     pub recovery_events: u32,
     /// Each disentanglement search (ms); `None` without one.
@@ -35,6 +42,41 @@ pub struct Metrics {
     pub stuck: bool,
     /// Home, mission done.
     pub completed: bool,
+}
+
+/// How the model's tether changed from one `tether/path` to the next.
+#[derive(Debug, Default, PartialEq)]
+pub struct TetherContinuity {
+    pub slips: u32,
+    pub jumps: u32,
+    pub max_bend_offset: f64,
+}
+
+impl TetherContinuity {
+    /// The jumps ([`react_tether::continuity::Continuity`]), slips and bend offsets of a
+    /// run's `tether/path`, the vehicle end being the polyline's last node.
+    pub fn of(paths: impl IntoIterator<Item = TetherPath>) -> Self {
+        let mut continuity = react_tether::continuity::Continuity::default();
+        let mut max_bend_offset: f64 = 0.0;
+        for path in paths {
+            let count = (path.node_count as usize).min(path.nodes.len());
+            let Some(end) = count.checked_sub(1).map(|i| path.nodes[i].map(f64::from)) else {
+                continue;
+            };
+            continuity.record(
+                path.length,
+                Vector3::from(end),
+                path.slips,
+                path.slipping != 0,
+            );
+            max_bend_offset = max_bend_offset.max(path.bend_offset);
+        }
+        TetherContinuity {
+            slips: continuity.slips,
+            jumps: continuity.jumps,
+            max_bend_offset,
+        }
+    }
 }
 
 /// What the plots draw of a run.
@@ -92,6 +134,7 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
     let stuck = status
         .last()
         .is_some_and(|s| s.phase == MissionStatus::PHASE_FAILED);
+    let continuity = TetherContinuity::of(on("tether/path").filter_map(decode::<TetherPath>));
     let metrics = Metrics {
         planner: planner.to_string(),
         inspection_s: inspection_end.unwrap_or(last),
@@ -110,6 +153,9 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
             })
             .reduce(f64::max),
         l_max_m: l_max,
+        tether_slips: continuity.slips,
+        tether_jumps: continuity.jumps,
+        max_bend_offset_m: continuity.max_bend_offset,
         time_over_l_max_s: time_over,
         recovery_events: events,
         replanning_ms: (!searches.is_empty()).then(|| Percentiles::of(&mut searches)),
@@ -143,4 +189,28 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         tether_at_inspection_end: tethers.last().map(nodes).unwrap_or_default(),
     };
     Ok((metrics, series))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_continuity_of_a_run_is_read_off_its_tether_paths() {
+        let path = |end: f32, length: f64, slips: u32, offset: f64| {
+            let mut p = TetherPath::zeroed();
+            p.node_count = 2;
+            p.nodes[1] = [end, 0.0, 0.0];
+            (p.length, p.slips, p.bend_offset) = (length, slips, offset);
+            p
+        };
+        let run = [
+            path(1.0, 1.0, 0, 0.0),
+            path(1.02, 0.9, 0, 0.01),
+            path(1.04, 0.5, 1, 0.0),
+        ];
+        let continuity = TetherContinuity::of(run);
+        assert_eq!((continuity.jumps, continuity.slips), (1, 1));
+        assert_eq!(continuity.max_bend_offset, 0.01);
+    }
 }

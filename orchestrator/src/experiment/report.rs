@@ -23,6 +23,7 @@ pub fn markdown(
         ("max tether (m)", vec![]),
         ("max physical tether (m)", vec![]),
         ("time over L_max (s)", vec![]),
+        ("tether slips / jumps", vec![]),
         ("recovery events", vec![]),
         ("replanning p50 / p99 / max (ms)", vec![]),
         ("stuck", vec![]),
@@ -38,6 +39,7 @@ pub fn markdown(
             m.max_physical_tether_m
                 .map_or("—".into(), |l| format!("{l:.2}")),
             format!("{:.1}", m.time_over_l_max_s),
+            format!("{} / {}", m.tether_slips, m.tether_jumps),
             m.recovery_events.to_string(),
             m.replanning_ms.map_or("—".into(), |p| {
                 format!("{:.2} / {:.2} / {:.2}", p.p50, p.p99, p.max)

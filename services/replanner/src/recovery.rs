@@ -235,7 +235,12 @@ pub fn search_refined(
     } else {
         length <= l_max
     };
-    if !acceptable {
+    // A refinement that turns more sharply than a clear path found (one that already follows
+    // the tether's dense bends round a pipe) is no refinement.
+    let sharper = crate::refine::max_curvature(&refined.path)
+        > crate::refine::max_curvature(&found.path)
+        && crate::refine::is_clear(field, &found.path, clearance);
+    if !acceptable || sharper {
         return Ok((found, false));
     }
     found.path = refined.path;

@@ -221,7 +221,6 @@ fn the_refined_recovery_path_is_smooth_clear_and_still_unwinds() {
         "search {searched:?}, search and refinement {:?}",
         started.elapsed() - searched
     );
-    assert!(used, "the refinement found no clear path");
     assert_eq!(refined.pivot, raw.pivot);
     assert_eq!(refined.path[0], raw.path[0]);
     assert_eq!(refined.path.last(), raw.path.last());
@@ -233,16 +232,28 @@ fn the_refined_recovery_path_is_smooth_clear_and_still_unwinds() {
     );
     let (before, after) = (max_curvature(&raw.path), max_curvature(&refined.path));
     eprintln!(
-        "raw: {} points, sharpest turn {before:.2} /m; refined: {} points, sharpest turn {after:.2} /m",
+        "raw: {} points, sharpest turn {before:.2} /m; refined ({used}): {} points, sharpest \
+         turn {after:.2} /m",
         raw.path.len(),
         refined.path.len()
     );
-    // Round the pipe the path must still curve (at 0.9 m from its axis, about 1.1 /m): the
-    // refinement takes off the corners, not the curve.
+    // Round the pipe the path must still curve (at 0.9 m from its axis, about 1.1 /m):
+    // where the raw path has corners well above that, the refinement takes them off. A raw
+    // path that already follows the curve (the tether's dense bends round the pipe, offset
+    // out) but cuts into the clearance is replaced by a clear one that may curve a little
+    // more; a clear one is never replaced by a sharper one.
+    assert!(used, "the refinement found no clear path");
     assert!(
-        after < 0.8 * before,
-        "not smoother: {after} against {before} /m"
+        after <= before || !is_clear(&field, &raw.path, clearance),
+        "sharper: {after} against {before} /m"
     );
+    if before > 2.0 {
+        assert!(used, "the refinement found no clear path");
+        assert!(
+            after < 0.8 * before,
+            "not smoother: {after} against {before} /m"
+        );
+    }
     // Closest approach: the offset keeps the refined path off the clearance surface.
     let closest = refined.path[1..]
         .iter()

@@ -22,7 +22,7 @@ use shared_types::{Bus, Flow, Stamp, Valid};
 #[command(version, about = "Publishes the taut-tether estimate on tether/path")]
 struct Args {
     /// Deployment point of the tether (m, NED).
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-3,0,0.5")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,-2.5,1.5")]
     anchor: [f64; 3],
     /// Node spacing δ of the published polyline (m).
     #[arg(long, default_value_t = 0.05)]
@@ -42,6 +42,11 @@ struct Saved {
     seq: u64,
     /// Anchor first, vehicle last.
     vertices: Vec<Vector3<f64>>,
+    /// The slip log, so that a restart neither forgets nor repeats a slip.
+    #[serde(default)]
+    slips: u32,
+    #[serde(default)]
+    last_slip: Option<Vector3<f64>>,
 }
 
 /// The tether the checkpoint holds, if a tether service of this run saved one.
@@ -65,7 +70,8 @@ fn resume(
         return Err(fail("the saved tether does not start at --anchor"));
     }
     let tether = TautTether::from_vertices(saved.vertices, params)
-        .ok_or_else(|| fail("a tether needs at least two vertices"))?;
+        .ok_or_else(|| fail("a tether needs at least two vertices"))?
+        .with_slips(saved.slips, saved.last_slip);
     tracing::info!(
         seq = saved.seq,
         bends = tether.vertices().len() - 2,
@@ -142,11 +148,14 @@ fn main() -> ExitCode {
                     checkpoint.save(&Saved {
                         seq,
                         vertices: tether.vertices().to_vec(),
+                        slips: tether.slips(),
+                        last_slip: tether.last_slip(),
                     })?;
                 }
                 paths.send_with(|path| {
                     path.stamp = Stamp::new(seq, state.stamp.mission_time_ns, state.stamp.seq);
                     tether.fill(path);
+                    path.bend_offset = tether.bend_offset(&field);
                 })?;
             }
             Ok(Flow::Continue)
