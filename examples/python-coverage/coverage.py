@@ -220,8 +220,8 @@ def parse_vec3(text):
 
 VEC3_OPTIONS = ("--home", "--axis-start", "--axis-end")
 HELIX_DEFAULTS = {
-    "axis_start": [-1.5, 0.0, 1.5],
-    "axis_end": [1.5, 0.0, 1.5],
+    "axis_start": [-0.9, 0.0, 1.5],
+    "axis_end": [0.9, 0.0, 1.5],
     "radius": 1.0,
     "turns": 2.0,
     "points_per_turn": 8,
@@ -230,7 +230,7 @@ HELIX_DEFAULTS = {
 
 
 def parse_args(argv):
-    # Let `--home -3,0,0.5` through as clap's allow_hyphen_values does: argparse would take
+    # Let `--home 0,-2.5,1.5` through as clap's allow_hyphen_values does: argparse would take
     # the value for an option.
     joined = []
     i = 0
@@ -245,7 +245,7 @@ def parse_args(argv):
     parser.add_argument(
         "--home",
         type=parse_vec3,
-        default=[-3.0, 0.0, 0.5],
+        default=[0.0, -2.5, 1.5],
         help="tether deployment point x,y,z (m, NED); the mission starts and ends here",
     )
     parser.add_argument("--plan", help="CSV of waypoints: x,y,z,yaw[,pitch] per row, optional header")

@@ -148,7 +148,7 @@ impl TestGraph {
 
     /// As [`TestGraph::pipe`], with the replanner in `mode`.
     pub fn pipe_with_planner(name: &str, clock: &str, mode: &str) -> TestGraph {
-        TestGraph::from_text(name, &pipe_graph_with_planner(clock, "-3,0,0.5", mode))
+        TestGraph::from_text(name, &pipe_graph_with_planner(clock, "0,-2.5,1.5", mode))
     }
 
     /// A run of the graph `text`, in its own directory and namespace.

@@ -11,14 +11,17 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
     let dir = TempDir::new("experiment");
     let out = dir.path().join("pipe-sim");
     // The first 40 waypoints of the viewpoints plan of the built-in pipe network, on 10 cm
-    // maps, with the experiment's L_max of 10 m, deployed at a corner of the structure: from
-    // its middle (the experiment's home) the first 50 waypoints keep within L_max even for
-    // the baseline.
-    let l_max = 10.0;
+    // maps, deployed at a corner of the structure: from its middle (the experiment's home)
+    // the first 50 waypoints keep within L_max even for the baseline. L_max is 8 m: the
+    // baseline's taut tether reaches about 9.7 m on these waypoints, within the
+    // experiment's 10 m.
+    let l_max = 8.0;
     let child = spawn_react(&[
         "experiment",
         "pipe-sim",
         "--home=-4.5,0,0.5",
+        "--lmax",
+        "8",
         "--waypoints",
         "40",
         "--voxel",
@@ -54,6 +57,14 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
         baseline["max_tether_m"]
     );
     assert!(value(react, "recovery_events") >= 1.0);
+    // A taut tether's length changes no faster than the vehicle moves but in a slip.
+    for run in [react, baseline] {
+        assert_eq!(run["tether_jumps"], 0, "{run}");
+        assert!(
+            run["tether_slips"].is_u64() && run["max_bend_offset_m"].is_f64(),
+            "{run}"
+        );
+    }
     // Both see what the plan's waypoints see, to within a percentage point: the flown views
     // come within the reached tolerance of the planned ones.
     let planned = written["plan"]["coverage_percent"].as_f64().unwrap();

@@ -9,7 +9,7 @@ use shared_types::{
 #[test]
 fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_behind() {
     let dir = TempDir::new("graph-run");
-    let graph = dir.write("graph.toml", &pipe_graph("lockstep", "-3,0,0.5"));
+    let graph = dir.write("graph.toml", &pipe_graph("lockstep", "0,-2.5,1.5"));
     let record = dir.path().join("run.mcap");
     let id = run_id("graph-run");
     let out = run_react(&[
@@ -118,7 +118,7 @@ fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_b
     }
     assert_eq!(decoded["yaw"].as_f64().unwrap(), state.yaw);
     // The mission returned home: the last state is near the deployment point.
-    let home = [-3.0, 0.0, 0.5];
+    let home = [0.0, -2.5, 1.5];
     let distance = (0..3)
         .map(|i| (state.position[i] - home[i]).powi(2))
         .sum::<f64>()

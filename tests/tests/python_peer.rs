@@ -78,8 +78,8 @@ fn the_python_coverage_source_drives_the_mission_with_exactly_its_plan() {
     let plan = &plans[0];
     // The helix of the pipe mission exactly as the Rust source makes it.
     let helix = react_coverage::helix::Helix {
-        axis_start: [-1.5, 0.0, 1.5],
-        axis_end: [1.5, 0.0, 1.5],
+        axis_start: [-0.9, 0.0, 1.5],
+        axis_end: [0.9, 0.0, 1.5],
         radius: 1.0,
         turns: 2.0,
         pitch: None,
@@ -101,7 +101,7 @@ fn the_python_coverage_source_drives_the_mission_with_exactly_its_plan() {
             "{python:?} against {rust:?}"
         );
     }
-    assert_eq!(plan.home, [-3.0, 0.0, 0.5]);
+    assert_eq!(plan.home, [0.0, -2.5, 1.5]);
     let statuses: Vec<MissionStatus> = rec.decode("mission/status");
     assert!(!statuses.is_empty());
     for status in &statuses {

@@ -14,7 +14,7 @@ use shared_types::{
 /// The pipe graph in lockstep with a twelve-turn helix and
 /// a replanner the supervisor restarts.
 fn long_graph() -> String {
-    let graph = pipe_graph_with_planner("lockstep", "-3,0,0.5", "react");
+    let graph = pipe_graph_with_planner("lockstep", "0,-2.5,1.5", "react");
     let long = graph.replace(r#""--turns", "2""#, r#""--turns", "12""#);
     assert!(long != graph, "the test graph changed shape");
     restarting_replanner(&long, "react")
@@ -129,7 +129,7 @@ fn a_killed_replanner_resumes_where_it_stopped_and_no_waypoint_is_skipped_or_rep
 
 #[test]
 fn a_killed_baseline_goes_home_the_whole_way_it_came_and_unwinds_the_tether() {
-    let graph = pipe_graph_with_planner("lockstep", "-3,0,0.5", "baseline");
+    let graph = pipe_graph_with_planner("lockstep", "0,-2.5,1.5", "baseline");
     let run = TestGraph::from_text("resume-baseline", &restarting_replanner(&graph, "baseline"));
     let child = run.spawn(&[]);
     run.wait_until_up();

@@ -67,7 +67,7 @@ pub fn run(json: bool) -> Result<(), String> {
     let tally = CoverageTally::new(&model);
     full.coverage = Some((model, tally));
     full.tether = Some(PhysicalTether::new(
-        Vector3::new(-3.0, 0.0, 0.5),
+        Vector3::new(0.0, -2.5, 1.5),
         50.0,
         TetherParams {
             clearance: 0.2,

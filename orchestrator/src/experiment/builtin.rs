@@ -68,14 +68,14 @@ fn basin() -> Experiment {
         scale: 1.0,
         voxel: 0.05,
         margin: 1.0,
-        home: Some([-3.0, 0.0, 0.5]),
+        home: Some([0.0, -2.5, 1.5]),
         plan: args(&[
             "--source",
             "helix",
             "--axis-start",
-            "-1.5,0,1.5",
+            "-0.9,0,1.5",
             "--axis-end",
-            "1.5,0,1.5",
+            "0.9,0,1.5",
             "--radius",
             "1.0",
             "--turns",
@@ -205,8 +205,8 @@ mod tests {
         for name in NAMES {
             let e = named(name).unwrap();
             let plan = Path::new("/tmp/plan.csv");
-            let react = graph(&e, Planner::React, plan, [-3.0, 0.0, 0.5]);
-            let baseline = graph(&e, Planner::Baseline, plan, [-3.0, 0.0, 0.5]);
+            let react = graph(&e, Planner::React, plan, [0.0, -2.5, 1.5]);
+            let baseline = graph(&e, Planner::Baseline, plan, [0.0, -2.5, 1.5]);
             let differing: Vec<(&str, &str)> = react
                 .lines()
                 .zip(baseline.lines())

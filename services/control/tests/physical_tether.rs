@@ -1,6 +1,8 @@
 //! The physical tether stops the vehicle: commanded around the pipe by the MPC with
 //! L_phys = 4 m, the vehicle's progress stops once the taut tether reaches 4 m, and the
 //! tether never stretches past it by more than the thrust can pull against its stiffness.
+//! It all happens in the middle of the pipe, deployed beside it: a frictionless tether
+//! wrapped near a free end slips off it, and then nothing holds the vehicle.
 
 use nalgebra::Vector3;
 use react_control::mpc::{Mpc, MpcConfig, Reference};
@@ -11,9 +13,10 @@ use react_tether::taut::TetherParams;
 
 const L_PHYS: f64 = 4.0;
 
-/// A helix about the pipe's axis (x, at depth 1.5 m), 1 m out, by its angle.
+/// A helix about the pipe's axis (x, at depth 1.5 m), 1 m out, by its angle: from 0.3 m
+/// before the pipe's middle, 1 cm along it per radian.
 fn helix(theta: f64) -> Vector3<f64> {
-    Vector3::new(-1.5 + theta / 15.0, theta.cos(), 1.5 + theta.sin())
+    Vector3::new(-0.3 + theta / 100.0, theta.cos(), 1.5 + theta.sin())
 }
 
 /// The angle of `p` about the pipe's axis, on the branch nearest `near`.
@@ -44,7 +47,7 @@ fn a_vehicle_circling_the_pipe_stops_when_the_taut_tether_reaches_its_length() {
         delta: 0.05,
     };
     world.tether = Some(PhysicalTether::new(
-        Vector3::new(-3.0, 0.0, 0.5),
+        Vector3::new(-0.3, 1.5, 1.5),
         L_PHYS,
         params,
     ));

@@ -14,10 +14,10 @@ pub enum Turn {
 #[derive(Debug, Clone, clap::Args)]
 pub struct Helix {
     /// Start of the pipe axis (m, NED).
-    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3, default_value = "-1.5,0,1.5")]
+    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3, default_value = "-0.9,0,1.5")]
     pub axis_start: [f64; 3],
     /// End of the pipe axis (m, NED).
-    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3, default_value = "1.5,0,1.5")]
+    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3, default_value = "0.9,0,1.5")]
     pub axis_end: [f64; 3],
     /// Distance from the axis (m): the pipe radius plus the inspection distance.
     #[arg(long, default_value_t = 1.0)]

@@ -32,7 +32,7 @@ pub struct PlanArgs {
     #[arg(long, value_enum)]
     pub source: SourceKind,
     /// Where the tether is deployed; the mission starts and ends here (m, NED).
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-3,0,0.5")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,-2.5,1.5")]
     pub home: [f64; 3],
     /// The scene to cover (viewpoints): `scene:NAME`, a mesh, or a scan (its surface is
     /// extracted from its SDF).

@@ -46,7 +46,7 @@ const RECORDER_LEAD: u64 = 16;
 #[command(version, about = "Simulates the BlueROV2 and publishes rov/state")]
 struct Args {
     /// Start position (m, NED).
-    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "-3,0,0.5")]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,-2.5,1.5")]
     start: [f64; 3],
     /// Start heading (rad).
     #[arg(long, default_value_t = 0.0)]
