@@ -16,7 +16,7 @@ run = "react-mapping"
 [[node]]
 id = "coverage"
 run = "react-coverage"
-args = ["helix"]
+args = ["--source", "helix"]
 
 [[node]]
 id = "tether"
@@ -74,18 +74,34 @@ pub fn run(seconds: f64, json: bool) -> Result<(), String> {
         // Let start-up work (SDF sampling, plan publishing) finish.
         std::thread::sleep(Duration::from_secs(2));
         pids.push(react.id());
-        let before: Vec<u64> = pids.iter().map(|&p| cpu_ticks(p)).collect();
+        let ticks = |pids: &[u32]| -> Result<Vec<u64>, String> {
+            pids.iter()
+                .map(|&p| {
+                    cpu_ticks(p).ok_or_else(|| {
+                        format!("process {p} of the idle graph exited: a node crashed, no figure")
+                    })
+                })
+                .collect()
+        };
+        let before = ticks(&pids)?;
         let started = Instant::now();
         std::thread::sleep(Duration::from_secs_f64(seconds));
         let elapsed = started.elapsed().as_secs_f64();
-        let after: Vec<u64> = pids.iter().map(|&p| cpu_ticks(p)).collect();
+        let after = ticks(&pids)?;
+        // A node restarted under the same pid cannot be told apart, but its ticks start
+        // again from zero: fewer ticks than before is a restart, never a figure.
+        let mut used = 0;
+        for ((a, b), pid) in after.iter().zip(&before).zip(&pids) {
+            used += a.checked_sub(*b).ok_or_else(|| {
+                format!("process {pid} of the idle graph restarted during the window, no figure")
+            })?;
+        }
         let ticks_per_s = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
-        let used: u64 = after.iter().zip(&before).map(|(a, b)| a - b).sum();
-        Ok((
-            pids.len(),
-            used as f64 / ticks_per_s / elapsed * 100.0,
-            elapsed,
-        ))
+        let percent = used as f64 / ticks_per_s / elapsed * 100.0;
+        if !percent.is_finite() || percent > 100.0 * pids.len() as f64 {
+            return Err(format!("an impossible CPU share: {percent} % of one core"));
+        }
+        Ok((pids.len(), percent, elapsed))
     })();
     // SAFETY: plain kill(2) of our own child.
     unsafe { libc::kill(react.id() as i32, libc::SIGTERM) };
@@ -128,12 +144,13 @@ fn stat_fields(pid: u32) -> Option<Vec<String>> {
     Some(after_name.split_whitespace().map(str::to_string).collect())
 }
 
-/// User plus system CPU time of a process, in clock ticks.
-fn cpu_ticks(pid: u32) -> u64 {
-    stat_fields(pid)
-        .map(|f| {
-            // utime and stime are fields 14 and 15 of stat, 11 and 12 after the state.
-            f[11].parse::<u64>().unwrap_or(0) + f[12].parse::<u64>().unwrap_or(0)
-        })
-        .unwrap_or(0)
+/// User plus system CPU time of a process, in clock ticks; `None` once it is gone.
+fn cpu_ticks(pid: u32) -> Option<u64> {
+    let f = stat_fields(pid)?;
+    // utime and stime are fields 14 and 15 of stat, 11 and 12 after the state; a zombie
+    // (state Z) has exited.
+    if f.first().is_some_and(|state| state == "Z") {
+        return None;
+    }
+    Some(f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?)
 }
