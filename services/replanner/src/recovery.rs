@@ -24,6 +24,9 @@ pub const PUSH_STEPS: usize = 8;
 /// The way back follows the tether's segments offset out to the path's clearance, a point
 /// this often (m).
 const OFFSET_SPACING: f64 = 0.25;
+/// Pivots tried at most this close together along the tether (m): an arc round a pipe has a
+/// bend every 0.2–0.3 m, and neighbouring bends of one arc make the same pivot.
+const PIVOT_SPACING: f64 = 0.5;
 
 use crate::lattice::Lattice;
 use crate::paths_to::PathsTo;
@@ -76,8 +79,9 @@ pub fn search(
     // Back along the tether from the vehicle, bend by bend, as far as the pivots have gone;
     // it ends at the last pivot tried.
     let mut way_back: Vec<Vector3<f64>> = Vec::new();
+    // Tether length since the last pivot tried.
+    let mut since_tried = f64::INFINITY;
     for pivot in pivots {
-        evaluated += 1;
         // A bend lies on the tether's clearance surface; the vehicle's path may want more.
         let from = push_out(field, vertices[pivot], clearance, PUSH_STEPS);
         // Along the tether's segment from the last bend passed, offset out to the path's
@@ -94,6 +98,12 @@ pub fn search(
             let last = way_back.last().copied().unwrap_or(vehicle);
             way_back.extend(leg(paths.lattice(), last, out));
         }
+        since_tried += (far - near).norm();
+        if pivot > 0 && since_tried < PIVOT_SPACING {
+            continue;
+        }
+        since_tried = 0.0;
+        evaluated += 1;
         let Ok(onward) = paths.rough_from(from) else {
             // No way on from this pivot: try the next one back.
             continue;

@@ -159,10 +159,18 @@ fn below_the_shortest_possible_tether_the_limit_becomes_soft() {
         recovery.predicted_length, least.predicted_length, least.pivot
     );
     assert_eq!(*recovery.path.last().unwrap(), waypoint);
-    assert!(
-        recovery.evaluated >= tether.vertices().len() - 1,
-        "every pivot was tried"
-    );
+    // Every pivot was tried, back to the anchor: the first bend from the vehicle, then each
+    // one at least half a metre of tether further back (the bends of one arc make one
+    // pivot), and the anchor.
+    let v = tether.vertices();
+    let (mut pivots, mut since) = (0, f64::INFINITY);
+    for i in (0..v.len() - 1).rev() {
+        since += (v[i + 1] - v[i]).norm();
+        if i == 0 || since >= 0.5 {
+            (pivots, since) = (pivots + 1, 0.0);
+        }
+    }
+    assert_eq!(recovery.evaluated, pivots, "every pivot was tried");
 }
 
 #[test]
