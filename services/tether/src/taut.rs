@@ -95,6 +95,8 @@ const SETTLE_SLIDE_STEPS: usize = 8;
 const SEGMENT_SLACK: f64 = 0.5;
 /// Swept triangles keep the clearance less this many voxels.
 const SWEEP_SLACK: f64 = 1.0;
+/// Supports a hanging vertex may take in one relaxation.
+const SUPPORTS: usize = 4;
 /// Moves a hanging vertex may make in one relaxation.
 const PULL_MOVES: usize = 8;
 /// Times a rejected move is halved before it is given up.
@@ -598,20 +600,29 @@ impl TautTether {
             Step::Blocked if !may_support => return Relaxed::Stuck,
             Step::Blocked => 0.0,
         };
-        let Relaxed::Supported { before } = self.support(field, &tol, i) else {
-            return if moved > 0.0 {
-                Relaxed::Moved(moved)
-            } else {
-                Relaxed::Stuck
+        // Supported, the vertex is relaxed again at once with its new neighbour (left for
+        // later, the new vertex would go first, as its segments were within the tolerance
+        // before); while it still hangs, it may take another support.
+        let mut vertex = i;
+        let mut first = None;
+        for _ in 0..SUPPORTS {
+            let Relaxed::Supported { before } = self.support(field, &tol, vertex) else {
+                break;
             };
-        };
-        let (support, vertex) = if before { (i, i + 1) } else { (i + 1, i) };
-        shortening.touch(self.vertices[support]);
-        // The vertex again at once, with its new neighbour: left for later, the new vertex
-        // would go first, as its segments were within the tolerance before.
-        match self.relax_with(field, vertex, slide_steps, shortening, false) {
-            Relaxed::Removed => Relaxed::Moved(na.min(ne)),
-            _ => Relaxed::Supported { before },
+            let support = if before { vertex } else { vertex + 1 };
+            vertex = if before { vertex + 1 } else { vertex };
+            shortening.touch(self.vertices[support]);
+            first.get_or_insert(before);
+            match self.relax_with(field, vertex, slide_steps, shortening, false) {
+                Relaxed::Removed => return Relaxed::Moved(na.min(ne)),
+                _ if tol.on_surface(field.distance(self.vertices[vertex])) => break,
+                _ => {}
+            }
+        }
+        match first {
+            Some(before) => Relaxed::Supported { before },
+            None if moved > 0.0 => Relaxed::Moved(moved),
+            None => Relaxed::Stuck,
         }
     }
 
