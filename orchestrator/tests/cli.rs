@@ -261,3 +261,67 @@ fn recover_unwinds_a_tether_wrapped_over_the_pipe() {
     assert_eq!(report["soft_limit"], true, "{report}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `react bench tether --reversal` on a trajectory in FC-Planner's format: twice round the
+/// middle of the basin pipe and back. A taut tether flown back the way it came unwinds to
+/// the straight line, with no slip and no jump; a missing trajectory is a one-line error.
+#[test]
+fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
+    let dir = std::env::temp_dir().join(format!("reversal-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trajectory = dir.join("loop.txt");
+    let mut text = String::new();
+    for k in 0..=400 {
+        let angle = k as f64 / 400.0 * 2.0 * std::f64::consts::TAU;
+        let (y, z) = (-1.2 * angle.cos(), 1.5 + 1.2 * angle.sin());
+        let x = -0.3 + 0.6 * k as f64 / 400.0;
+        text.push_str(&format!(
+            "TIMESTAMP: {}, X: {x}, Y: {y}, Z: {z}, PITCH: 0.0, YAW: 0.0\n",
+            k as f64 * 0.1
+        ));
+    }
+    std::fs::write(&trajectory, text).unwrap();
+    let out = react(&[
+        "bench",
+        "tether",
+        "--reversal",
+        "--trajectory",
+        trajectory.to_str().unwrap(),
+        "--scan",
+        "scene:pipe",
+        "--scale",
+        "1",
+        "--clearances",
+        "0.1,0.3",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let runs = report["reversal"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for run in runs {
+        let value = |key: &str| run[key].as_f64().unwrap();
+        // Two turns at 1.2 m round a 0.35 m pipe: well over 6 m of tether at the turn.
+        assert!(value("at_turn_m") > 6.0, "{run}");
+        assert!(value("home_m") <= value("straight_home_m") + 0.05, "{run}");
+        assert!(value("max_growth_m") < 0.1, "{run}");
+        assert_eq!((value("slips"), value("jumps")), (0.0, 0.0), "{run}");
+    }
+    one_line_error(
+        &react(&[
+            "bench",
+            "tether",
+            "--reversal",
+            "--trajectory",
+            "/nonexistent/traj.txt",
+            "--scan",
+            "scene:pipe",
+        ]),
+        "/nonexistent/traj.txt",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
