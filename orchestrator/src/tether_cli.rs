@@ -34,8 +34,10 @@ pub enum TetherCommand {
         /// Write the final tether's nodes here as `x,y,z` rows.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Write the tether after every update here: `update,length,contacts,slips,slipping,us`
-        /// rows (`us`: the update's time in µs).
+        /// Write the tether after every update here:
+        /// `update,length,contacts,slips,slipping,bend_offset,us` rows (`bend_offset`: the
+        /// largest distance of a bend from the clearance surface, m; `us`: the update's time
+        /// in µs).
         #[arg(long)]
         trace: Option<PathBuf>,
         #[arg(long)]
@@ -104,7 +106,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     let positions = react_tether::points::read_csv(&path)?;
     let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });
     let mut times_us = Vec::with_capacity(positions.len());
-    let mut rows = String::from("update,length,contacts,slips,slipping,us\n");
+    let mut rows = String::from("update,length,contacts,slips,slipping,bend_offset,us\n");
     for (i, p) in positions.iter().enumerate() {
         let started = Instant::now();
         tether.update(&field, *p);
@@ -112,11 +114,12 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
         if trace.is_some() {
             let contacts = tether.contacts().len();
             rows.push_str(&format!(
-                "{},{},{contacts},{},{},{:.1}\n",
+                "{},{},{contacts},{},{},{:.4},{:.1}\n",
                 i + 1,
                 tether.length(),
                 tether.slips(),
                 u8::from(tether.slipping()),
+                tether.bend_offset(&field),
                 times_us[i]
             ));
         }

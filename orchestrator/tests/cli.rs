@@ -114,9 +114,14 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
     let settled: serde_json::Value = serde_json::from_slice(&settled.stdout).unwrap();
     assert_eq!(settled["length"], report["length"]);
     assert_eq!(settled["contacts"], report["contacts"]);
-    // The trace has the tether after each update: 1 m, 2 m, 3 m from the anchor.
-    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&trace)
-        .unwrap()
+    // The trace has the tether after each update: 1 m, 2 m, 3 m from the anchor, straight
+    // (no bend off the surface).
+    let traced = std::fs::read_to_string(&trace).unwrap();
+    assert_eq!(
+        traced.lines().next(),
+        Some("update,length,contacts,slips,slipping,bend_offset,us")
+    );
+    let rows: Vec<Vec<f64>> = traced
         .lines()
         .skip(1)
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
@@ -126,6 +131,7 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
         assert_eq!(row[0], (i + 1) as f64);
         assert!((row[1] - (i + 1) as f64).abs() < 1e-9, "{row:?}");
         assert_eq!(row[2], 0.0);
+        assert_eq!(row[5], 0.0, "{row:?}");
     }
 
     std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,oops,0.5\n").unwrap();

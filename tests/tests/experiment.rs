@@ -58,9 +58,10 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
     );
     assert!(value(react, "recovery_events") >= 1.0);
     // A taut tether's length changes no faster than the vehicle moves but in a slip. REACT's
-    // model must show no jump. The baseline's, on these 10 cm maps, still leaves a vertex
-    // hanging off the surface at times (an open defect of the model): its jumps are
-    // reported, not yet required to be 0.
+    // model must show no jump. The baseline's, on these 10 cm maps, lengthens by 2–3 cm at
+    // times where a support lifts a segment that dipped into the clearance zone onto its
+    // surface (an open defect of the model): its jumps are reported, not yet required to
+    // be 0.
     assert_eq!(react["tether_jumps"], 0, "{react}");
     for run in [react, baseline] {
         assert!(

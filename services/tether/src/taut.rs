@@ -1067,9 +1067,12 @@ fn closest_on_segment(a: Vector3<f64>, b: Vector3<f64>, p: Vector3<f64>) -> Vect
     a + span * ((p - a).dot(&span) / length2).clamp(0.0, 1.0)
 }
 
-/// The point of segment `a`–`b` nearest to a surface, sampled a quarter voxel apart, with
-/// its distance: only where the segment dips below both its ends and comes within a quarter
-/// voxel of the clearance surface (`None` for a segment too short to take another vertex).
+/// Where segment `a`–`b` rests on a surface between its ends, with its distance: the lowest
+/// dip of the segment (a local minimum of the distance, sampled a quarter voxel apart and at
+/// least half a voxel from either end) that comes within a quarter voxel of the clearance
+/// surface. An end on the surface does not hide a dip level with it; a segment leaving a
+/// bend tangentially, whose distance only grows from the end, has none. `None` also for a
+/// segment too short to take another vertex.
 fn closest_to_surface(
     field: &impl DistanceField,
     tol: &Tolerances,
@@ -1077,16 +1080,37 @@ fn closest_to_surface(
     b: Vector3<f64>,
 ) -> Option<(Vector3<f64>, f64)> {
     let length = (b - a).norm();
-    if length < 0.5 * tol.h {
+    if length < tol.h {
         return None;
     }
-    let samples = ((length / (0.25 * tol.h)).ceil() as usize).max(2);
-    let (d, p) = (1..samples)
-        .map(|k| {
-            let p = a + (b - a) * (k as f64 / samples as f64);
-            (field.distance(p), p)
-        })
-        .min_by(|x, y| x.0.total_cmp(&y.0))?;
-    let ends = field.distance(a).min(field.distance(b));
-    (d < ends && d < tol.clearance + 0.25 * tol.h).then_some((p, d))
+    let samples = ((length / (0.25 * tol.h)).ceil() as usize).max(4);
+    let point = |k: usize| a + (b - a) * (k as f64 / samples as f64);
+    let margin = (((0.5 * tol.h / length) * samples as f64).ceil() as usize).max(1);
+    let (spacing, level) = (length / samples as f64, tol.clearance + 0.25 * tol.h);
+    let mut lowest: Option<(Vector3<f64>, f64)> = None;
+    // A window of three samples slides along the segment. No sample within
+    // `(here − level)/√3` of a sample can come below the level, the trilinear interpolant of
+    // a distance grid changing by at most a voxel per voxel along each axis: those are
+    // skipped.
+    let mut k = margin;
+    let (mut before, mut here) = (field.distance(point(k - 1)), field.distance(point(k)));
+    while k <= samples - margin {
+        let skip = ((here - level) / (3f64.sqrt() * spacing)).floor() as usize;
+        if skip >= 2 {
+            k += skip - 1;
+            if k > samples - margin {
+                break;
+            }
+            (before, here) = (field.distance(point(k - 1)), field.distance(point(k)));
+            continue;
+        }
+        let after = field.distance(point(k + 1));
+        let dip = here <= before && here <= after && (here < before || here < after);
+        if dip && here < level && lowest.is_none_or(|(_, d)| here < d) {
+            lowest = Some((point(k), here));
+        }
+        (before, here) = (here, after);
+        k += 1;
+    }
+    lowest
 }

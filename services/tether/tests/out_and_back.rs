@@ -13,10 +13,36 @@ const WALL: f64 = 1.0;
 /// The pipe's axis: along x through (0, 0, 1.5).
 const AXIS_Z: f64 = 1.5;
 
-/// Exact signed distance to a pipe capped at both ends by walls (outside the union).
-fn capped(p: Vector3<f64>) -> f64 {
-    let radial = p.y.hypot(p.z - AXIS_Z) - PIPE_RADIUS;
-    radial.min(p.x + WALL).min(WALL - p.x)
+/// The small pipe of [`Scene::TwoPipes`]: its axis along x through (0, 0, AXIS_Z + 1.1), and
+/// its radius.
+const SMALL_PIPE: (f64, f64) = (1.1, 0.1);
+
+/// A scene no wrap can slip off: pipes along x, capped at both ends by walls.
+#[derive(Debug, Clone, Copy)]
+enum Scene {
+    OnePipe,
+    /// A smaller pipe beside the first: segments that leave one pipe rest on the other.
+    TwoPipes,
+}
+
+impl Scene {
+    /// Exact signed distance (outside the union).
+    fn distance(self, p: Vector3<f64>) -> f64 {
+        let mut radial = p.y.hypot(p.z - AXIS_Z) - PIPE_RADIUS;
+        if let Scene::TwoPipes = self {
+            let (offset, radius) = SMALL_PIPE;
+            radial = radial.min(p.y.hypot(p.z - AXIS_Z - offset) - radius);
+        }
+        radial.min(p.x + WALL).min(WALL - p.x)
+    }
+
+    /// The radius about the main axis inside which the pipes lie.
+    fn extent(self) -> f64 {
+        match self {
+            Scene::OnePipe => PIPE_RADIUS,
+            Scene::TwoPipes => SMALL_PIPE.0 + SMALL_PIPE.1,
+        }
+    }
 }
 
 /// xorshift64*: the same tracks on every machine.
@@ -34,10 +60,16 @@ impl Seeded {
 /// A track from the anchor that winds round the axis (a random walk in angle with a drift
 /// of one sign, in radius and along the axis), about 2 cm a step, keeping `margin` from the
 /// clearance surface.
-fn winding_track(seed: u64, clearance: f64, margin: f64, steps: usize) -> Vec<Vector3<f64>> {
+fn winding_track(
+    scene: Scene,
+    seed: u64,
+    clearance: f64,
+    margin: f64,
+    steps: usize,
+) -> Vec<Vector3<f64>> {
     let mut random = Seeded(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
     let drift = if random.next() < 0.5 { -1.0 } else { 1.0 } * (0.3 + 0.7 * random.next());
-    let inner = PIPE_RADIUS + clearance + margin;
+    let inner = scene.extent() + clearance + margin;
     let outer = inner + 1.2;
     let (x_min, x_max) = (-WALL + clearance + margin, WALL - clearance - margin);
     let (mut angle, mut radius, mut x) = (0.0f64, 2.0f64, 0.0f64);
@@ -61,10 +93,37 @@ fn winding_track(seed: u64, clearance: f64, margin: f64, steps: usize) -> Vec<Ve
     points
 }
 
-fn check_state(tether: &TautTether, clearance: f64, voxel: f64) -> Result<(), String> {
+/// After every update, no bend hangs off the surface: a vertex the vehicle left behind is
+/// drawn onto the surface or removed in the update that leaves it.
+fn bends_on_surface(
+    scene: Scene,
+    tether: &TautTether,
+    clearance: f64,
+    voxel: f64,
+) -> Result<(), String> {
+    let v = tether.vertices();
+    match v[1..v.len() - 1]
+        .iter()
+        .map(|p| (scene.distance(*p) - clearance).abs())
+        .fold(0.0, f64::max)
+    {
+        off if off > 0.5 * voxel => Err(format!(
+            "at {:?}: a bend hangs {off:.4} m off the clearance surface",
+            tether.vehicle()
+        )),
+        _ => Ok(()),
+    }
+}
+
+fn check_state(
+    scene: Scene,
+    tether: &TautTether,
+    clearance: f64,
+    voxel: f64,
+) -> Result<(), String> {
     let v = tether.vertices();
     for (i, p) in v.iter().enumerate().take(v.len() - 1).skip(1) {
-        let d = capped(*p);
+        let d = scene.distance(*p);
         if (d - clearance).abs() > 0.5 * voxel {
             return Err(format!("bend {i} at {p:?} is {d:.4} m from the surface"));
         }
@@ -73,10 +132,10 @@ fn check_state(tether: &TautTether, clearance: f64, voxel: f64) -> Result<(), St
         let steps = ((w[1] - w[0]).norm() / 0.005).ceil().max(1.0) as usize;
         for k in 0..=steps {
             let p = w[0] + (w[1] - w[0]) * (k as f64 / steps as f64);
-            if capped(p) < clearance - 0.5 * voxel {
+            if scene.distance(p) < clearance - 0.5 * voxel {
                 return Err(format!(
                     "the tether at {p:?} is {:.4} m from the surface",
-                    capped(p)
+                    scene.distance(p)
                 ));
             }
         }
@@ -84,7 +143,13 @@ fn check_state(tether: &TautTether, clearance: f64, voxel: f64) -> Result<(), St
     Ok(())
 }
 
-fn out_and_back(seed: u64, clearance: f64, voxel: f64, grid: &SdfGrid) -> Result<(), String> {
+fn out_and_back(
+    scene: Scene,
+    seed: u64,
+    clearance: f64,
+    voxel: f64,
+    grid: &SdfGrid,
+) -> Result<(), String> {
     let field = grid.view();
     let anchor = Vector3::new(0.0, -2.0, AXIS_Z);
     let mut tether = TautTether::new(
@@ -94,7 +159,7 @@ fn out_and_back(seed: u64, clearance: f64, voxel: f64, grid: &SdfGrid) -> Result
             delta: 0.05,
         },
     );
-    let track = winding_track(seed, clearance, voxel, 1500);
+    let track = winding_track(scene, seed, clearance, voxel, 1500);
     let mut out = Vec::with_capacity(track.len());
     let (mut grown, mut least, mut last, mut from) = (0.0f64, 0.0f64, 0.0, anchor);
     let mut step = |tether: &TautTether, p: Vector3<f64>| -> Result<(), String> {
@@ -119,14 +184,16 @@ fn out_and_back(seed: u64, clearance: f64, voxel: f64, grid: &SdfGrid) -> Result
     for p in &track {
         tether.update(&field, *p);
         step(&tether, *p)?;
+        bends_on_surface(scene, &tether, clearance, voxel)?;
         out.push(tether.length());
     }
-    check_state(&tether, clearance, voxel)?;
+    check_state(scene, &tether, clearance, voxel)?;
     let wound = tether.length();
     let back: Vec<_> = track.iter().rev().skip(1).copied().collect();
     for (k, p) in back.iter().enumerate() {
         tether.update(&field, *p);
         step(&tether, *p)?;
+        bends_on_surface(scene, &tether, clearance, voxel)?;
         let then = out[out.len() - 2 - k];
         let now = tether.length();
         if (now - then).abs() > (0.05 * then).max(0.1) {
@@ -135,7 +202,7 @@ fn out_and_back(seed: u64, clearance: f64, voxel: f64, grid: &SdfGrid) -> Result
             ));
         }
     }
-    check_state(&tether, clearance, voxel)?;
+    check_state(scene, &tether, clearance, voxel)?;
     let end = *back.last().expect("a track");
     let straight = (end - anchor).norm();
     if tether.length() > straight + voxel {
@@ -160,28 +227,50 @@ fn out_and_back(seed: u64, clearance: f64, voxel: f64, grid: &SdfGrid) -> Result
     Ok(())
 }
 
-#[test]
-fn winding_tracks_flown_back_retrace_their_lengths_and_end_straight() {
+fn grid_of(scene: Scene, voxel: f64) -> SdfGrid {
+    let bounds = Bounds {
+        min: [-WALL - 0.3, -3.0, AXIS_Z - 3.0],
+        max: [WALL + 0.3, 3.0, AXIS_Z + 3.0],
+    };
+    SdfGrid::sample(&bounds, voxel, |p| scene.distance(Vector3::from(p)))
+}
+
+/// Every voxel size, clearance and seed in `scene`; the failures, one line each.
+fn out_and_back_sweep(scene: Scene, seeds: u64) -> (usize, Vec<String>) {
     let mut failures = Vec::new();
     let mut runs = 0;
     for voxel in [0.025, 0.05] {
-        let bounds = Bounds {
-            min: [-WALL - 0.3, -2.6, AXIS_Z - 2.6],
-            max: [WALL + 0.3, 2.6, AXIS_Z + 2.6],
-        };
-        let grid = SdfGrid::sample(&bounds, voxel, |p| capped(Vector3::from(p)));
+        let grid = grid_of(scene, voxel);
         for clearance in [0.1, 0.2, 0.3] {
-            for seed in 1..=4 {
+            for seed in 1..=seeds {
                 runs += 1;
-                if let Err(why) = out_and_back(seed, clearance, voxel, &grid) {
+                if let Err(why) = out_and_back(scene, seed, clearance, voxel, &grid) {
                     failures.push(format!(
-                        "seed {seed}, {} cm voxels, clearance {clearance} m: {why}",
+                        "{scene:?}, seed {seed}, {} cm voxels, clearance {clearance} m: {why}",
                         voxel * 100.0
                     ));
                 }
             }
         }
     }
+    (runs, failures)
+}
+
+#[test]
+fn winding_tracks_flown_back_retrace_their_lengths_and_end_straight() {
+    let (runs, failures) = out_and_back_sweep(Scene::OnePipe, 4);
+    assert!(
+        failures.is_empty(),
+        "{} of {runs} runs failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn tracks_round_two_pipes_leave_no_bend_hanging_and_unwind() {
+    // Segments from a bend on one pipe rest on the other: each needs a bend of its own.
+    let (runs, failures) = out_and_back_sweep(Scene::TwoPipes, 3);
     assert!(
         failures.is_empty(),
         "{} of {runs} runs failed:\n{}",
@@ -192,30 +281,26 @@ fn winding_tracks_flown_back_retrace_their_lengths_and_end_straight() {
 
 #[test]
 fn the_tracks_wind_round_the_pipe() {
-    // The property above means little unless the tracks really wrap the tether.
-    let grid = SdfGrid::sample(
-        &Bounds {
-            min: [-WALL - 0.3, -2.6, AXIS_Z - 2.6],
-            max: [WALL + 0.3, 2.6, AXIS_Z + 2.6],
-        },
-        0.05,
-        |p| capped(Vector3::from(p)),
-    );
-    let field = grid.view();
-    for seed in 1..=4 {
-        let mut tether = TautTether::new(
-            Vector3::new(0.0, -2.0, AXIS_Z),
-            TetherParams {
-                clearance: 0.2,
-                delta: 0.05,
-            },
-        );
-        for p in winding_track(seed, 0.2, 0.05, 1500) {
-            tether.update(&field, p);
+    // The properties above mean little unless the tracks really wrap the tether.
+    // Round two pipes the track's band is wider, so the same steps make fewer turns.
+    for (scene, least) in [(Scene::OnePipe, 0.75), (Scene::TwoPipes, 0.5)] {
+        let grid = grid_of(scene, 0.05);
+        let field = grid.view();
+        for seed in 1..=4 {
+            let mut tether = TautTether::new(
+                Vector3::new(0.0, -2.0, AXIS_Z),
+                TetherParams {
+                    clearance: 0.2,
+                    delta: 0.05,
+                },
+            );
+            for p in winding_track(scene, seed, 0.2, 0.05, 1500) {
+                tether.update(&field, p);
+            }
+            let turns = tether
+                .turns_about(Vector3::new(0.0, 0.0, AXIS_Z), Vector3::x())
+                .abs();
+            assert!(turns > least, "{scene:?}, seed {seed}: {turns:.2} turns");
         }
-        let turns = tether
-            .turns_about(Vector3::new(0.0, 0.0, AXIS_Z), Vector3::x())
-            .abs();
-        assert!(turns > 0.75, "seed {seed}: {turns:.2} turns");
     }
 }
