@@ -81,6 +81,11 @@ pub fn search(
     let mut way_back: Vec<Vector3<f64>> = Vec::new();
     // Tether length since the last pivot tried.
     let mut since_tried = f64::INFINITY;
+    // The tether simulated along `way_back` as far as the last pivot tried: every candidate
+    // starts with the retrace to its pivot, which extends the last one's, so each point of
+    // the way back is simulated once however many pivots are tried.
+    let mut retraced = tether.clone();
+    let mut retraced_to = 0;
     for pivot in pivots {
         // A bend lies on the tether's clearance surface; the vehicle's path may want more.
         let from = push_out(field, vertices[pivot], clearance, PUSH_STEPS);
@@ -110,8 +115,12 @@ pub fn search(
         };
         // Back along the tether to the pivot, then on to the waypoint.
         let retrace = &way_back[..way_back.len() - 1];
+        for p in &retrace[retraced_to..] {
+            retraced.update(field, *p);
+        }
+        retraced_to = retrace.len();
+        let end = retraced.simulate(field, &onward);
         let candidate = [retrace, &onward].concat();
-        let end = tether.simulate(field, &candidate);
         if end.length() > l_max {
             if soft_limit == SoftLimit::LeastTether
                 && shortest_over
@@ -124,8 +133,9 @@ pub fn search(
         }
         // The rough path judged the pivot; the taut one is shorter to fly, and is kept if the
         // tether still ends within L_max along it.
-        let taut = [retrace, &paths.taut(onward)].concat();
-        let taut_end = tether.simulate(field, &taut);
+        let taut_onward = paths.taut(onward);
+        let taut_end = retraced.simulate(field, &taut_onward);
+        let taut = [retrace, &taut_onward].concat();
         let (path, predicted_length) = if taut_end.length() <= l_max {
             (taut, taut_end.length())
         } else {
