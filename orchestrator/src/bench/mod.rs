@@ -1,5 +1,5 @@
-//! `react bench`: measurements that go into the README, each printed with the command that
-//! produced it. Timing lives here, never in tests.
+//! `react bench`: measurements that go into `docs/benchmarks.md`, each printed with the
+//! command that produced it. Timing lives here, never in tests.
 
 mod coverage;
 mod idle;

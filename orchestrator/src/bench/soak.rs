@@ -1,7 +1,7 @@
 //! `react bench soak`: the pipe graph in real time for a long while (30 min by default),
 //! sampling every process's resident memory and open file descriptors and the run's files in
 //! /dev/shm and the iceoryx2 root. A leak shows as growth quarter after quarter of the run, a
-//! cache that fills as levelling off; the figures go into the README.
+//! cache that fills as levelling off; the figures go into `docs/benchmarks.md`.
 //!
 //! The mission is the built-in pipe mission with its helix wound far more often than the run
 //! can fly, so the graph is busy (tracking, wrapping, recovering, recording) throughout.

@@ -15,7 +15,8 @@
 //! as REACT goes: a baseline that borrows REACT's tether estimate for its way home, the
 //! cheapest way home there is. Neither is a sure way to unwind the modelled tether: on
 //! `pipe-network` from the corner deployment the tether slips along pipes on the way out
-//! and does not slip back, and it grew from 40 m to 86 m on the retrace (README, issue 8).
+//! and does not slip back, and it grew from 40 m to 86 m on the retrace (measured with the
+//! previous tether model, `docs/results/`).
 
 use nalgebra::Vector3;
 use react_mapping::sdf::{SdfRef, push_out};
