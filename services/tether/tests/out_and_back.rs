@@ -235,8 +235,8 @@ fn grid_of(scene: Scene, voxel: f64) -> SdfGrid {
     SdfGrid::sample(&bounds, voxel, |p| scene.distance(Vector3::from(p)))
 }
 
-/// Every voxel size, clearance and seed in `scene`; the failures, one line each.
-fn out_and_back_sweep(scene: Scene, seeds: u64) -> (usize, Vec<String>) {
+/// Every voxel size, clearance and seed in `scene` must pass; the failures, one line each.
+fn assert_out_and_back(scene: Scene, seeds: u64) {
     let mut failures = Vec::new();
     let mut runs = 0;
     for voxel in [0.025, 0.05] {
@@ -253,30 +253,23 @@ fn out_and_back_sweep(scene: Scene, seeds: u64) -> (usize, Vec<String>) {
             }
         }
     }
-    (runs, failures)
-}
-
-#[test]
-fn winding_tracks_flown_back_retrace_their_lengths_and_end_straight() {
-    let (runs, failures) = out_and_back_sweep(Scene::OnePipe, 4);
     assert!(
         failures.is_empty(),
         "{} of {runs} runs failed:\n{}",
         failures.len(),
         failures.join("\n")
     );
+}
+
+#[test]
+fn winding_tracks_flown_back_retrace_their_lengths_and_end_straight() {
+    assert_out_and_back(Scene::OnePipe, 4);
 }
 
 #[test]
 fn tracks_round_two_pipes_leave_no_bend_hanging_and_unwind() {
     // Segments from a bend on one pipe rest on the other: each needs a bend of its own.
-    let (runs, failures) = out_and_back_sweep(Scene::TwoPipes, 3);
-    assert!(
-        failures.is_empty(),
-        "{} of {runs} runs failed:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    assert_out_and_back(Scene::TwoPipes, 3);
 }
 
 #[test]
