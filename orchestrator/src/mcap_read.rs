@@ -6,7 +6,7 @@ use std::path::Path;
 use mcap::read::Options;
 use shared_types::TypeLayout;
 
-use crate::recorder::writer::{RECORDER_METADATA, RUN_METADATA, SCHEMA_ENCODING};
+use crate::recorder::format::{RECORDER_METADATA, RUN_METADATA, SCHEMA_ENCODING, restore};
 
 /// One recorded message.
 #[derive(Debug, Clone)]
@@ -66,7 +66,7 @@ pub fn load_bytes(file: &str, bytes: &[u8]) -> Result<Loaded, String> {
                     loaded.layouts.insert(m.channel.topic.clone(), layout);
                 }
                 let data = match loaded.layouts.get(&m.channel.topic) {
-                    Some(layout) => crate::recorder::writer::restore(layout, m.data.into_owned()),
+                    Some(layout) => restore(layout, m.data.into_owned()),
                     None => m.data.into_owned(),
                 };
                 if !loaded.encodings.contains_key(&m.channel.topic) {

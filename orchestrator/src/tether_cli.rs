@@ -8,7 +8,7 @@ use react_mapping::map::BuildOptions;
 use react_mapping::sdf::SdfGrid;
 use react_tether::taut::{TautTether, TetherParams};
 
-use crate::bench::Percentiles;
+use crate::stats::Percentiles;
 
 #[derive(clap::Subcommand, Debug)]
 pub enum TetherCommand {

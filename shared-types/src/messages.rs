@@ -361,3 +361,21 @@ pub fn decode_node_id(bytes: &[u8; NODE_ID_BYTES]) -> String {
     let end = bytes.iter().position(|&b| b == 0).unwrap_or(bytes.len());
     String::from_utf8_lossy(&bytes[..end]).into_owned()
 }
+
+// Every message carries a `Stamp` as its field `stamp`.
+crate::stamp::impl_stamped!(
+    RovState,
+    TetherPath,
+    WaypointList,
+    PlannerReference,
+    RecoveryPath,
+    Wrench,
+    Coverage,
+    MissionStatus,
+    SdfHeader,
+    NodeHeartbeat,
+    GraphCommand,
+    GraphEvent,
+    RecorderProgress,
+    ObstaclePoints,
+);

@@ -56,31 +56,14 @@ pub trait Stamped {
 
 macro_rules! impl_stamped {
     ($($t:ty),* $(,)?) => {
-        $(impl Stamped for $t {
-            fn stamp(&self) -> &Stamp {
+        $(impl $crate::stamp::Stamped for $t {
+            fn stamp(&self) -> &$crate::stamp::Stamp {
                 &self.stamp
             }
-            fn stamp_mut(&mut self) -> &mut Stamp {
+            fn stamp_mut(&mut self) -> &mut $crate::stamp::Stamp {
                 &mut self.stamp
             }
         })*
     };
 }
-
-use crate::messages::*;
-impl_stamped!(
-    RovState,
-    TetherPath,
-    WaypointList,
-    PlannerReference,
-    RecoveryPath,
-    Wrench,
-    Coverage,
-    MissionStatus,
-    SdfHeader,
-    NodeHeartbeat,
-    GraphCommand,
-    GraphEvent,
-    RecorderProgress,
-    ObstaclePoints,
-);
+pub(crate) use impl_stamped;

@@ -1,5 +1,6 @@
 //! `react record`: subscribes to every topic of a run's namespace and writes them to MCAP.
 
+pub mod format;
 pub mod writer;
 
 use std::collections::BTreeMap;

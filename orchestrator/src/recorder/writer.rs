@@ -17,12 +17,9 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 use shared_types::TypeLayout;
 
-pub const SCHEMA_ENCODING: &str = "react.layout.v1+json";
-pub const MESSAGE_ENCODING: &str = "react.fixed-layout";
-/// Metadata record with the run's graph file, versions and seed.
-pub const RUN_METADATA: &str = "react.run";
-/// Metadata record with what the recorder saw and what it lost.
-pub const RECORDER_METADATA: &str = "react.recorder";
+pub use super::format::{
+    MESSAGE_ENCODING, RECORDER_METADATA, RUN_METADATA, SCHEMA_ENCODING, without_trailing_zeros,
+};
 
 /// A chunk is closed at the latest after this long, so a killed recorder loses at most this
 /// much: MCAP readers recover every complete chunk.
@@ -218,18 +215,4 @@ fn now_ns() -> u64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as u64)
-}
-
-/// `bytes` up to its last non-zero byte.
-pub fn without_trailing_zeros(bytes: &[u8]) -> &[u8] {
-    let end = bytes.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
-    &bytes[..end]
-}
-
-/// A stored message padded back to its schema's size.
-pub fn restore(layout: &TypeLayout, mut data: Vec<u8>) -> Vec<u8> {
-    if layout.trailing.is_none() && data.len() < layout.size {
-        data.resize(layout.size, 0);
-    }
-    data
 }

@@ -7,7 +7,7 @@ use std::cell::RefCell;
 use nalgebra::Vector3;
 use react_mapping::sdf::{DistanceField, SdfRef, line_of_sight};
 
-use crate::shortest::PathError;
+use crate::path_error::PathError;
 
 /// Lattice spacing in voxels: coarse enough to search fast. Nodes and edge midpoints must keep
 /// the clearance, so a passage narrower than the clearance zone plus about one lattice step

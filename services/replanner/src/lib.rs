@@ -3,6 +3,7 @@
 
 pub mod follow;
 pub mod lattice;
+pub mod path_error;
 pub mod paths_to;
 pub mod planner;
 pub mod recovery;
