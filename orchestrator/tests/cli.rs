@@ -299,6 +299,8 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
         "1",
         "--clearances",
         "0.1,0.3",
+        "--trace",
+        dir.join("trace").to_str().unwrap(),
         "--json",
     ]);
     assert!(
@@ -309,6 +311,15 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let runs = report["reversal"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
+    // The trace: the track flown, and each clearance's tether after every update of it.
+    let rows = |name: &str| {
+        let text = std::fs::read_to_string(dir.join("trace").join(name)).unwrap();
+        text.lines().count() - 1
+    };
+    let updates = runs[0]["updates"].as_u64().unwrap() as usize;
+    assert_eq!(rows("reversal-track.csv"), updates);
+    assert_eq!(rows("reversal-0.1.csv"), updates);
+    assert_eq!(rows("reversal-0.3.csv"), updates);
     for run in runs {
         let value = |key: &str| run[key].as_f64().unwrap();
         // Two turns at 1.2 m round a 0.35 m pipe: well over 6 m of tether at the turn.

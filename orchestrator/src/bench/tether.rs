@@ -122,6 +122,12 @@ pub struct ReversalArgs {
     /// Spacing of the vehicle positions along the trajectory (m).
     #[arg(long, default_value_t = 0.02)]
     pub step: f64,
+    /// Also write the track to `DIR/reversal-track.csv` (`x,y,z` rows, which `react tether
+    /// simulate --path` replays bit for bit from the trajectory's first point as anchor) and
+    /// each clearance's tether after every update to `DIR/reversal-<clearance>.csv`
+    /// (`update,length,slips,slipping,bend_offset`).
+    #[arg(long, value_name = "DIR")]
+    pub trace: Option<std::path::PathBuf>,
 }
 
 /// One clearance's out-and-back.
@@ -186,6 +192,19 @@ pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
     }
     .load()?;
     let field = grid.view();
+    if let Some(dir) = &args.trace {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        // `{:?}` prints the shortest text that reads back as the same f64.
+        let rows: String = std::iter::once("x,y,z\n".to_string())
+            .chain(
+                track
+                    .iter()
+                    .map(|p| format!("{:?},{:?},{:?}\n", p.x, p.y, p.z)),
+            )
+            .collect();
+        let path = dir.join("reversal-track.csv");
+        std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     let mut results = Vec::new();
     for &clearance in &args.clearances {
         let params = TetherParams {
@@ -196,16 +215,31 @@ pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
         let mut continuity = react_tether::continuity::Continuity::default();
         let mut lengths = Vec::with_capacity(track.len());
         let (mut max_bend_offset, mut slips_out, mut elapsed) = (0.0f64, 0, 0.0);
+        let mut rows = String::from("update,length,slips,slipping,bend_offset\n");
         for (k, p) in track.iter().enumerate() {
             let started = Instant::now();
             tether.update(&field, *p);
             elapsed += started.elapsed().as_secs_f64();
             lengths.push(tether.length());
             continuity.record(tether.length(), *p, tether.slips(), tether.slipping());
-            max_bend_offset = max_bend_offset.max(tether.bend_offset(&field));
+            let bend_offset = tether.bend_offset(&field);
+            max_bend_offset = max_bend_offset.max(bend_offset);
+            if args.trace.is_some() {
+                rows.push_str(&format!(
+                    "{},{},{},{},{bend_offset}\n",
+                    k + 1,
+                    tether.length(),
+                    tether.slips(),
+                    u8::from(tether.slipping())
+                ));
+            }
             if k + 2 == out.len() {
                 slips_out = tether.slips();
             }
+        }
+        if let Some(dir) = &args.trace {
+            let path = dir.join(format!("reversal-{clearance}.csv"));
+            std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
         }
         let n = lengths.len();
         // Update k of the way back (0 at the turn) is at the point of update n − 1 − k out.
