@@ -4,6 +4,7 @@
 
 use nalgebra::Vector3;
 use react_mapping::map::{BuildOptions, obtain};
+use react_mapping::sdf::SdfRef;
 
 fn main() {
     divan::main();
@@ -32,26 +33,24 @@ fn pipe_map() -> react_mapping::map::Map {
     obtain("scene:pipe", &options, None).expect("the built-in pipe scene")
 }
 
-#[divan::bench]
-fn distance(bencher: divan::Bencher) {
+/// Times `query` at the seeded points in turn, on the pipe's map.
+fn bench_query<T>(bencher: divan::Bencher, query: impl Fn(&SdfRef<'_>, Vector3<f64>) -> T) {
     let map = pipe_map();
     let field = map.grid.view();
     let points = points(4096);
     let mut i = 0;
     bencher.bench_local(move || {
         i = (i + 1) % points.len();
-        divan::black_box(field.distance(points[i]))
+        divan::black_box(query(&field, points[i]))
     });
 }
 
 #[divan::bench]
+fn distance(bencher: divan::Bencher) {
+    bench_query(bencher, |field, p| field.distance(p));
+}
+
+#[divan::bench]
 fn gradient(bencher: divan::Bencher) {
-    let map = pipe_map();
-    let field = map.grid.view();
-    let points = points(4096);
-    let mut i = 0;
-    bencher.bench_local(move || {
-        i = (i + 1) % points.len();
-        divan::black_box(field.gradient(points[i]))
-    });
+    bench_query(bencher, |field, p| field.gradient(p));
 }

@@ -121,13 +121,8 @@ fn check_state(
     clearance: f64,
     voxel: f64,
 ) -> Result<(), String> {
+    bends_on_surface(scene, tether, clearance, voxel)?;
     let v = tether.vertices();
-    for (i, p) in v.iter().enumerate().take(v.len() - 1).skip(1) {
-        let d = scene.distance(*p);
-        if (d - clearance).abs() > 0.5 * voxel {
-            return Err(format!("bend {i} at {p:?} is {d:.4} m from the surface"));
-        }
-    }
     for w in v.windows(2) {
         let steps = ((w[1] - w[0]).norm() / 0.005).ceil().max(1.0) as usize;
         for k in 0..=steps {
