@@ -9,6 +9,16 @@ fn react(args: &[&str]) -> std::process::Output {
         .expect("run react")
 }
 
+/// The `--json` report of a command that must have succeeded (its stderr shown if not).
+fn json_report(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 fn one_line_error(out: &std::process::Output, expected: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
@@ -81,12 +91,7 @@ fn tether_simulate_reports_the_final_tether_and_names_bad_lines() {
     std::fs::write(&path, "x,y,z\n-3,0,0.5\n-3,1,0.5\n-3,2,0.5\n").unwrap();
     let nodes = dir.join("nodes.csv");
     let out = simulate_beside_the_pipe(&path, &["--out", nodes.to_str().unwrap(), "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = json_report(&out);
     assert!(
         (report["length"].as_f64().unwrap() - 3.0).abs() < 1e-9,
         "{report}"
@@ -165,12 +170,7 @@ fn path_finds_the_way_over_the_pipe_and_refuses_ends_in_collision() {
         "0.3",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = json_report(&out);
     assert_eq!(report["reached"], true);
     let length = report["length"].as_f64().unwrap();
     assert!((length - 4.21317).abs() / 4.21317 < 0.02, "{report}");
@@ -240,12 +240,7 @@ fn recover_unwinds_a_tether_wrapped_over_the_pipe() {
         "2",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = json_report(&out);
     assert_eq!(report["soft_limit"], false, "{report}");
     assert!(
         report["predicted_length"].as_f64().unwrap() <= 2.0,
@@ -303,12 +298,7 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
         dir.join("trace").to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = json_report(&out);
     let runs = report["reversal"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
     // The trace: the track flown, and each clearance's tether after every update of it.
