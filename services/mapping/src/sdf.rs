@@ -148,16 +148,22 @@ impl<'a> SdfRef<'a> {
 
     /// The cell containing `p` (clamped to the grid): its corner values, x fastest, and the
     /// position within it in [0, 1]³.
+    // Inlined into every query: the tether model makes millions of them, and a call that
+    // returns the corners through memory costs as much as the interpolation.
+    #[inline(always)]
     fn cell(&self, p: Vector3<f64>) -> ([f64; 8], [f64; 3]) {
         let mut origin = 0;
         let mut frac = [0.0; 3];
         for a in 0..3 {
-            let g = ((p[a] - self.origin[a]) * self.inverse_voxel).max(0.0);
-            // Non-negative, so truncation is floor (far cheaper than the software `floor`
-            // of the baseline x86-64 target); clamped to the last cell, whose far corner is
-            // the grid's border.
-            let i = (g as usize).min(self.last_cell[a]);
-            frac[a] = (g - i as f64).min(1.0);
+            // Clamped to the grid (NaN to its first voxel), whose far border is the far
+            // corner of the last cell: non-negative and small, so truncation to 32 bits is
+            // floor, far cheaper than the software `floor` of the baseline x86-64 target or
+            // a conversion to 64 unsigned bits.
+            let g = ((p[a] - self.origin[a]) * self.inverse_voxel)
+                .max(0.0)
+                .min(self.last_cell[a] as f64 + 1.0);
+            let i = (g as u32 as usize).min(self.last_cell[a]);
+            frac[a] = g - i as f64;
             origin += i * self.strides[a];
         }
         let [_, dy, dz] = self.strides;
@@ -178,6 +184,7 @@ impl<'a> SdfRef<'a> {
     }
 
     /// Trilinear distance at `p` (m); points outside the grid are clamped to its border.
+    #[inline]
     pub fn distance(&self, p: Vector3<f64>) -> f64 {
         let (c, [fx, fy, fz]) = self.cell(p);
         let lerp = |a: f64, b: f64, t: f64| a + (b - a) * t;
@@ -239,6 +246,7 @@ pub trait DistanceField {
 }
 
 impl DistanceField for SdfRef<'_> {
+    #[inline]
     fn distance(&self, p: Vector3<f64>) -> f64 {
         SdfRef::distance(self, p)
     }

@@ -993,20 +993,26 @@ fn fan_clear(
         // Line of sight at L keeps the side above L − step/2.
         line_of_sight(field, apex, q, floor + 0.5 * w + slack, tol.sample_step())
     };
-    let mut stack = vec![(q1, q2)];
-    while let Some((x, y)) = stack.pop() {
+    let narrowest = (0.5 * certified_width(tol)).max(0.0625 * tol.h);
+    // Depth-first over the halvings: the depth is log2(width / narrowest), a few dozen at
+    // most, so recursion needs no heap.
+    fn clear(
+        x: Vector3<f64>,
+        y: Vector3<f64>,
+        narrowest: f64,
+        side: &impl Fn(Vector3<f64>, f64) -> bool,
+    ) -> bool {
         let w = (y - x).norm();
         if side(x, w) && side(y, w) {
-            continue;
+            return true;
         }
-        if w <= (0.5 * certified_width(tol)).max(0.0625 * tol.h) {
+        if w <= narrowest {
             return false;
         }
         let m = (x + y) * 0.5;
-        stack.push((m, y));
-        stack.push((x, m));
+        clear(x, m, narrowest, side) && clear(m, y, narrowest, side)
     }
-    true
+    clear(q1, q2, narrowest, &side)
 }
 
 /// The widest triangle whose two sides from the apex, both clear segments, prove it clear:
