@@ -32,7 +32,9 @@
 //!    as far as the swept triangles stay clear.
 //! 4. **supported by a new vertex** when neither move is possible because one of its
 //!    segments grazes the surface: a vertex is added where that segment comes closest to
-//!    the surface, projected onto it, and the vertex is relaxed again at once. An arc around
+//!    the surface, projected onto it (a vertex at every place the segment rests on, when
+//!    pushing it off one would press it into another, as between two pipes), and the
+//!    vertex is relaxed again at once. An arc around
 //!    an obstacle so gets as many vertices as the clearance tolerance needs — chords that sag
 //!    at most `h/2` — and no vertex stays where the vehicle was.
 //!
@@ -606,12 +608,14 @@ impl TautTether {
         let mut vertex = i;
         let mut first = None;
         for _ in 0..SUPPORTS {
-            let Relaxed::Supported { before } = self.support(field, &tol, vertex) else {
+            let Some((before, added)) = self.support(field, &tol, vertex) else {
                 break;
             };
-            let support = if before { vertex } else { vertex + 1 };
-            vertex = if before { vertex + 1 } else { vertex };
-            shortening.touch(self.vertices[support]);
+            let first_added = if before { vertex } else { vertex + 1 };
+            for support in first_added..first_added + added {
+                shortening.touch(self.vertices[support]);
+            }
+            vertex = if before { vertex + added } else { vertex };
             first.get_or_insert(before);
             match self.relax_with(field, vertex, slide_steps, shortening, false) {
                 Relaxed::Removed => return Relaxed::Moved(na.min(ne)),
@@ -726,8 +730,16 @@ impl TautTether {
     }
 
     /// A vertex that can neither go nor move: one of its segments dips towards the surface.
-    /// Adds a vertex on the surface where that segment comes closest to it.
-    fn support(&mut self, field: &impl DistanceField, tol: &Tolerances, i: usize) -> Relaxed {
+    /// Adds a vertex on the surface where that segment comes closest to it, or, when the
+    /// segment rests on surfaces in several places (between two pipes, pushing it off one
+    /// presses it into the other), one at every place at once. Returns whether they went
+    /// before the vertex, and how many.
+    fn support(
+        &mut self,
+        field: &impl DistanceField,
+        tol: &Tolerances,
+        i: usize,
+    ) -> Option<(bool, usize)> {
         let (a, p, e) = (self.vertices[i - 1], self.vertices[i], self.vertices[i + 1]);
         let before = closest_to_surface(field, tol, a, p);
         let after = closest_to_surface(field, tol, p, e);
@@ -735,22 +747,26 @@ impl TautTether {
             (Some(b), Some(f)) if b.1 <= f.1 => (b.0, true),
             (_, Some(f)) => (f.0, false),
             (Some(b), None) => (b.0, true),
-            (None, None) => return Relaxed::Stuck,
+            (None, None) => return None,
         };
-        let support = onto_surface(field, tol, grazing);
         let (from, to) = if is_before { (a, p) } else { (p, e) };
-        // The new vertex pushes the segment out: that sweep must be clear too, and both new
-        // segments must keep the clearance.
-        if !segment_clear(field, tol, from, support)
-            || !segment_clear(field, tol, support, to)
-            || !fan_clear(field, tol, from, grazing, support)
-            || !fan_clear(field, tol, to, grazing, support)
-        {
-            return Relaxed::Stuck;
+        let at = if is_before { i } else { i + 1 };
+        let support = onto_surface(field, tol, grazing);
+        if supports_clear(field, tol, from, to, &[(grazing, support)]) {
+            self.vertices.insert(at, support);
+            return Some((is_before, 1));
         }
+        let mut rests = Vec::new();
+        dips(field, tol, from, to, |g, _| {
+            rests.push((g, onto_surface(field, tol, g)));
+        });
+        if rests.len() < 2 || !supports_clear(field, tol, from, to, &rests) {
+            return None;
+        }
+        let added = rests.len();
         self.vertices
-            .insert(if is_before { i } else { i + 1 }, support);
-        Relaxed::Supported { before: is_before }
+            .splice(at..at, rests.into_iter().map(|(_, support)| support));
+        Some((is_before, added))
     }
 
     /// The tether a `tether/path` message carries, as vertices: its anchor, its bends and its
@@ -1074,26 +1090,43 @@ fn closest_on_segment(a: Vector3<f64>, b: Vector3<f64>, p: Vector3<f64>) -> Vect
 }
 
 /// Where segment `a`–`b` rests on a surface between its ends, with its distance: the lowest
-/// dip of the segment (a local minimum of the distance, sampled a quarter voxel apart and at
-/// least half a voxel from either end) that comes within a quarter voxel of the clearance
-/// surface. An end on the surface does not hide a dip level with it; a segment leaving a
-/// bend tangentially, whose distance only grows from the end, has none. `None` also for a
-/// segment too short to take another vertex.
+/// of its [`dips`].
 fn closest_to_surface(
     field: &impl DistanceField,
     tol: &Tolerances,
     a: Vector3<f64>,
     b: Vector3<f64>,
 ) -> Option<(Vector3<f64>, f64)> {
+    let mut lowest: Option<(Vector3<f64>, f64)> = None;
+    dips(field, tol, a, b, |at, distance| {
+        if lowest.is_none_or(|(_, d)| distance < d) {
+            lowest = Some((at, distance));
+        }
+    });
+    lowest
+}
+
+/// Visits, in order from `a`, every dip of segment `a`–`b` towards a surface (a local
+/// minimum of the distance, sampled a quarter voxel apart and at least half a voxel from
+/// either end) that comes within a quarter voxel of the clearance surface, with its
+/// distance. An end on the surface does not hide a dip level with it; a segment leaving a
+/// bend tangentially, whose distance only grows from the end, has none. None either on a
+/// segment too short to take another vertex.
+fn dips(
+    field: &impl DistanceField,
+    tol: &Tolerances,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    mut visit: impl FnMut(Vector3<f64>, f64),
+) {
     let length = (b - a).norm();
     if length < tol.h {
-        return None;
+        return;
     }
     let samples = ((length / (0.25 * tol.h)).ceil() as usize).max(4);
     let point = |k: usize| a + (b - a) * (k as f64 / samples as f64);
     let margin = (((0.5 * tol.h / length) * samples as f64).ceil() as usize).max(1);
     let (spacing, level) = (length / samples as f64, tol.clearance + 0.25 * tol.h);
-    let mut lowest: Option<(Vector3<f64>, f64)> = None;
     // A window of three samples slides along the segment. No sample within
     // `(here − level)/√3` of a sample can come below the level, the trilinear interpolant of
     // a distance grid changing by at most a voxel per voxel along each axis: those are
@@ -1112,11 +1145,38 @@ fn closest_to_surface(
         }
         let after = field.distance(point(k + 1));
         let dip = here <= before && here <= after && (here < before || here < after);
-        if dip && here < level && lowest.is_none_or(|(_, d)| here < d) {
-            lowest = Some((point(k), here));
+        if dip && here < level {
+            visit(point(k), here);
         }
         (before, here) = (here, after);
         k += 1;
     }
-    lowest
+}
+
+/// Whether replacing segment `from`–`to` by the chain through `rests` (each a point of the
+/// segment and the support it takes, in order from `from`) keeps the clearance: every new
+/// segment is clear, and so are the triangles the segment sweeps on its way out to them.
+fn supports_clear(
+    field: &impl DistanceField,
+    tol: &Tolerances,
+    from: Vector3<f64>,
+    to: Vector3<f64>,
+    rests: &[(Vector3<f64>, Vector3<f64>)],
+) -> bool {
+    let (Some(&(first_grazing, first)), Some(&(last_grazing, last))) =
+        (rests.first(), rests.last())
+    else {
+        return segment_clear(field, tol, from, to);
+    };
+    segment_clear(field, tol, from, first)
+        && rests
+            .windows(2)
+            .all(|w| segment_clear(field, tol, w[0].1, w[1].1))
+        && segment_clear(field, tol, last, to)
+        && fan_clear(field, tol, from, first_grazing, first)
+        && rests.windows(2).all(|w| {
+            let ((g0, s0), (g1, s1)) = (w[0], w[1]);
+            fan_clear(field, tol, s0, g0, g1) && fan_clear(field, tol, s1, g1, s0)
+        })
+        && fan_clear(field, tol, to, last_grazing, last)
 }

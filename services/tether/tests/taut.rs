@@ -249,3 +249,38 @@ fn a_whole_candidate_path_is_simulated_from_the_current_tether() {
     }
     assert_eq!(simulated, stepped);
 }
+
+/// A segment threaded between two upright pipes, resting on the clearance surface of the
+/// one below it and of the one above it, from the anchor to a bend left hanging in free
+/// space. Pushed off either pipe alone, the segment would be pressed into the other; the
+/// bend must still be pulled tight, with both pipes supporting the tether.
+#[test]
+fn a_segment_resting_on_two_pipes_takes_a_support_on_each() {
+    let r = 0.3;
+    // How far the segment comes to each pipe's surface: inside the clearance, within the
+    // half voxel a segment may dip, and not level, so that one is the closest.
+    let (below, above) = (v(0.0, -(r + 0.092), 0.0), v(1.0, r + 0.09, 0.0));
+    let field = Analytic {
+        distance: move |p: Vector3<f64>| {
+            let from = |c: Vector3<f64>| (p.x - c.x).hypot(p.y - c.y) - r;
+            from(below).min(from(above))
+        },
+        resolution: 0.05,
+    };
+    let (anchor, bend, vehicle) = (v(-1.0, 0.0, 0.0), v(3.0, 0.0, 0.0), v(3.0, 2.0, 0.0));
+    let mut tether = TautTether::from_vertices(vec![anchor, bend, vehicle], PARAMS).unwrap();
+    let initial = tether.length();
+    tether.settle(&field, 200);
+    let offset = tether.bend_offset(&field);
+    assert!(
+        offset <= 0.5 * field.resolution(),
+        "a bend is {offset} m off the clearance surface: {:?}",
+        tether.vertices()
+    );
+    assert_clear(&tether, &field, PARAMS.clearance);
+    assert!(
+        tether.length() < initial - 0.5,
+        "the tether is {} m, {initial} m before settling",
+        tether.length()
+    );
+}
