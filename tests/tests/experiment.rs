@@ -57,22 +57,13 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
         baseline["max_tether_m"]
     );
     assert!(value(react, "recovery_events") >= 1.0);
-    // A taut tether's length changes no faster than the vehicle moves but in a slip. REACT's
-    // model must show no jump. The baseline's, on these 10 cm maps, lengthens by 2–3 cm at
-    // times where a support lifts a segment that dipped into the clearance zone onto its
-    // surface (an open defect of the model): its jumps are reported, not yet required to
-    // be 0.
-    assert_eq!(react["tether_jumps"], 0, "{react}");
+    // A taut tether's length changes no faster than the vehicle moves but in a slip: no
+    // run's model may show a jump, nor leave a bend off the clearance surface.
     for run in [react, baseline] {
-        assert!(
-            run["tether_slips"].is_u64() && run["max_bend_offset_m"].is_f64(),
-            "{run}"
-        );
+        assert_eq!(run["tether_jumps"], 0, "{run}");
+        assert!(run["tether_slips"].is_u64(), "{run}");
+        assert!(value(run, "max_bend_offset_m") <= 0.05, "{run}");
     }
-    eprintln!(
-        "baseline: {} jumps, bends up to {} m off the surface",
-        baseline["tether_jumps"], baseline["max_bend_offset_m"]
-    );
     // Both see what the plan's waypoints see, to within a percentage point: the flown views
     // come within the reached tolerance of the planned ones.
     let planned = written["plan"]["coverage_percent"].as_f64().unwrap();

@@ -95,6 +95,11 @@ const SLIDE_STEPS: usize = 3;
 const SETTLE_SLIDE_STEPS: usize = 8;
 /// Segments keep the clearance less this many voxels.
 const SEGMENT_SLACK: f64 = 0.5;
+/// The deepest a segment may dip into the clearance on a coarse map (m). A support lifts a
+/// dipping segment back onto the clearance surface, which lengthens it; on a 10 cm map a
+/// half-voxel dip lengthened the tether faster than the vehicle moved by more than the 2 cm
+/// by which a jump is told.
+const MAX_SEGMENT_GAP: f64 = 0.025;
 /// Swept triangles keep the clearance less this many voxels.
 const SWEEP_SLACK: f64 = 1.0;
 /// Supports a hanging vertex may take in one relaxation.
@@ -174,9 +179,12 @@ impl Tolerances {
     }
 
     /// How far inside the clearance a segment may dip: half a voxel, less for a clearance
-    /// under two voxels so that the sweeps below it still have room.
+    /// under two voxels so that the sweeps below it still have room, and at most
+    /// [`MAX_SEGMENT_GAP`].
     fn segment_gap(&self) -> f64 {
-        (SEGMENT_SLACK * self.h).min(0.25 * self.clearance)
+        (SEGMENT_SLACK * self.h)
+            .min(0.25 * self.clearance)
+            .min(MAX_SEGMENT_GAP)
     }
 
     /// What every segment keeps from every surface.
