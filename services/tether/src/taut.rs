@@ -7,9 +7,9 @@
 //! The tether is a polyline of *vertices*: the anchor, the bends, and the vehicle. With `h`
 //! the map's voxel and `c` the clearance, the model keeps three invariants:
 //!
-//! - **Segments are clear**: every segment keeps `c − h/2` from every surface (sampled line
-//!   of sight at `c − h/4`, samples at most `h/2` apart; for a clearance under two voxels,
-//!   `c − c/4`).
+//! - **Segments are clear**: every segment keeps `c − h/2` from every surface (a line of
+//!   sight sphere-traced at `c − h/4`, each step leaving no point below `c − h/2`; for a
+//!   clearance under two voxels `c − c/4`, and on maps coarser than 5 cm `c − 2.5 cm`).
 //! - **The tether moves only through free space**: every change — a vertex removed, moved or
 //!   added — sweeps triangles that keep `c − h` (at least `c/2`) from every surface. That is what keeps a
 //!   wrap wrapped: a straight line that happens to be clear on the far side of a pipe is not
@@ -1019,24 +1019,29 @@ fn fan_clear(
     };
     let narrowest = (0.5 * certified_width(tol)).max(0.0625 * tol.h);
     // Depth-first over the halvings: the depth is log2(width / narrowest), a few dozen at
-    // most, so recursion needs no heap.
+    // most, so recursion needs no heap. The two halves of a base share their middle side at
+    // the same width: the first half hands it to the second (`side_x`; returned, the far
+    // side if it was tested).
     fn clear(
         x: Vector3<f64>,
         y: Vector3<f64>,
+        side_x: Option<bool>,
         narrowest: f64,
         side: &impl Fn(Vector3<f64>, f64) -> bool,
-    ) -> bool {
+    ) -> (bool, Option<bool>) {
         let w = (y - x).norm();
-        if side(x, w) && side(y, w) {
-            return true;
+        let side_y = side_x.unwrap_or_else(|| side(x, w)).then(|| side(y, w));
+        if side_y == Some(true) {
+            return (true, side_y);
         }
         if w <= narrowest {
-            return false;
+            return (false, side_y);
         }
         let m = (x + y) * 0.5;
-        clear(x, m, narrowest, side) && clear(m, y, narrowest, side)
+        let (first, side_m) = clear(x, m, None, narrowest, side);
+        (first && clear(m, y, side_m, narrowest, side).0, side_y)
     }
-    clear(q1, q2, narrowest, &side)
+    clear(q1, q2, None, narrowest, &side).0
 }
 
 /// The widest triangle whose two sides from the apex, both clear segments, prove it clear:
