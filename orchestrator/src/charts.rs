@@ -188,7 +188,7 @@ pub fn views(
 
 /// Obstacle points for the views: voxel centres inside the map's surfaces, thinned to at
 /// most `limit`.
-pub fn obstacle_points(grid: &react_mapping::sdf::SdfGrid, limit: usize) -> Vec<Vector3<f64>> {
+pub fn obstacle_points(grid: &react_sdf::sdf::SdfGrid, limit: usize) -> Vec<Vector3<f64>> {
     let [nx, ny, _] = grid.dims.map(|d| d as usize);
     let inside: Vec<usize> = (0..grid.values.len())
         .filter(|&i| grid.values[i] < 0.0)

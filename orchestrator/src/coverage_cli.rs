@@ -3,11 +3,11 @@
 
 use std::path::PathBuf;
 
+use react_camera::{Camera, CoverageModel, CoverageTally};
 use react_coverage::plan::{read_csv, write_csv};
 use react_coverage::sources::{PlanArgs, plan};
 use react_coverage::viewpoints::pose_of;
-use react_mapping::map::{BuildOptions, MapSource, coverage_surface};
-use react_sim::camera::{Camera, CoverageModel, CoverageTally};
+use react_sdf::map::{BuildOptions, MapSource, coverage_surface};
 
 #[derive(clap::Subcommand, Debug)]
 pub enum CoverageCommand {
@@ -94,7 +94,7 @@ pub fn run(command: CoverageCommand) -> Result<(), String> {
         } => {
             shared_types::service::require_positive("--resolution", resolution)?;
             let options = BuildOptions {
-                margin: react_mapping::map::PLANNING_MARGIN,
+                margin: react_sdf::map::PLANNING_MARGIN,
                 scale,
                 offset,
                 ..BuildOptions::default()

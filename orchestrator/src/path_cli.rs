@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_replanner::shortest::{PathError, path_length, shortest_path};
+use react_paths::shortest::{PathError, path_length, shortest_path};
 use shared_types::service::{parse_vec3, require_positive};
 
 #[derive(clap::Args, Debug)]
@@ -44,7 +44,7 @@ pub fn run(args: &PathArgs) -> Result<(), String> {
         Err(e) => return Err(e.to_string()),
     };
     if let (Some(out), Some(path)) = (&args.out, &path) {
-        react_tether::points::write_csv(out, path.iter().map(|p| [p.x, p.y, p.z]))?;
+        react_tether_model::points::write_csv(out, path.iter().map(|p| [p.x, p.y, p.z]))?;
     }
     let length = path.as_deref().map(path_length);
     if args.json {
@@ -103,17 +103,18 @@ pub fn recover(args: &RecoverArgs) -> Result<(), String> {
     require_positive("--clearance", args.clearance)?;
     let grid = args.map.load()?;
     let field = grid.view();
-    let nodes = react_tether::points::read_csv(&args.tether)?;
-    let params = react_tether::taut::TetherParams {
+    let nodes = react_tether_model::points::read_csv(&args.tether)?;
+    let params = react_tether_model::taut::TetherParams {
         clearance: args.clearance,
         delta: args.map.voxel,
     };
-    let tether = react_tether::taut::TautTether::from_vertices(nodes, params).ok_or_else(|| {
-        format!(
-            "{}: a tether needs at least two points",
-            args.tether.display()
-        )
-    })?;
+    let tether =
+        react_tether_model::taut::TautTether::from_vertices(nodes, params).ok_or_else(|| {
+            format!(
+                "{}: a tether needs at least two points",
+                args.tether.display()
+            )
+        })?;
     let started = Instant::now();
     let recovery = react_replanner::recovery::search(
         &field,
@@ -126,7 +127,7 @@ pub fn recover(args: &RecoverArgs) -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     let time_ms = started.elapsed().as_secs_f64() * 1e3;
     if let Some(out) = &args.out {
-        react_tether::points::write_csv(out, recovery.path.iter().map(|p| [p.x, p.y, p.z]))?;
+        react_tether_model::points::write_csv(out, recovery.path.iter().map(|p| [p.x, p.y, p.z]))?;
     }
     if args.json {
         println!(

@@ -2,8 +2,8 @@
 //! planned on, and how the recorded graph configured the replanner.
 
 use clap::Parser;
-use react_mapping::sdf::SdfGrid;
 use react_replanner::settings::PlannerArgs;
+use react_sdf::sdf::SdfGrid;
 use shared_types::{PlainBytes, SdfHeader};
 
 use crate::mcap_read::{Loaded, RecordedMessage};

@@ -4,8 +4,8 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use react_mapping::map::{BuildOptions, obtain, surface_mesh};
-use react_mapping::mesh::write_obj;
+use react_sdf::map::{BuildOptions, obtain, surface_mesh};
+use react_sdf::mesh::write_obj;
 
 #[derive(clap::Subcommand, Debug)]
 pub enum SdfCommand {
@@ -100,7 +100,7 @@ pub fn run(command: SdfCommand) -> Result<(), String> {
         SdfCommand::Query { map, points, json } => {
             let map = obtain(&map, &BuildOptions::default(), None)?;
             let view = map.grid.view();
-            let points = react_tether::points::read_csv(&points)?;
+            let points = react_tether_model::points::read_csv(&points)?;
             let rows: Vec<([f64; 3], f64)> = points
                 .iter()
                 .map(|p| ([p.x, p.y, p.z], view.distance(Vector3::new(p.x, p.y, p.z))))

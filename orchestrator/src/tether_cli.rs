@@ -4,9 +4,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_mapping::map::BuildOptions;
-use react_mapping::sdf::SdfGrid;
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::map::BuildOptions;
+use react_sdf::sdf::SdfGrid;
+use react_tether_model::taut::{TautTether, TetherParams};
 
 use crate::stats::Percentiles;
 
@@ -70,7 +70,7 @@ impl MapArgs {
             scale: self.scale,
             ..BuildOptions::default()
         };
-        Ok(react_mapping::map::obtain(&self.map, &options, None)
+        Ok(react_sdf::map::obtain(&self.map, &options, None)
             .map_err(|e| format!("--map '{}': {e}", self.map))?
             .grid)
     }
@@ -103,7 +103,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     shared_types::service::require_positive("--clearance", clearance)?;
     let grid = map.load()?;
     let field = grid.view();
-    let positions = react_tether::points::read_csv(&path)?;
+    let positions = react_tether_model::points::read_csv(&path)?;
     let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });
     let mut times_us = Vec::with_capacity(positions.len());
     let mut rows = String::from("update,length,contacts,slips,slipping,bend_offset,us\n");
@@ -134,7 +134,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     tether.fill(&mut message);
     let nodes = &message.nodes[..message.node_count as usize];
     if let Some(out) = &out {
-        react_tether::points::write_csv(out, nodes.iter().map(|n| n.map(f64::from)))?;
+        react_tether_model::points::write_csv(out, nodes.iter().map(|n| n.map(f64::from)))?;
     }
     let total_ms = times_us.iter().sum::<f64>() / 1e3;
     let update = Percentiles::of(&mut times_us);

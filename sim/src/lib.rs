@@ -1,7 +1,6 @@
-//! The simulated world of the REACT graph: vehicle dynamics, camera coverage, and the world
-//! that steps them with a physical tether and contact (no IPC here).
+//! The simulated world of the REACT graph: the vehicle of `react-vehicle` stepped a tick at a
+//! time with a physical tether, contact with the scene, and the coverage of `react-camera`'s
+//! camera (no IPC here).
 
-pub mod camera;
-pub mod dynamics;
 pub mod snapshot;
 pub mod world;

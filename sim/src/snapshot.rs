@@ -6,9 +6,9 @@
 use nalgebra::{Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-use crate::camera::CoverageTally;
-use crate::dynamics::VehicleState;
 use crate::world::{StepReport, World};
+use react_camera::CoverageTally;
+use react_vehicle::VehicleState;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WorldSnapshot {
@@ -61,7 +61,7 @@ impl WorldSnapshot {
                 if vertices.first() != Some(&tether.model.anchor()) {
                     return Err("the saved tether starts elsewhere than --anchor".into());
                 }
-                tether.model = react_tether::taut::TautTether::from_vertices(
+                tether.model = react_tether_model::taut::TautTether::from_vertices(
                     vertices.clone(),
                     tether.model.params(),
                 )
@@ -121,9 +121,9 @@ fn unpack_bits(hex: &str, len: usize) -> Result<Vec<bool>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::Params;
     use crate::world::PhysicalTether;
-    use react_tether::taut::TetherParams;
+    use react_tether_model::taut::TetherParams;
+    use react_vehicle::Params;
     use shared_types::rng::SplitMix64;
 
     #[test]

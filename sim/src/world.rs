@@ -3,13 +3,13 @@
 //! seen. The `react-sim` process only wires topics to this.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::SdfGrid;
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::sdf::SdfGrid;
+use react_tether_model::taut::{TautTether, TetherParams};
 
 use shared_types::rng::SplitMix64;
 
-use crate::camera::{CoverageModel, CoverageTally, Pose};
-use crate::dynamics::{self, Params, VehicleState};
+use react_camera::{CoverageModel, CoverageTally, Pose};
+use react_vehicle::{self as dynamics, Params, VehicleState};
 
 /// The physical tether: the taut-tether model fed with the true trajectory, and a cable of
 /// `length` that pulls back along its last segment, stiffly, once the taut path is longer.

@@ -2,8 +2,8 @@
 //! and seeded disturbances are reproducible.
 
 use nalgebra::Vector3;
-use react_sim::dynamics::{Params, VehicleState};
 use react_sim::world::{Disturbance, World};
+use react_vehicle::{Params, VehicleState};
 
 #[test]
 fn a_vehicle_left_alone_in_a_current_drifts_with_the_water() {

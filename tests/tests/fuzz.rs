@@ -6,7 +6,7 @@
 //! finite coordinates, and a mesh's triangles only name vertices it has.
 
 use react_e2e::fuzz::{fuzz, one_line};
-use react_mapping::load::{self, Format, Input};
+use react_sdf::load::{self, Format, Input};
 
 fn scene_accepted(input: Result<Input, load::ParseError>) -> Result<bool, String> {
     let input = match input {

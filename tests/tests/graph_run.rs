@@ -180,7 +180,7 @@ fn the_pipe_graph_runs_to_mission_done_records_every_stream_and_leaves_nothing_b
 /// was paid out over, and the PD stand-in controller brings the vehicle to about 0.16 m of the
 /// pipe on tight corners: the tether can be no clearer than the vehicle's own path.
 fn assert_clear_of_pipe(tether: &TetherPath) {
-    let pipe = react_mapping::scene::Pipe::BASIN;
+    let pipe = react_sdf::scene::Pipe::BASIN;
     for n in &tether.nodes[..tether.node_count as usize] {
         let d = pipe.distance([n[0] as f64, n[1] as f64, n[2] as f64]);
         assert!(

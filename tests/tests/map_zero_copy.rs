@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use nalgebra::Vector3;
 use react_e2e::*;
-use react_mapping::sdf::SdfRef;
+use react_sdf::sdf::SdfRef;
 use shared_types::bus::MapView;
 use shared_types::topics::MAP_POINTS;
 use shared_types::{Bus, Namespace, ObstaclePoints};

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_replanner::shortest::{path_length, shortest_path};
+use react_paths::shortest::{path_length, shortest_path};
 
 use super::Percentiles;
 

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use nalgebra::Vector3;
 use react_replanner::recovery::search_towards;
-use react_tether::taut::TautTether;
+use react_tether_model::taut::TautTether;
 use shared_types::{PlannerReference, TetherPath, WaypointList};
 
 use crate::mcap_read::{Loaded, RecordedMessage};

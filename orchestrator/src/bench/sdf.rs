@@ -148,12 +148,8 @@ struct QueryTimes {
 /// Per-query time over batches of random points in the pipe scene's 5 cm grid: each batch
 /// is timed as a whole, so the clock's own cost does not count.
 fn query_times() -> Result<QueryTimes, String> {
-    let grid = react_mapping::map::obtain(
-        "scene:pipe",
-        &react_mapping::map::BuildOptions::default(),
-        None,
-    )?
-    .grid;
+    let grid =
+        react_sdf::map::obtain("scene:pipe", &react_sdf::map::BuildOptions::default(), None)?.grid;
     let view = grid.view();
     let bounds = view.bounds();
     let mut rng = SplitMix64::new(1);

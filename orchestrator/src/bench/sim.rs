@@ -5,12 +5,12 @@
 use std::time::Instant;
 
 use nalgebra::Vector3;
+use react_camera::{Camera, CoverageModel, CoverageTally};
 use react_control::mpc::{Mpc, MpcConfig, approach};
-use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain};
-use react_sim::camera::{Camera, CoverageModel, CoverageTally};
-use react_sim::dynamics::{Params, VehicleState};
+use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain};
 use react_sim::world::{PhysicalTether, World};
-use react_tether::taut::TetherParams;
+use react_tether_model::taut::TetherParams;
+use react_vehicle::{Params, VehicleState};
 
 use super::Percentiles;
 

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_tether::taut::{TautTether, TetherParams};
+use react_tether_model::taut::{TautTether, TetherParams};
 
 use super::Percentiles;
 
@@ -212,7 +212,7 @@ pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
             delta: 0.05,
         };
         let mut tether = TautTether::new(anchor, params);
-        let mut continuity = react_tether::continuity::Continuity::default();
+        let mut continuity = react_tether_model::continuity::Continuity::default();
         let mut lengths = Vec::with_capacity(track.len());
         let (mut max_bend_offset, mut slips_out, mut elapsed) = (0.0f64, 0, 0.0);
         let mut rows = String::from("update,length,slips,slipping,bend_offset\n");

@@ -53,10 +53,10 @@ pub struct TetherContinuity {
 }
 
 impl TetherContinuity {
-    /// The jumps ([`react_tether::continuity::Continuity`]), slips and bend offsets of a
+    /// The jumps ([`react_tether_model::continuity::Continuity`]), slips and bend offsets of a
     /// run's `tether/path`, the vehicle end being the polyline's last node.
     pub fn of(paths: impl IntoIterator<Item = TetherPath>) -> Self {
-        let mut continuity = react_tether::continuity::Continuity::default();
+        let mut continuity = react_tether_model::continuity::Continuity::default();
         let mut max_bend_offset: f64 = 0.0;
         for path in paths {
             let count = (path.node_count as usize).min(path.nodes.len());

@@ -12,9 +12,9 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use clap::Parser;
+use react_camera::{Camera, CoverageModel, CoverageTally};
 use react_coverage::sources::{PlanArgs, plan};
-use react_mapping::map::{BuildOptions, MapSource, PLANNING_MARGIN, coverage_surface};
-use react_sim::camera::{Camera, CoverageModel, CoverageTally};
+use react_sdf::map::{BuildOptions, MapSource, PLANNING_MARGIN, coverage_surface};
 use shared_types::Waypoint;
 
 use builtin::{Experiment, Planner};

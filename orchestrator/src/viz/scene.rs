@@ -91,7 +91,7 @@ pub fn surface(bytes: &[u8]) -> Option<SceneUpdate> {
     } else {
         0.5 * grid.voxel_size as f32
     };
-    let mesh = react_mapping::surface::extract(&grid, level);
+    let mesh = react_sdf::surface::extract(&grid, level);
     let mut scene = entity("scene", 0);
     scene.triangles.push(TriangleListPrimitive {
         pose: None,

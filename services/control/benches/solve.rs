@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use react_control::mpc::{Mpc, MpcConfig, Reference};
-use react_sim::dynamics::{Params, VehicleState};
+use react_vehicle::{Params, VehicleState};
 
 fn main() {
     divan::main();

@@ -14,7 +14,7 @@ use clarabel::solver::{
     ZeroConeT,
 };
 use nalgebra::{Vector3, Vector4};
-use react_sim::dynamics::{Params, VehicleState, step_unwrapped, wrap_angle};
+use react_vehicle::{Params, VehicleState, step_unwrapped, wrap_angle};
 
 const NX: usize = 8;
 const NU: usize = 4;

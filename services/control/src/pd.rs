@@ -3,7 +3,7 @@
 //! compare the MPC with.
 
 use nalgebra::Vector3;
-use react_sim::dynamics::{Params, VehicleState, wrap_angle};
+use react_vehicle::{Params, VehicleState, wrap_angle};
 
 /// Gains of the PD controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,7 +54,7 @@ pub fn command(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use react_sim::dynamics::step;
+    use react_vehicle::step;
 
     #[test]
     fn reaches_a_step_target_and_holds_it_within_limits() {

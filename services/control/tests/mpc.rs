@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 use react_control::mpc::{Mpc, MpcConfig, Reference, Status, approach};
-use react_sim::dynamics::{Params, VehicleState, step, wrap_angle};
+use react_vehicle::{Params, VehicleState, step, wrap_angle};
 
 const DT: f64 = 0.05;
 const P: Params = Params::BLUEROV2;

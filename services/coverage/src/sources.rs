@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
+use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
 use shared_types::Waypoint;
 use shared_types::service::parse_vec3;
 
@@ -108,7 +108,7 @@ pub fn plan(args: &PlanArgs) -> Result<SourcePlan, String> {
             shared_types::service::require_positive("--resolution", args.resolution)?;
             let options = BuildOptions {
                 voxel: args.voxel,
-                margin: react_mapping::map::PLANNING_MARGIN,
+                margin: react_sdf::map::PLANNING_MARGIN,
                 scale: args.scale,
                 offset: args.offset,
             };

@@ -11,11 +11,11 @@
 //!    of the plan is clear.
 
 use nalgebra::Vector3;
-use react_mapping::mesh::TriangleMesh;
-use react_mapping::sdf::{SdfRef, line_of_sight};
-use react_replanner::paths_to::PathsTo;
-use react_replanner::shortest::shortest_path;
-use react_sim::camera::{Camera, CoverageModel, CoverageTally, Pose};
+use react_camera::{Camera, CoverageModel, CoverageTally, Pose};
+use react_paths::paths_to::PathsTo;
+use react_paths::shortest::shortest_path;
+use react_sdf::mesh::TriangleMesh;
+use react_sdf::sdf::{SdfRef, line_of_sight};
 use shared_types::Waypoint;
 
 /// The planner's options (also the `viewpoints` source's command line).

@@ -2,11 +2,11 @@
 //! of the surface along the plan, and every waypoint and every leg keeps the clearance.
 
 use nalgebra::Vector3;
+use react_camera::{Camera, CoverageModel, CoverageTally};
 use react_coverage::sources::{PlanArgs, SourceKind, plan};
 use react_coverage::viewpoints::pose_of;
-use react_mapping::map::{BuildOptions, obtain};
-use react_mapping::scene::Scene;
-use react_sim::camera::{Camera, CoverageModel, CoverageTally};
+use react_sdf::map::{BuildOptions, obtain};
+use react_sdf::scene::Scene;
 
 fn args(scene: &str) -> PlanArgs {
     use clap::Parser;

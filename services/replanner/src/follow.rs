@@ -15,7 +15,7 @@
 //! the first corner, and a corner is passed only within the reach tolerance.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{SdfRef, line_of_sight};
+use react_sdf::sdf::{SdfRef, line_of_sight};
 
 /// How far along the path the carrot may be (m): about what the controller's horizon covers
 /// at cruise speed (0.5 m/s × 2 s), so that it does not brake before it.

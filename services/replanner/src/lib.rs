@@ -1,13 +1,11 @@
-//! Planning for the REACT graph: shortest paths with clearance, the disentanglement search
-//! and the planner state machine. No IPC here; `react-replanner` publishes what they decide.
+//! Planning for the REACT graph: the planner state machine (Algorithm 2), the
+//! disentanglement search (Algorithm 3) and the refinement of its paths, on the shortest
+//! paths of `react-paths` and the tether model of `react-tether-model`. No IPC here;
+//! `react-replanner` publishes what they decide.
 
 pub mod follow;
-pub mod lattice;
-pub mod path_error;
-pub mod paths_to;
 pub mod planner;
 pub mod recovery;
 pub mod refine;
 pub mod settings;
-pub mod shortest;
 pub mod stuck;

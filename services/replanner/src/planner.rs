@@ -19,15 +19,15 @@
 //! previous tether model, `docs/results/`).
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{SdfRef, push_out};
-use react_tether::taut::TautTether;
+use react_sdf::sdf::{SdfRef, push_out};
+use react_tether_model::taut::TautTether;
 use serde::{Deserialize, Serialize};
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
 use crate::follow::{carrot, first_unpassed};
 use crate::recovery::{PUSH_STEPS, Recovery, SoftLimit, search_towards};
 use crate::refine::RefineParams;
-use crate::shortest::shortest_path;
+use react_paths::shortest::shortest_path;
 
 /// Which planner runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -16,8 +16,8 @@
 //! one only if the tether model still ends within L_max along it.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{DistanceField, SdfRef, line_of_sight, push_out};
-use react_tether::taut::TautTether;
+use react_sdf::sdf::{DistanceField, SdfRef, line_of_sight, push_out};
+use react_tether_model::taut::TautTether;
 
 /// Newton steps that move a tether bend out to a path's larger clearance.
 pub const PUSH_STEPS: usize = 8;
@@ -28,10 +28,10 @@ const OFFSET_SPACING: f64 = 0.25;
 /// bend every 0.2–0.3 m, and neighbouring bends of one arc make the same pivot.
 const PIVOT_SPACING: f64 = 0.5;
 
-use crate::lattice::Lattice;
-use crate::paths_to::PathsTo;
 use crate::refine::{RefineParams, refine};
-use crate::shortest::{PathError, rough_between};
+use react_paths::lattice::Lattice;
+use react_paths::paths_to::PathsTo;
+use react_paths::shortest::{PathError, rough_between};
 
 /// Where to go when no pivot keeps the tether within L_max.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -271,7 +271,7 @@ pub fn search_refined(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use react_mapping::sdf::{Bounds, SdfGrid};
+    use react_sdf::sdf::{Bounds, SdfGrid};
 
     /// A wall 0.5 m thick, from below the map up to z = 2 m, across the whole map in y: the
     /// only way from one side to the other is over its top.

@@ -10,7 +10,7 @@
 //! perturbation, and if none passes the raw path (collision-free by construction) is kept.
 
 use nalgebra::{Matrix4, Vector3, Vector4};
-use react_mapping::sdf::{DistanceField, SdfRef, line_of_sight, push_out};
+use react_sdf::sdf::{DistanceField, SdfRef, line_of_sight, push_out};
 use shared_types::rng::SplitMix64;
 
 /// How a path is refined.

@@ -1,7 +1,7 @@
 //! The replanner's command line as a library type, so that tools which replay a recorded run
 //! (`react bench recovery --from`) configure the planner exactly as the recorded graph did.
 
-use react_tether::taut::TetherParams;
+use react_tether_model::taut::TetherParams;
 use shared_types::service::require_positive;
 
 use crate::planner::{BaselineHome, PlannerConfig, PlannerKind};

@@ -2,11 +2,11 @@
 //! in the loop: what a mission does, without processes.
 
 use nalgebra::Vector3;
-use react_mapping::scene::Pipe;
-use react_mapping::sdf::SdfGrid;
 use react_replanner::planner::{BaselineHome, Mode, Planner, PlannerConfig, PlannerKind};
 use react_replanner::recovery::SoftLimit;
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::scene::Pipe;
+use react_sdf::sdf::SdfGrid;
+use react_tether_model::taut::{TautTether, TetherParams};
 use shared_types::{PlannerReference, Waypoint};
 
 const HOME: [f64; 3] = [0.0, -2.5, 1.5];

@@ -1,10 +1,10 @@
 //! The disentanglement search on the basin pipe.
 
 use nalgebra::Vector3;
-use react_mapping::scene::Pipe;
-use react_mapping::sdf::SdfGrid;
 use react_replanner::recovery::{SoftLimit, search};
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::scene::Pipe;
+use react_sdf::sdf::SdfGrid;
+use react_tether_model::taut::{TautTether, TetherParams};
 
 const CLEARANCE: f64 = 0.2;
 
@@ -108,7 +108,7 @@ fn a_wrapped_tether_is_unwound_by_retracing_to_a_pivot() {
     let nearer =
         TautTether::from_vertices(vertices[..=pivot + 1].to_vec(), tether.params()).unwrap();
     let direct =
-        react_replanner::shortest::shortest_path(&field, vertices[pivot + 1], waypoint, CLEARANCE);
+        react_paths::shortest::shortest_path(&field, vertices[pivot + 1], waypoint, CLEARANCE);
     if let Ok(path) = direct {
         assert!(
             nearer.simulate(&field, &path[1..]).length() > l_max,

@@ -18,12 +18,12 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use nalgebra::Vector3;
-use react_mapping::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
-use react_sim::camera::{Camera, CoverageModel, CoverageTally};
-use react_sim::dynamics::{Params, VehicleState};
+use react_camera::{Camera, CoverageModel, CoverageTally};
+use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
 use react_sim::snapshot::WorldSnapshot;
 use react_sim::world::{Disturbance, PhysicalTether, World};
-use react_tether::taut::TetherParams;
+use react_tether_model::taut::TetherParams;
+use react_vehicle::{Params, VehicleState};
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Checkpoint;
 use shared_types::service::{Rejections, parse_vec3, run_main};
@@ -216,7 +216,7 @@ fn world(args: &Args) -> Result<World, String> {
     let spec = MapSource::spec_of_scene(scene);
     let options = BuildOptions {
         voxel: args.voxel,
-        margin: react_mapping::map::PLANNING_MARGIN,
+        margin: react_sdf::map::PLANNING_MARGIN,
         scale: args.scale,
         offset: args.offset,
     };

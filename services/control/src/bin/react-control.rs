@@ -12,7 +12,7 @@ use clap::Parser;
 use nalgebra::{Vector3, Vector4};
 use react_control::mpc::{Mpc, MpcConfig, approach};
 use react_control::pd::{self, Gains};
-use react_sim::dynamics::{Params, VehicleState};
+use react_vehicle::{Params, VehicleState};
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Checkpoint;
 use shared_types::service::{LastAnswer, Rejections, run_main};

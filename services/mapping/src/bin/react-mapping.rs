@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use react_mapping::build::add_points;
-use react_mapping::map::{BuildOptions, MapSource, cache_path, obtain_from};
+use react_sdf::build::add_points;
+use react_sdf::map::{BuildOptions, MapSource, cache_path, obtain_from};
 use shared_types::service::run_main;
 use shared_types::topics::MAP_POINTS;
 use shared_types::{Bus, Flow, SdfHeader, Stamp, Valid};
@@ -59,7 +59,7 @@ fn main() -> ExitCode {
         let publisher = bus.map_publisher(grid.values.len())?;
         let updates = bus.subscriber(&MAP_POINTS)?;
         let mut seq = 1;
-        let publish = |grid: &react_mapping::sdf::SdfGrid, seq: u64, cause: u64| {
+        let publish = |grid: &react_sdf::sdf::SdfGrid, seq: u64, cause: u64| {
             let header = SdfHeader {
                 stamp: Stamp::new(seq, 0, cause),
                 ..grid.header()

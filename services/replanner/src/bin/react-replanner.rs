@@ -8,11 +8,11 @@ use std::time::Instant;
 
 use clap::Parser;
 use nalgebra::Vector3;
-use react_mapping::sdf::SdfRef;
 use react_replanner::planner::{Planner, PlannerState};
 use react_replanner::settings::PlannerArgs;
 use react_replanner::stuck::StuckWatch;
-use react_tether::taut::TautTether;
+use react_sdf::sdf::SdfRef;
+use react_tether_model::taut::TautTether;
 use shared_types::checkpoint::Checkpoint;
 use shared_types::service::{LastAnswer, Rejections, run_main};
 use shared_types::topics::{

@@ -10,8 +10,8 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use nalgebra::Vector3;
-use react_mapping::sdf::SdfRef;
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::sdf::SdfRef;
+use react_tether_model::taut::{TautTether, TetherParams};
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Checkpoint;
 use shared_types::service::{Rejections, parse_vec3, require_positive, run_main};
@@ -92,7 +92,7 @@ fn main() -> ExitCode {
         // Everything given on the command line is checked before the bus is touched.
         let mut tether = match &args.resume {
             Some(file) => {
-                let nodes = react_tether::points::read_csv(file)?;
+                let nodes = react_tether_model::points::read_csv(file)?;
                 if (nodes[0] - Vector3::from(args.anchor)).norm() > 1e-3 {
                     return Err(format!(
                         "{}: the tether starts at {:?}, not at the anchor {:?}",

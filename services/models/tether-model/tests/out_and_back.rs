@@ -4,8 +4,8 @@
 //! surface and every segment keeps the clearance, by the exact distance of the shape.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{Bounds, SdfGrid};
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::sdf::{Bounds, SdfGrid};
+use react_tether_model::taut::{TautTether, TetherParams};
 
 const PIPE_RADIUS: f64 = 0.35;
 /// The walls stand at x = ±WALL.

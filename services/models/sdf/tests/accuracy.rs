@@ -2,11 +2,11 @@
 //! points within 1 m of their surfaces.
 
 use nalgebra::Vector3;
-use react_mapping::build::{BuildParams, Source, build};
-use react_mapping::mesh::TriangleMesh;
-use react_mapping::scene::primitives::{cuboid, cylinder};
-use react_mapping::scene::{Cuboid, Pipe};
-use react_mapping::sdf::{DistanceField, line_of_sight};
+use react_sdf::build::{BuildParams, Source, build};
+use react_sdf::mesh::TriangleMesh;
+use react_sdf::scene::primitives::{cuboid, cylinder};
+use react_sdf::scene::{Cuboid, Pipe};
+use react_sdf::sdf::{DistanceField, line_of_sight};
 use shared_types::rng::SplitMix64;
 
 const VOXEL: f64 = 0.05;
@@ -41,7 +41,7 @@ fn shapes() -> Vec<Shape> {
 
 /// Worst error and the number of wrong signs beyond one voxel of the surface, over random
 /// points within 1 m of it.
-fn compare(shape: &Shape, grid: &react_mapping::sdf::SdfGrid) -> (f64, usize) {
+fn compare(shape: &Shape, grid: &react_sdf::sdf::SdfGrid) -> (f64, usize) {
     let view = grid.view();
     let bounds = shape.mesh.bounds().unwrap().expanded(1.0);
     let mut rng = SplitMix64::new(3);

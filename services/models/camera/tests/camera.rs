@@ -2,9 +2,9 @@
 //! wall, range, facing, and the shadow of an occluder.
 
 use nalgebra::Vector3;
-use react_mapping::mesh::TriangleMesh;
-use react_mapping::scene::primitives::cuboid;
-use react_sim::camera::{Camera, CoverageModel, CoverageTally, Pose};
+use react_camera::{Camera, CoverageModel, CoverageTally, Pose};
+use react_sdf::mesh::TriangleMesh;
+use react_sdf::scene::primitives::cuboid;
 
 /// A 4 x 4 m wall in the plane x = 1 (normal -x, facing a camera at the origin), in
 /// triangles of 2 cm.

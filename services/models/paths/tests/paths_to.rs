@@ -2,10 +2,10 @@
 //! however many starts retargeted it, and its paths keep the clearance.
 
 use nalgebra::Vector3;
-use react_mapping::scene::Pipe;
-use react_mapping::sdf::SdfGrid;
-use react_replanner::paths_to::PathsTo;
-use react_replanner::shortest::{PathError, path_length, shortest_path};
+use react_paths::paths_to::PathsTo;
+use react_paths::shortest::{PathError, path_length, shortest_path};
+use react_sdf::scene::Pipe;
+use react_sdf::sdf::SdfGrid;
 use shared_types::rng::SplitMix64;
 
 const CLEARANCE: f64 = 0.3;

@@ -12,7 +12,7 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use nalgebra::Vector3;
-use react_mapping::sdf::SdfRef;
+use react_sdf::sdf::SdfRef;
 
 use crate::lattice::{Lattice, Node};
 use crate::shortest::{PathError, pull_strings, pull_taut};

@@ -78,7 +78,7 @@
 //! if the SDF shows it as free.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{DistanceField, line_of_sight};
+use react_sdf::sdf::{DistanceField, line_of_sight};
 use shared_types::{MAX_TETHER_CONTACTS, MAX_TETHER_NODES, TetherPath};
 
 /// Vertices next to the vehicle one update may move or support (removals are not counted).

@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use parry3d::math::Vector;
 use parry3d::query::{Ray, RayCast};
 use parry3d::shape::TriMesh;
-use react_mapping::mesh::TriangleMesh;
+use react_sdf::mesh::TriangleMesh;
 
 /// A pinhole camera looking along the body +x axis.
 #[derive(Debug, Clone, Copy, PartialEq, clap::Args)]

@@ -1,9 +1,9 @@
 //! Shortest paths with clearance against the analytic optima around the basin pipe.
 
 use nalgebra::Vector3;
-use react_mapping::scene::Pipe;
-use react_mapping::sdf::SdfGrid;
-use react_replanner::shortest::{PathError, path_length, shortest_path};
+use react_paths::shortest::{PathError, path_length, shortest_path};
+use react_sdf::scene::Pipe;
+use react_sdf::sdf::SdfGrid;
 
 fn pipe_grid() -> SdfGrid {
     let pipe = Pipe::BASIN;

@@ -5,7 +5,7 @@
 use std::cell::RefCell;
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{DistanceField, SdfRef, line_of_sight};
+use react_sdf::sdf::{DistanceField, SdfRef, line_of_sight};
 
 use crate::path_error::PathError;
 

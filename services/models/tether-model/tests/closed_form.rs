@@ -10,9 +10,9 @@
 use std::f64::consts::TAU;
 
 use nalgebra::Vector3;
-use react_mapping::scene::Pipe;
-use react_mapping::sdf::{Bounds, SdfGrid};
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::scene::Pipe;
+use react_sdf::sdf::{Bounds, SdfGrid};
+use react_tether_model::taut::{TautTether, TetherParams};
 
 const VOXELS: [f64; 3] = [0.025, 0.05, 0.1];
 /// Clearances beside one voxel (which the sweep adds per map).

@@ -6,10 +6,10 @@
 
 use nalgebra::Vector3;
 use react_control::mpc::{Mpc, MpcConfig, Reference};
-use react_mapping::map::{BuildOptions, obtain};
-use react_sim::dynamics::{Params, VehicleState};
+use react_sdf::map::{BuildOptions, obtain};
 use react_sim::world::{PhysicalTether, World};
-use react_tether::taut::TetherParams;
+use react_tether_model::taut::TetherParams;
+use react_vehicle::{Params, VehicleState};
 
 const L_PHYS: f64 = 4.0;
 
@@ -22,7 +22,7 @@ fn helix(theta: f64) -> Vector3<f64> {
 /// The angle of `p` about the pipe's axis, on the branch nearest `near`.
 fn angle_near(p: &Vector3<f64>, near: f64) -> f64 {
     let a = (p.z - 1.5).atan2(p.y);
-    near + react_sim::dynamics::wrap_angle(a - near)
+    near + react_vehicle::wrap_angle(a - near)
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Signed distance fields of the scene: loading scene files, building grids from meshes and
-//! point clouds (no IPC), caching them, and querying a grid in place.
+//! point clouds, caching them, and querying a grid in place. No IPC here.
 //!
 //! `react-mapping` publishes a built grid on `map/sdf`; consumers wrap the received slice in
 //! an [`sdf::SdfRef`] and query it where it lies in shared memory.

@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
-use react_mapping::load::{Format, Input, load, parse};
-use react_mapping::mesh::{Transform, TriangleMesh, closed_and_outward};
-use react_mapping::scene::primitives::cuboid;
+use react_sdf::load::{Format, Input, load, parse};
+use react_sdf::mesh::{Transform, TriangleMesh, closed_and_outward};
+use react_sdf::scene::primitives::cuboid;
 
 /// A scan-like cloud: rows of a regular grid, whose planes repeat enough for LZF to shrink
 /// them (it refuses input it cannot).

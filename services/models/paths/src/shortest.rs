@@ -12,8 +12,8 @@
 //! taut) and pulls only the chosen one taut.
 
 use nalgebra::Vector3;
-use react_mapping::sdf::{DistanceField, SdfRef};
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::sdf::{DistanceField, SdfRef};
+use react_tether_model::taut::{TautTether, TetherParams};
 
 use crate::lattice::Lattice;
 pub use crate::path_error::PathError;
@@ -36,7 +36,7 @@ pub fn shortest_path(
 
 /// The any-angle path from `start` to `goal` on `lattice`: A*, string-pulled. Its segments
 /// keep the lattice's clearance; its bends are not yet on the clearance surface.
-pub(crate) fn rough_between(
+pub fn rough_between(
     lattice: &Lattice,
     start: Vector3<f64>,
     goal: Vector3<f64>,

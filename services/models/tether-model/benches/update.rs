@@ -1,10 +1,10 @@
 //! Micro-benchmark of one taut-tether update, the vehicle swinging to and fro round the basin
 //! pipe with the tether wrapped once (5 cm map, clearance 0.2 m, δ = 5 cm): `cargo bench -p
-//! react-tether`. The user-facing figure, with its percentiles, is `react bench tether`.
+//! react-tether-model`. The user-facing figure, with its percentiles, is `react bench tether`.
 
 use nalgebra::Vector3;
-use react_mapping::map::{BuildOptions, obtain};
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::map::{BuildOptions, obtain};
+use react_tether_model::taut::{TautTether, TetherParams};
 
 fn main() {
     divan::main();

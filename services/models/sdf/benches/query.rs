@@ -1,10 +1,10 @@
 //! Micro-benchmark of the SDF queries every model makes, trilinear distance and gradient at
-//! seeded points round the basin pipe (5 cm map): `cargo bench -p react-mapping`. Map builds
+//! seeded points round the basin pipe (5 cm map): `cargo bench -p react-sdf`. Map builds
 //! are timed by `react bench sdf`.
 
 use nalgebra::Vector3;
-use react_mapping::map::{BuildOptions, obtain};
-use react_mapping::sdf::SdfRef;
+use react_sdf::map::{BuildOptions, obtain};
+use react_sdf::sdf::SdfRef;
 
 fn main() {
     divan::main();
@@ -24,7 +24,7 @@ fn points(count: usize) -> Vec<Vector3<f64>> {
         .collect()
 }
 
-fn pipe_map() -> react_mapping::map::Map {
+fn pipe_map() -> react_sdf::map::Map {
     let options = BuildOptions {
         voxel: 0.05,
         margin: 3.0,

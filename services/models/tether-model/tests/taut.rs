@@ -1,9 +1,9 @@
 //! The taut-tether model against closed forms, and its invariants over random trajectories.
 
 use nalgebra::Vector3;
-use react_mapping::scene::Pipe;
-use react_mapping::sdf::{Analytic, DistanceField, SdfGrid};
-use react_tether::taut::{TautTether, TetherParams};
+use react_sdf::scene::Pipe;
+use react_sdf::sdf::{Analytic, DistanceField, SdfGrid};
+use react_tether_model::taut::{TautTether, TetherParams};
 
 const PARAMS: TetherParams = TetherParams {
     clearance: 0.1,
