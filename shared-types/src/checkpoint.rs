@@ -85,6 +85,76 @@ impl Checkpoint {
     }
 }
 
+/// A node's state that outlives its process: what it saves before an answer goes out, and
+/// how it goes on from that after a restart. Every stateful service implements it and keeps
+/// it through one [`Persistence`], so saving, resuming and naming the file in an error are
+/// written once.
+pub trait Durable {
+    /// What the checkpoint holds.
+    type Saved: Serialize + DeserializeOwned;
+
+    /// The state to save now.
+    fn saved(&self) -> Self::Saved;
+
+    /// Goes on from `saved`. An error says what is wrong with it; the caller names the file.
+    fn restore(&mut self, saved: Self::Saved) -> Result<(), String>;
+}
+
+/// Where a node keeps its [`Durable`] state: the run's checkpoint when the orchestrator
+/// supervises it, nowhere when it was started by hand (its next start is a new mission).
+#[derive(Debug, Clone, Default)]
+pub struct Persistence {
+    checkpoint: Option<Checkpoint>,
+}
+
+impl Persistence {
+    /// The checkpoint of node `node_id` in `namespace`, if the process is supervised.
+    pub fn if_supervised(namespace: &Namespace, node_id: &str) -> Persistence {
+        Persistence {
+            checkpoint: Checkpoint::if_supervised(namespace, node_id),
+        }
+    }
+
+    /// State kept in `checkpoint`, supervised or not (tests, tools).
+    pub fn at(checkpoint: Checkpoint) -> Persistence {
+        Persistence {
+            checkpoint: Some(checkpoint),
+        }
+    }
+
+    pub fn checkpoint(&self) -> Option<&Checkpoint> {
+        self.checkpoint.as_ref()
+    }
+
+    /// Restores `node` from the saved state if a node of this run saved one, and says
+    /// whether it did. A state that does not load or does not restore is an error naming
+    /// the file.
+    pub fn resume<N: Durable>(&self, node: &mut N) -> Result<bool, String> {
+        let Some(checkpoint) = &self.checkpoint else {
+            return Ok(false);
+        };
+        let Some(saved) = checkpoint.load::<N::Saved>()? else {
+            return Ok(false);
+        };
+        node.restore(saved)
+            .map_err(|e| format!("{}: {e}", checkpoint.path().display()))?;
+        Ok(true)
+    }
+
+    /// Saves `node`'s state, replacing the last; nothing when unsupervised.
+    pub fn save<N: Durable>(&self, node: &N) -> Result<(), String> {
+        match &self.checkpoint {
+            Some(checkpoint) => checkpoint.save(&node.saved()),
+            None => Ok(()),
+        }
+    }
+
+    /// The append-only point log `name` beside the checkpoint, when there is one.
+    pub fn point_log(&self, name: &str) -> Option<PointLog> {
+        self.checkpoint.as_ref().map(|c| c.point_log(name))
+    }
+}
+
 /// Points a node's state gains one by one and never loses (the baseline's track), kept apart
 /// from its checkpoint: appending costs what the new points cost, where saving them with the
 /// checkpoint would rewrite every point so far each time, O(n²) over a mission. One `x,y,z`
@@ -175,6 +245,44 @@ mod tests {
             err.starts_with(&format!("{}: ", checkpoint.path().display())),
             "{err}"
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A counter that refuses odd values, as a node refuses a state it cannot go on from.
+    struct Counter(u32);
+
+    impl Durable for Counter {
+        type Saved = u32;
+        fn saved(&self) -> u32 {
+            self.0
+        }
+        fn restore(&mut self, saved: u32) -> Result<(), String> {
+            if saved % 2 == 1 {
+                return Err(format!("{saved} is odd"));
+            }
+            self.0 = saved;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_durable_node_resumes_what_it_saved_and_a_bad_state_is_refused_by_file() {
+        let dir = std::env::temp_dir().join(format!("react-persistence-{}", std::process::id()));
+        let checkpoint = Checkpoint::at(dir.join("node.json"));
+        let kept = Persistence::at(checkpoint.clone());
+        let mut node = Counter(0);
+        assert!(!kept.resume(&mut node).unwrap(), "nothing saved yet");
+        kept.save(&Counter(4)).unwrap();
+        assert!(kept.resume(&mut node).unwrap());
+        assert_eq!(node.0, 4);
+        kept.save(&Counter(5)).unwrap();
+        let err = kept.resume(&mut node).unwrap_err();
+        assert_eq!(err, format!("{}: 5 is odd", checkpoint.path().display()));
+        assert_eq!(node.0, 4, "a refused state leaves the node as it was");
+        let unsupervised = Persistence::default();
+        unsupervised.save(&Counter(6)).unwrap();
+        assert!(!unsupervised.resume(&mut node).unwrap());
+        assert!(unsupervised.point_log("track").is_none());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -125,6 +125,11 @@ impl<T: Copy> LastAnswer<T> {
         self.message.filter(|_| self.cause == cause)
     }
 
+    /// The last answer sent, and the state it answered.
+    pub fn last(&self) -> Option<(u64, T)> {
+        self.message.map(|message| (self.cause, message))
+    }
+
     pub fn record(&mut self, cause: u64, message: T) {
         self.cause = cause;
         self.message = Some(message);

@@ -1,8 +1,9 @@
 //! What a message must be before a service acts on it. Messages come from any process in
 //! the namespace, a Python or C++ peer included, and iceoryx2 checks only their type name,
 //! size and alignment: a NaN, or a count beyond the capacity, reaches the subscriber. Each
-//! service asks [`Valid::problem`] of what it receives and rejects (and counts, with
-//! [`crate::service::Rejections`]) what has one, keeping its last good input.
+//! service receives through [`crate::bus::Subscriber::receive_valid`], which asks
+//! [`Valid::problem`] of each message and rejects (and counts) what has one, so the service
+//! keeps its last good input.
 
 use crate::messages::*;
 

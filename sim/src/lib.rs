@@ -2,5 +2,6 @@
 //! time with a physical tether, contact with the scene, and the coverage of `react-camera`'s
 //! camera (no IPC here).
 
+pub mod node;
 pub mod snapshot;
 pub mod world;

@@ -4,6 +4,7 @@
 //! `react-replanner` publishes what they decide.
 
 pub mod follow;
+pub mod node;
 pub mod planner;
 pub mod recovery;
 pub mod refine;

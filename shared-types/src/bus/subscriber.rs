@@ -3,7 +3,9 @@ use iceoryx2::prelude::*;
 use super::publisher::open_pubsub;
 use super::{BusError, Message, connect_event_name, data_event_name, open_event};
 use crate::namespace::Namespace;
+use crate::service::Rejections;
 use crate::topics::Topic;
+use crate::validate::Valid;
 
 type Port<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
 
@@ -16,6 +18,7 @@ pub struct Subscriber<T: Message> {
     /// Wakes the event loop when a publisher sent; `None` on polled topics.
     listener: Option<iceoryx2::port::listener::Listener<ipc::Service>>,
     topic: &'static str,
+    rejected: std::cell::RefCell<Rejections>,
 }
 
 pub(super) fn create<T: Message>(
@@ -46,6 +49,7 @@ pub(super) fn create<T: Message>(
         port,
         listener,
         topic: topic.name,
+        rejected: std::cell::RefCell::new(Rejections::on(topic.name)),
     })
 }
 
@@ -72,6 +76,27 @@ impl<T: Message> Subscriber<T> {
         self.port
             .receive()
             .map_err(|e| BusError::new("receive", self.topic, e))
+    }
+
+    /// The next queued message that is valid, oldest first. One that is not (a NaN from a
+    /// foreign peer, a count beyond the capacity) is logged with the running total of
+    /// rejections and skipped: the service goes on with its last good input.
+    pub fn receive_valid(&self) -> Result<Option<Sample<T>>, BusError>
+    where
+        T: Valid,
+    {
+        while let Some(sample) = self.receive()? {
+            match sample.problem() {
+                Some(why) => self.rejected.borrow_mut().reject(sample.stamp().seq, &why),
+                None => return Ok(Some(sample)),
+            }
+        }
+        Ok(None)
+    }
+
+    /// Messages refused by [`Subscriber::receive_valid`] so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected.borrow().count()
     }
 
     /// Drains the queue and returns a copy of the newest message, if any arrived.

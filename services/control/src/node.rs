@@ -1,0 +1,201 @@
+//! The controller as a node: the newest state and reference in, one wrench out for each
+//! state, the same wrench again for a state it already answered.
+//!
+//! Supervised, it saves the MPC's warm start and its last wrench before each wrench goes
+//! out; a restarted controller linearises where its predecessor would have, and answers a
+//! state its predecessor answered with the same wrench.
+
+use std::time::Instant;
+
+use nalgebra::{Vector3, Vector4};
+use react_vehicle::{Params, VehicleState};
+use serde::{Deserialize, Serialize};
+use shared_types::checkpoint::Durable;
+use shared_types::service::{LastAnswer, require_positive};
+use shared_types::{ClockMode, PlainBytes, PlannerReference, RovState, Stamp, Wrench};
+
+use crate::mpc::{Mpc, MpcConfig, Status, approach};
+use crate::pd::{self, Gains};
+
+#[derive(clap::Parser, Debug)]
+#[command(version, about = "Publishes body-frame forces on control/wrench")]
+pub struct Args {
+    /// The controller: the MPC, or the simpler PD controller.
+    #[arg(long, value_enum, default_value_t = Controller::Mpc)]
+    pub controller: Controller,
+    /// Cruise speed towards the planner's reference (m/s).
+    #[arg(long, default_value_t = 0.5)]
+    pub speed: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Controller {
+    Mpc,
+    Pd,
+}
+
+/// What the node has to say after its inputs changed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Answer {
+    /// Nothing: no state yet, or no reference for it.
+    Wait,
+    /// The wrench it already sent for this state: the sim sent the state again.
+    Again(Wrench),
+    /// A new wrench, for a state not answered yet. Save the node before it goes out.
+    New(Wrench),
+}
+
+pub struct ControlNode {
+    controller: Controller,
+    speed: f64,
+    clock: ClockMode,
+    params: Params,
+    gains: Gains,
+    mpc: Mpc,
+    state: Option<RovState>,
+    fresh_state: bool,
+    reference: Option<PlannerReference>,
+    last: LastAnswer<Wrench>,
+    seq: u64,
+}
+
+/// What the checkpoint holds.
+#[derive(Serialize, Deserialize)]
+pub struct Saved {
+    seq: u64,
+    /// The state answered last, and the wrench's bytes as they went out.
+    answered: u64,
+    wrench: Vec<u8>,
+    warm_start: Vec<[f64; 4]>,
+    failures: u64,
+}
+
+impl ControlNode {
+    pub fn new(args: &Args, clock: ClockMode) -> Result<ControlNode, String> {
+        require_positive("--speed", args.speed)?;
+        let params = Params::BLUEROV2;
+        Ok(ControlNode {
+            controller: args.controller,
+            speed: args.speed,
+            clock,
+            params,
+            gains: Gains::default(),
+            mpc: Mpc::new(params, MpcConfig::default())?,
+            state: None,
+            fresh_state: false,
+            reference: None,
+            last: LastAnswer::default(),
+            seq: 0,
+        })
+    }
+
+    pub fn on_state(&mut self, state: &RovState) {
+        self.state = Some(*state);
+        self.fresh_state = true;
+    }
+
+    pub fn on_reference(&mut self, reference: &PlannerReference) {
+        self.reference = Some(*reference);
+    }
+
+    /// The wrench for the newest state, once the reference that answers it has come.
+    pub fn answer(&mut self) -> Answer {
+        let fresh_state = std::mem::take(&mut self.fresh_state);
+        let Some(s) = self.state else {
+            return Answer::Wait;
+        };
+        if let Some(wrench) = self.last.to(s.stamp.seq) {
+            // Answered already; the same state again means the sim missed it.
+            return if fresh_state {
+                Answer::Again(wrench)
+            } else {
+                Answer::Wait
+            };
+        }
+        let Some(r) = self.reference else {
+            return Answer::Wait;
+        };
+        // In lockstep the command must answer this very state; in realtime the newest
+        // reference is good enough.
+        if r.stamp.cause_seq != s.stamp.seq && self.clock != ClockMode::Realtime {
+            return Answer::Wait;
+        }
+        let started = Instant::now();
+        let (force, status) = self.command(&s, &r);
+        self.seq += 1;
+        let wrench = Wrench {
+            stamp: Stamp::new(self.seq, s.stamp.mission_time_ns, s.stamp.seq),
+            force,
+            solve_time_ns: started.elapsed().as_nanos() as u64,
+            status,
+            ..Wrench::zeroed()
+        };
+        self.last.record(s.stamp.seq, wrench);
+        Answer::New(wrench)
+    }
+
+    /// The force towards reference `r` from state `s`, and the solver's status code.
+    fn command(&mut self, s: &RovState, r: &PlannerReference) -> ([f64; 4], u32) {
+        let vehicle = VehicleState {
+            eta: Vector4::new(s.position[0], s.position[1], s.position[2], s.yaw),
+            nu: Vector4::new(s.velocity[0], s.velocity[1], s.velocity[2], s.yaw_rate),
+        };
+        let target = Vector3::from(r.position);
+        match self.controller {
+            Controller::Pd => (
+                pd::command(&self.params, &self.gains, &vehicle, target, r.yaw),
+                0,
+            ),
+            Controller::Mpc => {
+                let reference = approach(
+                    vehicle.position(),
+                    target,
+                    r.yaw,
+                    self.speed,
+                    self.mpc.config(),
+                );
+                let command = self.mpc.solve(&vehicle, &reference);
+                if command.status != Status::Solved {
+                    tracing::warn!(
+                        seq = s.stamp.seq,
+                        failures = self.mpc.failures,
+                        "MPC failed: holding position"
+                    );
+                }
+                (command.force, command.status.code())
+            }
+        }
+    }
+}
+
+impl Durable for ControlNode {
+    type Saved = Saved;
+
+    fn saved(&self) -> Saved {
+        let (answered, wrench) = self.last.last().unwrap_or((0, Wrench::zeroed()));
+        Saved {
+            seq: self.seq,
+            answered,
+            wrench: wrench.as_bytes().to_vec(),
+            warm_start: self.mpc.warm_start().to_vec(),
+            failures: self.mpc.failures,
+        }
+    }
+
+    fn restore(&mut self, saved: Saved) -> Result<(), String> {
+        let wrench = Wrench::from_bytes(&saved.wrench).ok_or("not a wrench")?;
+        let finite = saved.warm_start.iter().flatten().all(|v| v.is_finite());
+        if !finite || saved.warm_start.len() > self.mpc.config().horizon {
+            return Err("the warm start is not finite or longer than the horizon".into());
+        }
+        self.mpc.set_warm_start(saved.warm_start);
+        self.mpc.failures = saved.failures;
+        self.last.record(saved.answered, wrench);
+        self.seq = saved.seq;
+        tracing::info!(
+            answered = saved.answered,
+            "resumed from the last controller's state"
+        );
+        Ok(())
+    }
+}
