@@ -11,7 +11,7 @@ use std::time::Duration;
 use react_e2e::*;
 use shared_types::{Coverage, GraphEvent, PlannerReference, WaypointList, decode_node_id};
 
-const PIPE: &str = include_str!("../../orchestrator/graphs/pipe.toml");
+const PIPE: &str = include_str!("../../orchestrator/supervisor/graphs/pipe.toml");
 const SERVICES: [&str; 6] = [
     "mapping",
     "coverage",

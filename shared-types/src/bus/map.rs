@@ -5,6 +5,7 @@ use iceoryx2::prelude::*;
 
 use super::subscriber::request_history;
 use super::{BusError, connect_event_name, data_event_name, open_event, service_name};
+use crate::layout::PlainBytes;
 use crate::messages::SdfHeader;
 use crate::namespace::Namespace;
 use crate::stamp::monotonic_ns;
@@ -187,4 +188,38 @@ impl MapView {
     pub fn values(&self) -> &[f32] {
         self.sample.payload()
     }
+}
+
+/// The bytes of a `map/sdf` message as it is recorded and replayed: the header's bytes,
+/// then every voxel as a little-endian f32. The one place the map's encoding is written.
+pub fn encode_map_message(header: &SdfHeader, values: &[f32]) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(size_of::<SdfHeader>() + values.len() * 4);
+    bytes.extend_from_slice(header.as_bytes());
+    for v in values {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    bytes
+}
+
+/// The header and voxels of a `map/sdf` message from [`encode_map_message`]'s bytes; an
+/// error, naming the topic, when they are shorter than the header or do not fill its dims.
+pub fn decode_map_message(bytes: &[u8]) -> Result<(SdfHeader, Vec<f32>), String> {
+    let header_len = size_of::<SdfHeader>();
+    let header = bytes
+        .get(..header_len)
+        .and_then(SdfHeader::from_bytes)
+        .ok_or("map/sdf: shorter than its header")?;
+    let values = &bytes[header_len..];
+    if values.len() != header.voxel_count() * 4 {
+        return Err(format!(
+            "map/sdf: {} voxel bytes for dims {:?}",
+            values.len(),
+            header.dims
+        ));
+    }
+    let values = values
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().expect("chunks of 4")))
+        .collect();
+    Ok((header, values))
 }

@@ -20,7 +20,7 @@ use iceoryx2::prelude::*;
 
 pub use error::BusError;
 pub use event_loop::{EventLoop, Exit, Flow, LoopError, Wake, WakeReason};
-pub use map::{MapPublisher, MapSubscriber, MapView};
+pub use map::{MapPublisher, MapSubscriber, MapView, decode_map_message, encode_map_message};
 pub use publisher::Publisher;
 pub use subscriber::Subscriber;
 

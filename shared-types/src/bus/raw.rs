@@ -5,8 +5,11 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::prelude::*;
 
 use super::event_loop::{ServesHistory, WakeSource};
-use super::{Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber};
-use crate::layout::{PlainBytes, Scalar, TypeLayout};
+use super::{
+    Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber, decode_map_message,
+    encode_map_message,
+};
+use crate::layout::{Scalar, TypeLayout};
 use crate::messages::*;
 use crate::topics::{self, Topic};
 
@@ -66,12 +69,10 @@ impl RawSubscriber for MapSubscriber {
     fn drain(&self, sink: &mut dyn FnMut(u128, &[u8])) -> Result<usize, BusError> {
         match self.receive()? {
             Some(map) => {
-                let mut bytes = Vec::with_capacity(size_of::<SdfHeader>() + map.values().len() * 4);
-                bytes.extend_from_slice(map.header().as_bytes());
-                for v in map.values() {
-                    bytes.extend_from_slice(&v.to_le_bytes());
-                }
-                sink(map.origin(), &bytes);
+                sink(
+                    map.origin(),
+                    &encode_map_message(map.header(), map.values()),
+                );
                 Ok(1)
             }
             None => Ok(0),
@@ -81,24 +82,9 @@ impl RawSubscriber for MapSubscriber {
 
 impl RawPublisher for MapPublisher {
     fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError> {
-        let header_len = size_of::<SdfHeader>();
-        let header = bytes
-            .get(..header_len)
-            .and_then(SdfHeader::from_bytes)
-            .ok_or_else(|| BusError::new("message size", topics::MAP_SDF.name, bytes.len()))?;
-        let values = &bytes[header_len..];
-        if values.len() != header.voxel_count() * 4 {
-            return Err(BusError::new(
-                "message size",
-                topics::MAP_SDF.name,
-                format!("{} voxel bytes for dims {:?}", values.len(), header.dims),
-            ));
-        }
-        self.send_exact(&header, |grid| {
-            for (v, b) in grid.iter_mut().zip(values.chunks_exact(4)) {
-                *v = f32::from_le_bytes(b.try_into().expect("chunks of 4"));
-            }
-        })
+        let (header, values) = decode_map_message(bytes)
+            .map_err(|e| BusError::new("message size", topics::MAP_SDF.name, e))?;
+        self.send_exact(&header, |grid| grid.copy_from_slice(&values))
     }
 }
 

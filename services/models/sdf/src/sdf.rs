@@ -67,6 +67,17 @@ impl SdfGrid {
         }
     }
 
+    /// The grid of a recorded `map/sdf` message (its header, then its voxels).
+    pub fn from_message_bytes(bytes: &[u8]) -> Result<SdfGrid, String> {
+        let (header, values) = shared_types::bus::decode_map_message(bytes)?;
+        Ok(SdfGrid {
+            origin: header.origin,
+            voxel_size: header.voxel_size,
+            dims: header.dims,
+            values,
+        })
+    }
+
     pub fn view(&self) -> SdfRef<'_> {
         SdfRef::over(self.origin, self.voxel_size, self.dims, &self.values)
     }

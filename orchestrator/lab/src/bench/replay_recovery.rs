@@ -1,0 +1,136 @@
+//! Recovery searches replayed from a recording: every recovery event's tether and waypoint,
+//! on the recorded map, with the planner configured from the recorded graph, searched again
+//! in this process. Repeating each search and taking its median removes the scheduling noise
+//! of a live run, so this is the figure to compare implementations with.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use react_replanner::recovery::search_towards;
+use react_replanner::settings::PlannerArgs;
+use react_tether_model::taut::TautTether;
+use shared_types::{PlannerReference, TetherPath, WaypointList};
+
+use react_recording::mcap_read::{Loaded, RecordedMessage};
+use react_recording::recorded::decode;
+
+/// One recovery event searched again.
+#[derive(Debug, Clone)]
+pub struct ReplayedSearch {
+    /// Median time of the repeated search (ms).
+    pub ms: f64,
+    pub pivots_tried: usize,
+    pub soft_limit: bool,
+}
+
+/// Replays every recovery event of `loaded`, each search `repeats` times.
+pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, String> {
+    let grid = react_recording::recorded::map(loaded)?;
+    let field = grid.view();
+    let args = planner_args(loaded)?;
+    let seed = loaded
+        .run
+        .get("seed")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let config = args.config(seed)?;
+    let refine = config
+        .refine
+        .ok_or("the recorded replanner ran with --no-refine")?;
+    let plan: WaypointList = loaded
+        .messages
+        .iter()
+        .find(|m| m.topic == "mission/waypoints")
+        .and_then(decode)
+        .ok_or("the recording has no mission/waypoints")?;
+    // Tethers by the rov/state they answer; decoded lazily, each one is 50 kB.
+    let tethers: HashMap<u64, &RecordedMessage> = loaded
+        .messages
+        .iter()
+        .filter(|m| m.topic == "tether/path")
+        .filter_map(|m| Some((react_recording::recorded::cause_seq(m)?, m)))
+        .collect();
+
+    let mut replayed = Vec::new();
+    let mut events = 0;
+    for reference in loaded
+        .messages
+        .iter()
+        .filter(|m| m.topic == "planner/reference")
+        .filter_map(decode::<PlannerReference>)
+    {
+        if reference.recovery_events <= events {
+            continue;
+        }
+        events = reference.recovery_events;
+        let message = tethers
+            .get(&reference.stamp.cause_seq)
+            .and_then(|m| decode::<TetherPath>(m));
+        let message = message.as_ref().ok_or_else(|| {
+            format!(
+                "recovery event {events}: no tether/path answers rov/state seq {}",
+                reference.stamp.cause_seq
+            )
+        })?;
+        let tether = TautTether::from_message(message, args.tether_params(grid.voxel_size))
+            .ok_or_else(|| format!("recovery event {events}: an empty tether"))?;
+        let waypoint = plan
+            .waypoints
+            .get(reference.waypoint_index as usize)
+            .ok_or_else(|| {
+                format!(
+                    "recovery event {events}: no waypoint {}",
+                    reference.waypoint_index
+                )
+            })?;
+        let target = Vector3::from(waypoint.position);
+        let clearance = config.clearance + config.tolerance;
+        let mut times = Vec::with_capacity(repeats);
+        let mut last = None;
+        for _ in 0..repeats.max(1) {
+            let started = Instant::now();
+            let found = search_towards(
+                &field,
+                &tether,
+                target,
+                config.l_max,
+                clearance,
+                config.soft_limit,
+                Some(&refine),
+            )
+            .map_err(|e| format!("recovery event {events}: {e}"))?;
+            times.push(started.elapsed().as_secs_f64() * 1e3);
+            last = Some(found);
+        }
+        let found = last.expect("at least one repeat");
+        times.sort_by(f64::total_cmp);
+        replayed.push(ReplayedSearch {
+            ms: times[times.len() / 2],
+            pivots_tried: found.evaluated,
+            soft_limit: found.soft_limit,
+        });
+    }
+    Ok(replayed)
+}
+
+#[derive(clap::Parser, Debug)]
+struct ReplannerCommandLine {
+    #[command(flatten)]
+    planner: PlannerArgs,
+}
+
+/// The recorded graph's `react-replanner` flags, parsed as the replanner parses them.
+fn planner_args(loaded: &Loaded) -> Result<PlannerArgs, String> {
+    let text = loaded
+        .run
+        .get("graph")
+        .ok_or("the recording does not carry its graph")?;
+    let args = react_supervisor::graph::node_args(text, "react-replanner")?
+        .ok_or("the recorded graph has no react-replanner node")?;
+    <ReplannerCommandLine as clap::Parser>::try_parse_from(
+        std::iter::once("react-replanner".to_string()).chain(args),
+    )
+    .map(|c| c.planner)
+    .map_err(|e| format!("the recorded replanner's flags: {}", e.to_string().trim()))
+}

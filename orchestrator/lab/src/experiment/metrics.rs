@@ -1,0 +1,216 @@
+//! A run's figures, read from its recording: the paper's table columns, and the series the
+//! plots draw.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+use shared_types::{Coverage, MissionStatus, PlannerReference, RovState, TetherPath};
+
+use crate::stats::Percentiles;
+use react_recording::mcap_read::Loaded;
+use react_recording::recorded::decode;
+
+/// The figures of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Metrics {
+    pub planner: String,
+    /// Mission time until the last waypoint (s); the whole run if it never got there.
+    pub inspection_s: f64,
+    /// From the last waypoint home, unwinding the tether (s); `None` if not got home.
+    pub recovery_s: Option<f64>,
+    pub total_s: f64,
+    /// Share of the scene's triangles the camera saw (%).
+    pub coverage_percent: f64,
+    /// Longest the tether model (`tether/path`, what the planner sees) got (m).
+    pub max_tether_m: f64,
+    /// Longest the sim's physical tether (`sim/tether_truth`) got, when it has one (m).
+    pub max_physical_tether_m: Option<f64>,
+    pub l_max_m: f64,
+    /// Wraps of the model's tether that left the free end or edge of an obstacle.
+    pub tether_slips: u32,
+    /// Ticks where the model's length changed by more than the vehicle moved (+2 cm) with
+    /// no slip: a taut tether cannot do that, so anything but 0 is a defect of the model.
+    pub tether_jumps: u32,
+    /// Largest distance of a bend of the model's tether from its clearance surface (m).
+    pub max_bend_offset_m: f64,
+    pub time_over_l_max_s: f64,
+    pub recovery_events: u32,
+    /// Each disentanglement search (ms); `None` without one.
+    pub replanning_ms: Option<Percentiles>,
+    /// Every tick of the planner (ms).
+    pub planner_tick_ms: Percentiles,
+    /// The planner gave up: no progress for its `--stuck-after`.
+    pub stuck: bool,
+    /// Home, mission done.
+    pub completed: bool,
+}
+
+/// How the model's tether changed from one `tether/path` to the next.
+#[derive(Debug, Default, PartialEq)]
+pub struct TetherContinuity {
+    pub slips: u32,
+    pub jumps: u32,
+    pub max_bend_offset: f64,
+}
+
+impl TetherContinuity {
+    /// The jumps ([`react_tether_model::continuity::Continuity`]), slips and bend offsets of a
+    /// run's `tether/path`, the vehicle end being the polyline's last node.
+    pub fn of(paths: impl IntoIterator<Item = TetherPath>) -> Self {
+        let mut continuity = react_tether_model::continuity::Continuity::default();
+        let mut max_bend_offset: f64 = 0.0;
+        for path in paths {
+            let count = (path.node_count as usize).min(path.nodes.len());
+            let Some(end) = count.checked_sub(1).map(|i| path.nodes[i].map(f64::from)) else {
+                continue;
+            };
+            continuity.record(
+                path.length,
+                Vector3::from(end),
+                path.slips,
+                path.slipping != 0,
+            );
+            max_bend_offset = max_bend_offset.max(path.bend_offset);
+        }
+        TetherContinuity {
+            slips: continuity.slips,
+            jumps: continuity.jumps,
+            max_bend_offset,
+        }
+    }
+}
+
+/// What the plots draw of a run.
+#[derive(Debug, Clone, Default)]
+pub struct Series {
+    /// (mission time s, coverage %).
+    pub coverage: Vec<(f64, f64)>,
+    /// (mission time s, tether length m).
+    pub tether: Vec<(f64, f64)>,
+    pub trajectory: Vec<Vector3<f64>>,
+    /// The tether when the inspection ended (or at the end, if it never did).
+    pub tether_at_inspection_end: Vec<Vector3<f64>>,
+}
+
+/// The figures and series of the run recorded in `loaded`, flown by `planner` with `l_max`.
+pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Series), String> {
+    let on = |topic: &'static str| loaded.messages.iter().filter(move |m| m.topic == topic);
+    let references: Vec<PlannerReference> = on("planner/reference").filter_map(decode).collect();
+    if references.is_empty() {
+        return Err("the recording has no planner/reference: the mission never started".into());
+    }
+    let seconds = |ns: u64| ns as f64 * 1e-9;
+    let time = |r: &PlannerReference| seconds(r.stamp.mission_time_ns);
+    let homing = |r: &&PlannerReference| {
+        r.mode == PlannerReference::MODE_RETURN_HOME || r.mode == PlannerReference::MODE_DONE
+    };
+    let last = time(references.last().expect("not empty"));
+    let inspection_end = references.iter().find(homing).map(time);
+    let done = references
+        .iter()
+        .find(|r| r.mode == PlannerReference::MODE_DONE)
+        .map(time);
+    let mut time_over = 0.0;
+    for w in references.windows(2) {
+        if w[0].tether_length > l_max {
+            time_over += time(&w[1]) - time(&w[0]);
+        }
+    }
+    let mut searches = Vec::new();
+    let mut ticks = Vec::with_capacity(references.len());
+    let mut events = 0;
+    for r in &references {
+        let ms = r.planning_time_ns as f64 * 1e-6;
+        ticks.push(ms);
+        if r.recovery_events > events {
+            events = r.recovery_events;
+            searches.push(ms);
+        }
+    }
+    let coverage: Vec<(f64, f64)> = on("sim/coverage")
+        .filter_map(decode::<Coverage>)
+        .map(|c| (seconds(c.stamp.mission_time_ns), c.fraction * 100.0))
+        .collect();
+    let status: Vec<MissionStatus> = on("mission/status").filter_map(decode).collect();
+    let stuck = status
+        .last()
+        .is_some_and(|s| s.phase == MissionStatus::PHASE_FAILED);
+    let continuity = TetherContinuity::of(on("tether/path").filter_map(decode::<TetherPath>));
+    let metrics = Metrics {
+        planner: planner.to_string(),
+        inspection_s: inspection_end.unwrap_or(last),
+        recovery_s: inspection_end.zip(done).map(|(start, end)| end - start),
+        total_s: done.unwrap_or(last),
+        coverage_percent: coverage.last().map_or(0.0, |c| c.1),
+        max_tether_m: references
+            .iter()
+            .map(|r| r.tether_length)
+            .fold(0.0, f64::max),
+        max_physical_tether_m: on("sim/tether_truth")
+            .filter_map(|m| {
+                let at = std::mem::offset_of!(TetherPath, length);
+                let bytes = m.data.get(at..at + 8)?;
+                Some(f64::from_le_bytes(bytes.try_into().ok()?))
+            })
+            .reduce(f64::max),
+        l_max_m: l_max,
+        tether_slips: continuity.slips,
+        tether_jumps: continuity.jumps,
+        max_bend_offset_m: continuity.max_bend_offset,
+        time_over_l_max_s: time_over,
+        recovery_events: events,
+        replanning_ms: (!searches.is_empty()).then(|| Percentiles::of(&mut searches)),
+        planner_tick_ms: Percentiles::of(&mut ticks),
+        stuck,
+        completed: done.is_some() && !stuck,
+    };
+
+    let inspection_end_ns = inspection_end.map(|t| (t * 1e9) as u64);
+    let tethers: Vec<TetherPath> = on("tether/path")
+        .filter(|m| inspection_end_ns.is_none_or(|end| m.publish_time <= end))
+        .filter_map(decode)
+        .collect();
+    let nodes = |t: &TetherPath| -> Vec<Vector3<f64>> {
+        let count = (t.node_count as usize).min(t.nodes.len());
+        t.nodes[..count]
+            .iter()
+            .map(|n| Vector3::new(n[0] as f64, n[1] as f64, n[2] as f64))
+            .collect()
+    };
+    let series = Series {
+        coverage,
+        tether: references
+            .iter()
+            .map(|r| (time(r), r.tether_length))
+            .collect(),
+        trajectory: on("rov/state")
+            .filter_map(decode::<RovState>)
+            .map(|s| Vector3::from(s.position))
+            .collect(),
+        tether_at_inspection_end: tethers.last().map(nodes).unwrap_or_default(),
+    };
+    Ok((metrics, series))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_continuity_of_a_run_is_read_off_its_tether_paths() {
+        let path = |end: f32, length: f64, slips: u32, offset: f64| {
+            let mut p = TetherPath::zeroed();
+            p.node_count = 2;
+            p.nodes[1] = [end, 0.0, 0.0];
+            (p.length, p.slips, p.bend_offset) = (length, slips, offset);
+            p
+        };
+        let run = [
+            path(1.0, 1.0, 0, 0.0),
+            path(1.02, 0.9, 0, 0.01),
+            path(1.04, 0.5, 1, 0.0),
+        ];
+        let continuity = TetherContinuity::of(run);
+        assert_eq!((continuity.jumps, continuity.slips), (1, 1));
+        assert_eq!(continuity.max_bend_offset, 0.01);
+    }
+}

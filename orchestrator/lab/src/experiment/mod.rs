@@ -1,0 +1,358 @@
+//! `react experiment NAME`: one scene and one coverage plan flown by REACT and by the
+//! conventional baseline — two graphs that differ in the planner's `--mode` alone, lockstep,
+//! the same seed — and the answer written to `recordings/NAME/`: both recordings,
+//! `metrics.json`, `report.md` and the plots.
+
+mod builtin;
+pub mod metrics;
+mod report;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use react_camera::{Camera, CoverageModel, CoverageTally};
+use react_coverage::sources::{PlanArgs, plan};
+use react_sdf::map::{BuildOptions, MapSource, PLANNING_MARGIN, coverage_surface};
+use shared_types::Waypoint;
+
+use builtin::{Experiment, Planner};
+
+#[derive(clap::Args, Debug)]
+pub struct ExperimentArgs {
+    /// `pipe-sim` (the paper's simulation study) or `basin` (its real-world test).
+    name: String,
+    /// Where to write the results [default: recordings/NAME].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Another scene: a built-in name or a .pcd/.ply/.obj/.stl file.
+    #[arg(long)]
+    scene: Option<String>,
+    /// Another coverage plan: `viewpoints`, `helix`, `fc-planner:FILE` or `csv:FILE`.
+    #[arg(long)]
+    plan: Option<String>,
+    /// Scale of the scene file's and the trajectory file's coordinates.
+    #[arg(long)]
+    scale: Option<f64>,
+    /// Another deployment point `X,Y,Z` (m).
+    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3)]
+    home: Option<[f64; 3]>,
+    /// Another voxel edge for the maps (m): coarser builds faster.
+    #[arg(long)]
+    voxel: Option<f64>,
+    /// Fly only the plan's first N waypoints: a shortened mission.
+    #[arg(long)]
+    waypoints: Option<usize>,
+    /// Another tether length limit L_max (m).
+    #[arg(long)]
+    lmax: Option<f64>,
+    /// Another seed for both runs.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// A flag for both graphs' replanner, e.g. `--replanner-arg=--look-ahead` (repeatable).
+    #[arg(long = "replanner-arg", allow_hyphen_values = true)]
+    replanner_args: Vec<String>,
+    /// Also print `metrics.json` on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Parser, Debug)]
+struct PlanCommandLine {
+    #[command(flatten)]
+    args: PlanArgs,
+}
+
+/// `experiment` with the command line's changes.
+fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
+    let mut e = builtin::named(&args.name)?;
+    if let Some(scale) = args.scale {
+        shared_types::service::require_positive("--scale", scale)?;
+        e.scale = scale;
+    }
+    if let Some(voxel) = args.voxel {
+        shared_types::service::require_positive("--voxel", voxel)?;
+        e.voxel = voxel;
+    }
+    if let Some(lmax) = args.lmax {
+        shared_types::service::require_positive("--lmax", lmax)?;
+        e.l_max = lmax;
+    }
+    if let Some(seed) = args.seed {
+        e.seed = seed;
+    }
+    e.replanner_args = args.replanner_args.clone();
+    let default_is_viewpoints = e.plan.iter().any(|a| a == "viewpoints");
+    if let Some(scene) = &args.scene {
+        e.scene = scene.clone();
+    }
+    let scene_spec = MapSource::spec_of_scene(&e.scene);
+    let scale = e.scale.to_string();
+    e.plan = match args.plan.as_deref() {
+        None if default_is_viewpoints => owned(&["--source", "viewpoints", "--scene", &scene_spec]),
+        None => e.plan,
+        Some("viewpoints") => owned(&["--source", "viewpoints", "--scene", &scene_spec]),
+        Some("helix") => owned(&["--source", "helix"]),
+        Some(spec) => match spec.split_once(':') {
+            Some(("fc-planner", file)) => {
+                // FC-Planner's trajectory starts where the vehicle is deployed.
+                e.home = None;
+                owned(&["--source", "fc-planner", "--file", file])
+            }
+            Some(("csv", file)) => owned(&["--source", "csv", "--file", file]),
+            _ => {
+                return Err(format!(
+                    "--plan '{spec}': expected viewpoints, helix, fc-planner:FILE or csv:FILE"
+                ));
+            }
+        },
+    };
+    e.plan
+        .extend(owned(&["--scale", &scale, "--voxel", &e.voxel.to_string()]));
+    if let Some(home) = args.home {
+        e.home = Some(home);
+    }
+    Ok(e)
+}
+
+fn owned(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+pub fn run(args: &ExperimentArgs) -> Result<(), String> {
+    let experiment = configured(args)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("recordings").join(&experiment.name));
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let out = out
+        .canonicalize()
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+
+    // One plan for both planners.
+    let note = |text: &str| eprintln!("react experiment {}: {text}", experiment.name);
+    note("planning the coverage");
+    let (waypoints, home) = make_plan(&experiment, args.waypoints)?;
+    let plan_file = out.join("plan.csv");
+    react_coverage::plan::write_csv(&plan_file, &waypoints)?;
+    let plan_coverage = plan_coverage(&experiment, &waypoints)?;
+    note(&format!(
+        "{} waypoints, {:.2} % of the scene seen from them",
+        waypoints.len(),
+        plan_coverage * 100.0
+    ));
+
+    let mut runs = Vec::new();
+    let mut series = Vec::new();
+    let mut obstacles = Vec::new();
+    for planner in Planner::BOTH {
+        let record = out.join(format!("{}.mcap", planner.name()));
+        fly(&experiment, planner, &plan_file, home, &out, &record)?;
+        let loaded = react_recording::mcap_read::load(&record)?;
+        let (m, s) = metrics::of_run(&loaded, planner.name(), experiment.l_max)
+            .map_err(|e| format!("{}: {e}", record.display()))?;
+        if obstacles.is_empty() {
+            obstacles =
+                crate::charts::obstacle_points(&react_recording::recorded::map(&loaded)?, 30_000);
+        }
+        runs.push(m);
+        series.push(s);
+    }
+
+    crate::charts::register_font()?;
+    let named = |pick: fn(&metrics::Series) -> &[(f64, f64)]| -> Vec<(&str, &[(f64, f64)])> {
+        runs.iter()
+            .zip(&series)
+            .map(|(m, s)| (m.planner.as_str(), pick(s)))
+            .collect()
+    };
+    crate::charts::against_time(
+        &out.join("coverage.png"),
+        "coverage",
+        "seen (%)",
+        &named(|s| &s.coverage),
+        None,
+    )?;
+    crate::charts::against_time(
+        &out.join("tether.png"),
+        "tether length",
+        "length (m)",
+        &named(|s| &s.tether),
+        Some(("L_max", experiment.l_max)),
+    )?;
+    let panels: Vec<(&str, &metrics::Series)> = runs
+        .iter()
+        .zip(&series)
+        .map(|(m, s)| (m.planner.as_str(), s))
+        .collect();
+    crate::charts::views(
+        &out.join("top.png"),
+        crate::charts::View::Top,
+        &obstacles,
+        &panels,
+    )?;
+    crate::charts::views(
+        &out.join("side.png"),
+        crate::charts::View::Side,
+        &obstacles,
+        &panels,
+    )?;
+
+    let report = report::markdown(&experiment, waypoints.len(), plan_coverage * 100.0, &runs);
+    write(&out.join("report.md"), report.as_bytes())?;
+    let json = serde_json::json!({
+        "experiment": experiment.name,
+        "scene": experiment.scene,
+        "scale": experiment.scale,
+        "l_max": experiment.l_max,
+        "l_phys": experiment.l_phys,
+        "seed": experiment.seed,
+        "home": home,
+        "plan": {
+            "flags": experiment.plan,
+            "waypoints": waypoints.len(),
+            "coverage_percent": plan_coverage * 100.0,
+        },
+        "runs": runs
+            .iter()
+            .map(|m| Ok((m.planner.clone(), serde_json::to_value(m)?)))
+            .collect::<Result<serde_json::Map<_, _>, serde_json::Error>>()
+            .map_err(|e| e.to_string())?,
+        "paper": experiment.paper,
+    });
+    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+    write(&out.join("metrics.json"), text.as_bytes())?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&json).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{report}");
+        println!("\nwritten to {}", out.display());
+    }
+    Ok(())
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The experiment's plan (its first `limit` waypoints) and the deployment point.
+fn make_plan(
+    experiment: &Experiment,
+    limit: Option<usize>,
+) -> Result<(Vec<Waypoint>, [f64; 3]), String> {
+    let mut flags = vec!["plan".to_string()];
+    flags.extend(experiment.plan.iter().cloned());
+    if let Some(home) = experiment.home {
+        flags.push(format!("--home={},{},{}", home[0], home[1], home[2]));
+    }
+    let args = PlanCommandLine::try_parse_from(&flags)
+        .map_err(|e| format!("the plan's flags {flags:?}: {}", e.to_string().trim()))?
+        .args;
+    let mut waypoints = plan(&args)?.waypoints;
+    if let Some(limit) = limit {
+        if limit == 0 {
+            return Err("--waypoints 0: the mission needs at least one".into());
+        }
+        waypoints.truncate(limit);
+    }
+    let home = experiment.home.unwrap_or(waypoints[0].position);
+    Ok((waypoints, home))
+}
+
+/// The share of the scene the sim's camera sees from the plan's waypoints alone: what both
+/// planners' flights must reach.
+fn plan_coverage(experiment: &Experiment, waypoints: &[Waypoint]) -> Result<f64, String> {
+    let spec = MapSource::spec_of_scene(&experiment.scene);
+    let options = BuildOptions {
+        voxel: experiment.voxel,
+        margin: PLANNING_MARGIN,
+        scale: experiment.scale,
+        offset: [0.0; 3],
+    };
+    let source = MapSource::parse(&spec)?;
+    let surface = coverage_surface(&source, &options, None, 0.1)?;
+    let model = CoverageModel::new(&surface, Camera::default(), true)?;
+    let mut tally = CoverageTally::new(&model);
+    for w in waypoints {
+        tally.add(&model, &react_coverage::viewpoints::pose_of(w));
+    }
+    Ok(tally.fraction())
+}
+
+/// Runs one planner's graph to its end, recorded to `record`, with a spinner on a terminal.
+fn fly(
+    experiment: &Experiment,
+    planner: Planner,
+    plan: &Path,
+    home: [f64; 3],
+    out: &Path,
+    record: &Path,
+) -> Result<(), String> {
+    let graph = out.join(format!("graph-{}.toml", planner.name()));
+    write(
+        &graph,
+        builtin::graph(experiment, planner, plan, home).as_bytes(),
+    )?;
+    let log = out.join(format!("{}.log", planner.name()));
+    let log_file = std::fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find react: {e}"))?;
+    let mut child = Command::new(exe)
+        .arg("run")
+        .arg(&graph)
+        .arg("--record")
+        .arg(record)
+        .arg("--json")
+        .stdout(Stdio::piped())
+        .stderr(log_file)
+        .spawn()
+        .map_err(|e| format!("react run: {e}"))?;
+    let spinner = indicatif::ProgressBar::new_spinner();
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().map_err(|e| format!("react run: {e}"))? {
+            break status;
+        }
+        spinner.set_message(format!(
+            "{} flying {} ({:.0} s)",
+            experiment.name,
+            planner.name(),
+            started.elapsed().as_secs_f64()
+        ));
+        spinner.tick();
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    spinner.finish_and_clear();
+    let mut stdout = String::new();
+    if let Some(mut pipe) = child.stdout.take() {
+        use std::io::Read;
+        let _ = pipe.read_to_string(&mut stdout);
+    }
+    let outcome: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap_or_default();
+    // A stuck vehicle is a result; anything else that fails is an error.
+    let stuck = outcome["outcome"]["failed"]
+        .as_str()
+        .is_some_and(|r| r.contains("reported the mission failed"));
+    if !status.success() && !stuck {
+        return Err(format!(
+            "the {} run failed: {} (log: {})",
+            planner.name(),
+            outcome["outcome"]["failed"]
+                .as_str()
+                .unwrap_or("no outcome"),
+            log.display()
+        ));
+    }
+    eprintln!(
+        "react experiment {}: {} flown in {:.1} s{}",
+        experiment.name,
+        planner.name(),
+        started.elapsed().as_secs_f64(),
+        if stuck { " (stuck)" } else { "" }
+    );
+    Ok(())
+}

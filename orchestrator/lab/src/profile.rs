@@ -1,0 +1,240 @@
+//! `react profile FILE.mcap`: the latency of the replanning path, hop by hop, from the stamps
+//! a recording carries. Each message names the `rov/state` that caused it (`cause_seq`) and
+//! its send time on the system-wide monotonic clock, so a tick is followed across processes:
+//!
+//! `rov/state` → `tether/path` → `planner/reference` → `control/wrench`
+//!
+//! A hop is the time from one send to the next: the receiving service's wake-up and its work.
+//! Per tick the hops add up to the end-to-end latency exactly; so do their means.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use shared_types::{PlannerReference, Stamp};
+
+use crate::stats::Percentiles;
+use react_recording::mcap_read::Loaded;
+use react_recording::recorded::decode;
+
+/// The chain, in order.
+pub const CHAIN: [&str; 4] = [
+    "rov/state",
+    "tether/path",
+    "planner/reference",
+    "control/wrench",
+];
+/// What each hop measures.
+pub const HOPS: [&str; 3] = [
+    "rov/state → tether/path (tether update)",
+    "tether/path → planner/reference (replanning)",
+    "planner/reference → control/wrench (MPC)",
+];
+
+#[derive(clap::Args, Debug)]
+pub struct ProfileArgs {
+    /// A recording of a graph with the sim, tether, replanner and control.
+    file: PathBuf,
+    /// The histogram of the end-to-end latency [default: FILE's name with -latency.png].
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// How many of the slowest ticks to list.
+    #[arg(long, default_value_t = 5)]
+    slowest: usize,
+    #[arg(long)]
+    json: bool,
+}
+
+/// Latency of one hop or of the whole chain (µs).
+#[derive(Debug, Clone, Serialize)]
+pub struct Figures {
+    pub name: String,
+    #[serde(flatten)]
+    pub percentiles: Percentiles,
+    pub mean: f64,
+}
+
+/// One tick through the whole chain.
+#[derive(Debug, Clone, Serialize)]
+pub struct Tick {
+    pub state_seq: u64,
+    pub mission_time_s: f64,
+    /// Each hop (µs), in chain order.
+    pub hops_us: [f64; 3],
+    pub end_to_end_us: f64,
+    /// What the planner was doing: its `planner/reference` mode and waypoint.
+    pub mode: &'static str,
+    pub waypoint_index: u32,
+    pub planning_ms: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Profile {
+    /// Ticks found all the way through the chain.
+    pub ticks: usize,
+    pub hops: Vec<Figures>,
+    pub end_to_end: Figures,
+    pub slowest: Vec<Tick>,
+    /// Every tick's end-to-end latency (µs), for the histogram.
+    #[serde(skip)]
+    pub end_to_end_us: Vec<f64>,
+}
+
+fn mode_name(mode: u32) -> &'static str {
+    match mode {
+        PlannerReference::MODE_NORMAL => "normal",
+        PlannerReference::MODE_RECOVERY => "recovery",
+        PlannerReference::MODE_SOFT_LIMIT => "soft limit",
+        PlannerReference::MODE_RETURN_HOME => "return home",
+        PlannerReference::MODE_DONE => "done",
+        _ => "unknown",
+    }
+}
+
+fn figures(name: &str, values: &[f64]) -> Figures {
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    Figures {
+        name: name.to_string(),
+        percentiles: Percentiles::of(&mut values.to_vec()),
+        mean,
+    }
+}
+
+/// Every tick's way through the chain, and its figures; `slowest` of the slowest ticks.
+pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, String> {
+    // Each topic's first message per cause (a restarted publisher may answer a state again).
+    let mut sent: [HashMap<u64, Stamp>; 4] = Default::default();
+    let mut references: HashMap<u64, PlannerReference> = HashMap::new();
+    for m in &loaded.messages {
+        let Some(k) = CHAIN.iter().position(|t| *t == m.topic) else {
+            continue;
+        };
+        let Some(stamp) = decode::<Stamp>(m) else {
+            continue;
+        };
+        // A state is its own cause.
+        let cause = if k == 0 { stamp.seq } else { stamp.cause_seq };
+        sent[k].entry(cause).or_insert(stamp);
+        if k == 2
+            && let Some(r) = decode::<PlannerReference>(m)
+        {
+            references.entry(cause).or_insert(r);
+        }
+    }
+    let mut ticks: Vec<Tick> = Vec::new();
+    for (&seq, state) in &sent[0] {
+        let chain = [
+            Some(state),
+            sent[1].get(&seq),
+            sent[2].get(&seq),
+            sent[3].get(&seq),
+        ];
+        let Some(stamps) = chain.into_iter().collect::<Option<Vec<&Stamp>>>() else {
+            continue;
+        };
+        let at = |k: usize| stamps[k].send_time_ns as f64 * 1e-3;
+        let hops_us = [at(1) - at(0), at(2) - at(1), at(3) - at(2)];
+        let reference = &references[&seq];
+        ticks.push(Tick {
+            state_seq: seq,
+            mission_time_s: state.mission_time_ns as f64 * 1e-9,
+            hops_us,
+            end_to_end_us: at(3) - at(0),
+            mode: mode_name(reference.mode),
+            waypoint_index: reference.waypoint_index,
+            planning_ms: reference.planning_time_ns as f64 * 1e-6,
+        });
+    }
+    if ticks.is_empty() {
+        return Err(format!(
+            "no tick goes all the way through {}: record a graph with the sim, tether, \
+             replanner and control",
+            CHAIN.join(" → ")
+        ));
+    }
+    ticks.sort_by_key(|t| t.state_seq);
+    let hops = (0..3)
+        .map(|h| {
+            figures(
+                HOPS[h],
+                &ticks.iter().map(|t| t.hops_us[h]).collect::<Vec<_>>(),
+            )
+        })
+        .collect();
+    let end_to_end_us: Vec<f64> = ticks.iter().map(|t| t.end_to_end_us).collect();
+    let end_to_end = figures("rov/state → control/wrench", &end_to_end_us);
+    let mut by_latency = ticks.clone();
+    by_latency.sort_by(|a, b| b.end_to_end_us.total_cmp(&a.end_to_end_us));
+    by_latency.truncate(slowest);
+    Ok(Profile {
+        ticks: ticks.len(),
+        hops,
+        end_to_end,
+        slowest: by_latency,
+        end_to_end_us,
+    })
+}
+
+pub fn run(args: &ProfileArgs) -> Result<(), String> {
+    let loaded = react_recording::mcap_read::load(&args.file)?;
+    let profile =
+        profile(&loaded, args.slowest).map_err(|e| format!("{}: {e}", args.file.display()))?;
+    let plot = args
+        .plot
+        .clone()
+        .unwrap_or_else(|| default_plot(&args.file));
+    crate::charts::register_font()?;
+    crate::charts::histogram(
+        &plot,
+        "rov/state → control/wrench latency",
+        &profile.end_to_end_us,
+        60,
+    )?;
+    if args.json {
+        let mut json = serde_json::to_value(&profile).map_err(|e| e.to_string())?;
+        json["plot"] = serde_json::json!(plot);
+        println!("{json}");
+        return Ok(());
+    }
+    println!(
+        "{}: {} ticks through {}",
+        args.file.display(),
+        profile.ticks,
+        CHAIN.join(" → ")
+    );
+    println!(
+        "{:<48} {:>10} {:>10} {:>10} {:>10}",
+        "hop (µs)", "p50", "p99", "max", "mean"
+    );
+    for f in profile.hops.iter().chain([&profile.end_to_end]) {
+        println!(
+            "{:<48} {:>10.1} {:>10.1} {:>10.1} {:>10.1}",
+            f.name, f.percentiles.p50, f.percentiles.p99, f.percentiles.max, f.mean
+        );
+    }
+    println!("slowest ticks:");
+    for t in &profile.slowest {
+        println!(
+            "  state {} at {:.2} s: {:.1} µs ({:.1} + {:.1} + {:.1}), planner {} at waypoint {}, planning {:.3} ms",
+            t.state_seq,
+            t.mission_time_s,
+            t.end_to_end_us,
+            t.hops_us[0],
+            t.hops_us[1],
+            t.hops_us[2],
+            t.mode,
+            t.waypoint_index,
+            t.planning_ms
+        );
+    }
+    println!("histogram: {}", plot.display());
+    Ok(())
+}
+
+/// `run.mcap` → `run-latency.png`, beside it.
+fn default_plot(file: &Path) -> PathBuf {
+    let stem = file
+        .file_stem()
+        .map_or("profile".into(), |s| s.to_string_lossy().into_owned());
+    file.with_file_name(format!("{stem}-latency.png"))
+}

@@ -1,0 +1,422 @@
+//! Graph files: which processes make up a graph, how to supervise them and what to record.
+//!
+//! Everything is checked before the first process starts, so a bad file is one clear error
+//! and nothing is left running.
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use shared_types::ClockMode;
+
+/// A parsed and validated graph file.
+#[derive(Debug, Clone)]
+pub struct Graph {
+    pub settings: GraphSettings,
+    pub nodes: Vec<NodeSpec>,
+    pub record: Option<RecordSpec>,
+    /// The file, or `builtin:NAME` for a built-in graph.
+    pub path: PathBuf,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraphSettings {
+    pub name: String,
+    #[serde(default)]
+    pub clock: ClockMode,
+    #[serde(default)]
+    pub seed: u64,
+    /// How long a stopping process may take after SIGTERM before it gets SIGKILL.
+    #[serde(default = "default_grace_ms")]
+    pub grace_ms: u64,
+    /// How long every process may take to report ready.
+    #[serde(default = "default_ready_timeout_ms")]
+    pub ready_timeout_ms: u64,
+    /// After handling messages, each service polls this long for the next before blocking
+    /// (see `react bench bus`); 0 always blocks at once.
+    #[serde(default = "default_spin_us")]
+    pub spin_us: u64,
+}
+
+fn default_spin_us() -> u64 {
+    50
+}
+
+fn default_grace_ms() -> u64 {
+    2000
+}
+fn default_ready_timeout_ms() -> u64 {
+    15000
+}
+
+/// When a process that exited is started again.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RestartPolicy {
+    Never,
+    /// After a non-zero exit, a signal, or a missed liveness deadline.
+    #[default]
+    OnFailure,
+    Always,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Restart {
+    #[serde(default)]
+    pub policy: RestartPolicy,
+    /// Restarts allowed before the supervisor gives up on the node.
+    #[serde(default = "default_max_restarts")]
+    pub max: u32,
+    /// Delay before the first restart; doubles with every further one, up to 10 s.
+    #[serde(default = "default_backoff_ms")]
+    pub backoff_ms: u64,
+}
+
+impl Default for Restart {
+    fn default() -> Self {
+        Restart {
+            policy: RestartPolicy::default(),
+            max: default_max_restarts(),
+            backoff_ms: default_backoff_ms(),
+        }
+    }
+}
+
+fn default_max_restarts() -> u32 {
+    5
+}
+fn default_backoff_ms() -> u64 {
+    100
+}
+
+/// One process of the graph, as written in the file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNode {
+    id: String,
+    run: String,
+    #[serde(default)]
+    args: Vec<String>,
+    #[serde(default)]
+    env: BTreeMap<String, String>,
+    #[serde(default)]
+    restart: Restart,
+    #[serde(default = "default_liveness_ms")]
+    liveness_ms: u64,
+    #[serde(default = "default_required")]
+    required: bool,
+}
+
+fn default_liveness_ms() -> u64 {
+    3000
+}
+fn default_required() -> bool {
+    true
+}
+
+/// One process of the graph, with its command resolved.
+#[derive(Debug, Clone)]
+pub struct NodeSpec {
+    pub id: String,
+    pub program: PathBuf,
+    pub args: Vec<String>,
+    pub env: BTreeMap<String, String>,
+    pub restart: Restart,
+    /// A ready node whose heartbeats stop for this long is killed and restarted.
+    pub liveness_ms: u64,
+    /// If the supervisor gives up on this node, the whole graph stops with an error.
+    pub required: bool,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordSpec {
+    /// Output file; `{name}` and `{run}` are replaced by the graph name and the run id.
+    pub path: String,
+    /// Topic patterns to record (`*` matches any run of characters).
+    #[serde(default = "default_topics")]
+    pub topics: Vec<String>,
+}
+
+fn default_topics() -> Vec<String> {
+    vec!["*".into()]
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGraph {
+    graph: GraphSettings,
+    #[serde(default, rename = "node")]
+    nodes: Vec<RawNode>,
+    record: Option<RecordSpec>,
+}
+
+/// Graphs built into `react`, runnable by name.
+const BUILTIN: &[(&str, &str)] = &[("pipe", include_str!("../graphs/pipe.toml"))];
+
+/// The text of a graph: a built-in one by name (`pipe` or `builtin:pipe`), or a file.
+pub fn source_text(path: &Path) -> Result<(PathBuf, String), String> {
+    let text = path.to_string_lossy();
+    let name = text.strip_prefix("builtin:").unwrap_or(&text);
+    if let Some((name, source)) = BUILTIN.iter().find(|(n, _)| *n == name)
+        && (text.starts_with("builtin:") || !path.exists())
+    {
+        return Ok((PathBuf::from(format!("builtin:{name}")), source.to_string()));
+    }
+    let source = std::fs::read_to_string(path).map_err(|e| {
+        let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+        format!(
+            "{}: cannot read: {e} (built-in graphs: {})",
+            path.display(),
+            names.join(", ")
+        )
+    })?;
+    Ok((path.to_path_buf(), source))
+}
+
+/// The arguments of the first node of graph text `source` that runs `program`, without
+/// resolving commands: for tools that read back how a recorded run was configured.
+pub fn node_args(source: &str, program: &str) -> Result<Option<Vec<String>>, String> {
+    let raw: RawGraph = toml::from_str(source).map_err(|e| format!("graph: {}", e.message()))?;
+    Ok(raw
+        .nodes
+        .into_iter()
+        .find(|n| Path::new(&n.run).file_name() == Some(std::ffi::OsStr::new(program)))
+        .map(|n| n.args))
+}
+
+/// Reads, parses and validates a graph file. `sibling_dir` is where `react` itself lives: a
+/// bare command is looked up there first, then on `PATH`.
+pub fn load(path: &Path, sibling_dir: &Path) -> Result<Graph, String> {
+    let (path, source) = source_text(path)?;
+    parse(&path, &source, sibling_dir)
+}
+
+/// Parses and validates graph text `source` read from `path` (named in errors; commands
+/// with a `/` are relative to its folder).
+pub fn parse(path: &Path, source: &str, sibling_dir: &Path) -> Result<Graph, String> {
+    let file = path.display();
+    let raw: RawGraph = toml::from_str(source).map_err(|e| {
+        let (line, column) = e
+            .span()
+            .map(|span| line_column(source, span.start))
+            .unwrap_or((1, 1));
+        format!("{file}:{line}:{column}: {}", e.message().trim())
+    })?;
+    if raw.nodes.is_empty() {
+        return Err(format!("{file}: the graph has no [[node]]"));
+    }
+    shared_types::Namespace::new(&sanitize(&raw.graph.name))
+        .map_err(|_| format!("{file}: graph.name '{}' is empty", raw.graph.name))?;
+    let graph_dir = path.parent().unwrap_or(Path::new("."));
+    let mut seen = HashSet::new();
+    let mut nodes = Vec::with_capacity(raw.nodes.len());
+    for node in raw.nodes {
+        if node.id.is_empty()
+            || node.id.len() > shared_types::NODE_ID_BYTES
+            || !node
+                .id
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
+        {
+            return Err(format!(
+                "{file}: node id '{}' must be 1 to {} letters, digits, '-' or '_'",
+                node.id,
+                shared_types::NODE_ID_BYTES
+            ));
+        }
+        if node.id == "react" || node.id == "recorder" {
+            return Err(format!("{file}: node id '{}' is reserved", node.id));
+        }
+        if !seen.insert(node.id.clone()) {
+            return Err(format!("{file}: duplicate node id '{}'", node.id));
+        }
+        if node.liveness_ms < 500 {
+            return Err(format!(
+                "{file}: node '{}': liveness_ms {} is below the 500 ms a heartbeat needs",
+                node.id, node.liveness_ms
+            ));
+        }
+        let program = resolve_command(&node.run, graph_dir, sibling_dir).ok_or_else(|| {
+            format!(
+                "{file}: node '{}': command '{}' not found (looked beside react in {} and on PATH)",
+                node.id,
+                node.run,
+                sibling_dir.display()
+            )
+        })?;
+        nodes.push(NodeSpec {
+            id: node.id,
+            program,
+            args: node.args,
+            env: node.env,
+            restart: node.restart,
+            liveness_ms: node.liveness_ms,
+            required: node.required,
+        });
+    }
+    Ok(Graph {
+        settings: raw.graph,
+        nodes,
+        record: raw.record,
+        path: path.to_path_buf(),
+    })
+}
+
+/// A graph name turned into something usable in a run id and a file name.
+pub fn sanitize(name: &str) -> String {
+    let cleaned: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    cleaned.trim_matches('-').chars().take(24).collect()
+}
+
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// A command with a `/` is a path relative to the graph file; a bare name is looked up
+/// beside `react`, then on `PATH`.
+fn resolve_command(run: &str, graph_dir: &Path, sibling_dir: &Path) -> Option<PathBuf> {
+    if run.is_empty() {
+        return None;
+    }
+    if run.contains('/') {
+        let path = graph_dir.join(run);
+        return is_executable(&path).then_some(path);
+    }
+    let beside = sibling_dir.join(run);
+    if is_executable(&beside) {
+        return Some(beside);
+    }
+    std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|dir| dir.join(run))
+            .find(|p| is_executable(p))
+    })
+}
+
+fn is_executable(path: &Path) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::metadata(path).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(text: &str) -> (tempdir::Dir, PathBuf) {
+        let dir = tempdir::Dir::new();
+        let path = dir.path().join("graph.toml");
+        std::fs::write(&path, text).unwrap();
+        (dir, path)
+    }
+
+    /// A throwaway directory, removed on drop.
+    mod tempdir {
+        pub struct Dir(std::path::PathBuf);
+        impl Dir {
+            pub fn new() -> Self {
+                static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+                let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let path =
+                    std::env::temp_dir().join(format!("react-graph-{}-{n}", std::process::id()));
+                std::fs::create_dir_all(&path).unwrap();
+                Dir(path)
+            }
+            pub fn path(&self) -> &std::path::Path {
+                &self.0
+            }
+        }
+        impl Drop for Dir {
+            fn drop(&mut self) {
+                let _ = std::fs::remove_dir_all(&self.0);
+            }
+        }
+    }
+
+    const GOOD: &str = r#"
+[graph]
+name = "Pipe React"
+clock = "realtime"
+
+[[node]]
+id = "a"
+run = "sh"
+restart = { policy = "always", max = 2 }
+
+[record]
+path = "out/{name}-{run}.mcap"
+"#;
+
+    #[test]
+    fn a_good_file_parses_with_defaults() {
+        let (_dir, path) = write(GOOD);
+        let graph = load(&path, Path::new("/nonexistent")).unwrap();
+        assert_eq!(graph.settings.clock, ClockMode::Realtime);
+        assert_eq!(graph.nodes[0].restart.policy, RestartPolicy::Always);
+        assert_eq!(graph.nodes[0].restart.backoff_ms, 100);
+        assert_eq!(graph.nodes[0].liveness_ms, 3000);
+        assert!(graph.nodes[0].program.ends_with("sh"));
+        assert_eq!(graph.record.unwrap().topics, vec!["*"]);
+        assert_eq!(sanitize(&graph.settings.name), "pipe-react");
+    }
+
+    #[test]
+    fn syntax_errors_name_the_file_line_and_column() {
+        let (_dir, path) = write("[graph]\nname = \"x\"\n[[node]\nid = 1\n");
+        let err = load(&path, Path::new("/")).unwrap_err();
+        assert!(err.starts_with(&format!("{}:3:", path.display())), "{err}");
+        assert!(!err.contains('\n'), "one line: {err}");
+    }
+
+    #[test]
+    fn unknown_fields_are_refused() {
+        let (_dir, path) =
+            write("[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\nrestrat = 1\n");
+        let err = load(&path, Path::new("/")).unwrap_err();
+        assert!(err.contains(":6:") && err.contains("restrat"), "{err}");
+    }
+
+    #[test]
+    fn duplicate_ids_unknown_commands_and_bad_ids_are_refused() {
+        let dup = "[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\n";
+        let (_d1, path) = write(dup);
+        assert!(
+            load(&path, Path::new("/"))
+                .unwrap_err()
+                .contains("duplicate node id 'a'")
+        );
+        let (_d2, path) =
+            write("[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"no-such-program-xyz\"\n");
+        let err = load(&path, Path::new("/")).unwrap_err();
+        assert!(
+            err.contains("command 'no-such-program-xyz' not found"),
+            "{err}"
+        );
+        let (_d3, path) = write("[graph]\nname = \"x\"\n[[node]]\nid = \"a b\"\nrun = \"sh\"\n");
+        assert!(
+            load(&path, Path::new("/"))
+                .unwrap_err()
+                .contains("node id 'a b'")
+        );
+        let (_d4, path) = write("[graph]\nname = \"x\"\n");
+        assert!(
+            load(&path, Path::new("/"))
+                .unwrap_err()
+                .contains("no [[node]]")
+        );
+    }
+}
