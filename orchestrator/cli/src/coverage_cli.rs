@@ -1,7 +1,7 @@
 //! `react coverage`: make a coverage plan offline, or evaluate what a sequence of camera
 //! poses sees of a scene.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use react_camera::{Camera, CoverageModel, CoverageTally};
 use react_coverage::plan::{read_csv, write_csv};
@@ -51,37 +51,7 @@ pub enum CoverageCommand {
 
 pub fn run(command: CoverageCommand) -> Result<(), String> {
     match command {
-        CoverageCommand::Plan { args, output, json } => {
-            let made = plan(&args)?;
-            write_csv(&output, &made.waypoints)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::json!({
-                        "output": output,
-                        "source": clap::ValueEnum::to_possible_value(&args.source)
-                            .map(|v| v.get_name().to_string()),
-                        "count": made.waypoints.len(),
-                        "tour_length": made.tour_length,
-                        "predicted_coverage": made.predicted_coverage,
-                        "planning_ms": made.planning_seconds * 1e3,
-                        "details": made.details,
-                    })
-                );
-            } else {
-                println!(
-                    "{}: {} waypoints, tour {:.2} m{}, planned in {:.0} ms",
-                    output.display(),
-                    made.waypoints.len(),
-                    made.tour_length,
-                    made.predicted_coverage
-                        .map(|c| format!(", predicted coverage {:.2} %", c * 100.0))
-                        .unwrap_or_default(),
-                    made.planning_seconds * 1e3
-                );
-            }
-            Ok(())
-        }
+        CoverageCommand::Plan { args, output, json } => make_plan(&args, &output, json),
         CoverageCommand::Eval {
             mesh,
             poses,
@@ -92,43 +62,94 @@ pub fn run(command: CoverageCommand) -> Result<(), String> {
             offset,
             json,
         } => {
-            shared_types::service::require_positive("--resolution", resolution)?;
-            let options = BuildOptions {
-                margin: react_sdf::map::PLANNING_MARGIN,
-                scale,
-                offset,
-                ..BuildOptions::default()
-            };
-            let source = MapSource::parse(&mesh).map_err(|e| format!("--mesh {e}"))?;
-            let surface = coverage_surface(&source, &options, None, resolution)?;
-            let model = CoverageModel::new(&surface, camera, occlusion)?;
-            let plan = read_csv(&poses)?;
-            let mut tally = CoverageTally::new(&model);
-            for w in &plan {
-                tally.add(&model, &pose_of(w));
-            }
-            if json {
-                println!(
-                    "{}",
-                    serde_json::json!({
-                        "triangles": model.triangle_count(),
-                        "seen": tally.count(),
-                        "coverage": tally.fraction(),
-                        "area_coverage": tally.area_fraction(&model),
-                        "poses": plan.len(),
-                    })
-                );
-            } else {
-                println!(
-                    "{} of {} triangles seen ({:.2} %, {:.2} % of the area) from {} poses",
-                    tally.count(),
-                    model.triangle_count(),
-                    tally.fraction() * 100.0,
-                    tally.area_fraction(&model) * 100.0,
-                    plan.len()
-                );
-            }
-            Ok(())
+            let model = scene_model(&mesh, camera, occlusion, resolution, scale, offset)?;
+            eval(&model, &poses, json)
         }
     }
+}
+
+/// `react coverage plan`: makes the plan, writes it to `output` and reports it.
+fn make_plan(args: &PlanArgs, output: &Path, json: bool) -> Result<(), String> {
+    let made = plan(args)?;
+    write_csv(output, &made.waypoints)?;
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "output": output,
+                "source": clap::ValueEnum::to_possible_value(&args.source)
+                    .map(|v| v.get_name().to_string()),
+                "count": made.waypoints.len(),
+                "tour_length": made.tour_length,
+                "predicted_coverage": made.predicted_coverage,
+                "planning_ms": made.planning_seconds * 1e3,
+                "details": made.details,
+            })
+        );
+    } else {
+        println!(
+            "{}: {} waypoints, tour {:.2} m{}, planned in {:.0} ms",
+            output.display(),
+            made.waypoints.len(),
+            made.tour_length,
+            made.predicted_coverage
+                .map(|c| format!(", predicted coverage {:.2} %", c * 100.0))
+                .unwrap_or_default(),
+            made.planning_seconds * 1e3
+        );
+    }
+    Ok(())
+}
+
+/// What `camera` can see of the scene `mesh`: its surface refined to `resolution`, placed
+/// by `scale` and `offset`.
+fn scene_model(
+    mesh: &str,
+    camera: Camera,
+    occlusion: bool,
+    resolution: f64,
+    scale: f64,
+    offset: [f64; 3],
+) -> Result<CoverageModel, String> {
+    shared_types::service::require_positive("--resolution", resolution)?;
+    let options = BuildOptions {
+        margin: react_sdf::map::PLANNING_MARGIN,
+        scale,
+        offset,
+        ..BuildOptions::default()
+    };
+    let source = MapSource::parse(mesh).map_err(|e| format!("--mesh {e}"))?;
+    let surface = coverage_surface(&source, &options, None, resolution)?;
+    CoverageModel::new(&surface, camera, occlusion)
+}
+
+/// `react coverage eval`: reports the share of `model` the poses in `poses` see.
+fn eval(model: &CoverageModel, poses: &Path, json: bool) -> Result<(), String> {
+    let plan = read_csv(poses)?;
+    let mut tally = CoverageTally::new(model);
+    for w in &plan {
+        tally.add(model, &pose_of(w));
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "triangles": model.triangle_count(),
+                "seen": tally.count(),
+                "coverage": tally.fraction(),
+                "area_coverage": tally.area_fraction(model),
+                "poses": plan.len(),
+            })
+        );
+    } else {
+        println!(
+            "{} of {} triangles seen ({:.2} %, {:.2} % of the area) from {} poses",
+            tally.count(),
+            model.triangle_count(),
+            tally.fraction() * 100.0,
+            tally.area_fraction(model) * 100.0,
+            plan.len()
+        );
+    }
+    Ok(())
 }

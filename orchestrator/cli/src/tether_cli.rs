@@ -1,9 +1,10 @@
 //! `react tether`: the taut-tether model from the command line.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use nalgebra::Vector3;
+use react_sdf::sdf::SdfRef;
 use react_tether_model::taut::{TautTether, TetherParams};
 
 use react_lab::map_args::MapArgs;
@@ -62,28 +63,7 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     let field = grid.view();
     let positions = react_tether_model::points::read_csv(&path)?;
     let mut tether = TautTether::new(Vector3::from(anchor), TetherParams { clearance, delta });
-    let mut times_us = Vec::with_capacity(positions.len());
-    let mut rows = String::from("update,length,contacts,slips,slipping,bend_offset,us\n");
-    for (i, p) in positions.iter().enumerate() {
-        let started = Instant::now();
-        tether.update(&field, *p);
-        times_us.push(started.elapsed().as_secs_f64() * 1e6);
-        if trace.is_some() {
-            let contacts = tether.contacts().len();
-            rows.push_str(&format!(
-                "{},{},{contacts},{},{},{:.4},{:.1}\n",
-                i + 1,
-                tether.length(),
-                tether.slips(),
-                u8::from(tether.slipping()),
-                tether.bend_offset(&field),
-                times_us[i]
-            ));
-        }
-    }
-    if let Some(trace) = &trace {
-        std::fs::write(trace, rows).map_err(|e| format!("{}: {e}", trace.display()))?;
-    }
+    let times_us = feed(&mut tether, &field, &positions, trace.as_deref())?;
     if settle > 0 {
         tether.settle(&field, settle);
     }
@@ -93,6 +73,53 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
     if let Some(out) = &out {
         react_tether_model::points::write_csv(out, nodes.iter().map(|n| n.map(f64::from)))?;
     }
+    print_tether(&tether, &field, nodes.len(), times_us, json);
+    Ok(())
+}
+
+/// Updates `tether` with each of `positions` in turn, timing every update (µs), and writes
+/// the tether after every update to `trace` if given.
+fn feed(
+    tether: &mut TautTether,
+    field: &SdfRef<'_>,
+    positions: &[Vector3<f64>],
+    trace: Option<&Path>,
+) -> Result<Vec<f64>, String> {
+    let mut times_us = Vec::with_capacity(positions.len());
+    let mut rows = String::from("update,length,contacts,slips,slipping,bend_offset,us\n");
+    for (i, p) in positions.iter().enumerate() {
+        let started = Instant::now();
+        tether.update(field, *p);
+        times_us.push(started.elapsed().as_secs_f64() * 1e6);
+        if trace.is_some() {
+            let contacts = tether.contacts().len();
+            rows.push_str(&format!(
+                "{},{},{contacts},{},{},{:.4},{:.1}\n",
+                i + 1,
+                tether.length(),
+                tether.slips(),
+                u8::from(tether.slipping()),
+                tether.bend_offset(field),
+                times_us[i]
+            ));
+        }
+    }
+    if let Some(trace) = trace {
+        std::fs::write(trace, rows).map_err(|e| format!("{}: {e}", trace.display()))?;
+    }
+    Ok(times_us)
+}
+
+/// Prints the final tether of `node_count` nodes and the updates' times (one a position),
+/// as JSON or text.
+fn print_tether(
+    tether: &TautTether,
+    field: &SdfRef<'_>,
+    node_count: usize,
+    mut times_us: Vec<f64>,
+    json: bool,
+) {
+    let updates = times_us.len();
     let total_ms = times_us.iter().sum::<f64>() / 1e3;
     let update = Percentiles::of(&mut times_us);
     let contacts: Vec<[f64; 3]> = tether.contacts().iter().map(|c| [c.x, c.y, c.z]).collect();
@@ -101,13 +128,13 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
             "{}",
             serde_json::json!({
                 "length": tether.length(),
-                "node_count": nodes.len(),
+                "node_count": node_count,
                 "contacts": contacts,
                 "winding": tether.winding(),
                 "slips": tether.slips(),
                 "last_slip": tether.last_slip().map(|p| [p.x, p.y, p.z]),
-                "bend_offset_m": tether.bend_offset(&field),
-                "updates": positions.len(),
+                "bend_offset_m": tether.bend_offset(field),
+                "updates": updates,
                 "update_us": update,
                 "updates_ms": total_ms,
             })
@@ -117,19 +144,15 @@ pub fn run(command: TetherCommand) -> Result<(), String> {
             "tether length {:.3} m, {} nodes, {} contacts, winding {:.2} rad, {} slips, \
              bends at most {:.3} m off the clearance surface",
             tether.length(),
-            nodes.len(),
+            node_count,
             contacts.len(),
             tether.winding(),
             tether.slips(),
-            tether.bend_offset(&field)
+            tether.bend_offset(field)
         );
         println!(
             "{} updates: p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
-            positions.len(),
-            update.p50,
-            update.p99,
-            update.max
+            updates, update.p50, update.p99, update.max
         );
     }
-    Ok(())
 }

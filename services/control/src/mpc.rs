@@ -214,6 +214,8 @@ impl Mpc {
         }
     }
 
+    /// The QP of one tick: the cost of following `reference`, and the model linearised along
+    /// `nominal` as constraints.
     fn build(
         &self,
         state: &VehicleState,
@@ -221,121 +223,20 @@ impl Mpc {
         inputs: &[[f64; NU]],
         reference: &impl Fn(usize) -> Reference,
     ) -> Qp {
-        let c = &self.config;
-        let n = c.horizon;
+        let n = self.config.horizon;
         let vars = (NX + NU) * n;
-        let xi = |k: usize| NX * (k - 1); // State k (1..=n).
-        let ui = |k: usize| NX * n + NU * k; // Input k (0..n).
-        // Cost: diagonal P (upper triangle is the diagonal), q from the reference.
-        let mut p_diag = vec![0.0; vars];
-        let mut q = vec![0.0; vars];
-        let psi0 = state.eta[3];
-        for k in 1..=n {
-            let rk = reference(k - 1);
-            let factor = if k == n { c.terminal_factor } else { 1.0 };
-            // The reference yaw on the continuous branch nearest the vehicle's.
-            let yaw = psi0 + wrap_angle(rk.yaw - psi0);
-            // The reference velocity in the body frame the vehicle is predicted to have then.
-            let (s, co) = nominal[k].eta[3].sin_cos();
-            let body_velocity = [
-                co * rk.velocity.x + s * rk.velocity.y,
-                -s * rk.velocity.x + co * rk.velocity.y,
-                rk.velocity.z,
-                0.0,
-            ];
-            let target = [
-                rk.position.x,
-                rk.position.y,
-                rk.position.z,
-                yaw,
-                body_velocity[0],
-                body_velocity[1],
-                body_velocity[2],
-                body_velocity[3],
-            ];
-            let weights = [
-                c.position_weight,
-                c.position_weight,
-                c.position_weight,
-                c.yaw_weight,
-                c.velocity_weight,
-                c.velocity_weight,
-                c.velocity_weight,
-                c.yaw_rate_weight,
-            ];
-            for i in 0..NX {
-                let w = weights[i] * factor;
-                p_diag[xi(k) + i] = 2.0 * w;
-                q[xi(k) + i] = -2.0 * w * target[i];
-            }
-        }
-        // Inputs are variables in units of their limits (|ũ| ≤ 1), which keeps the QP well
-        // scaled: forces of 160 N beside positions of metres.
-        let limits = self.params.limits;
-        for k in 0..n {
-            for i in 0..NU {
-                p_diag[ui(k) + i] = 2.0 * c.input_weight * limits[i] * limits[i];
-            }
-        }
+        let (p_diag, q) = self.cost(state, nominal, reference);
         // Constraints: dynamics (equalities), then input limits (inequalities).
-        let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+        let mut triplets = Triplets::default();
         let mut b = Vec::with_capacity(NX * n + 2 * NU * n);
         for k in 0..n {
-            let (a_k, b_k, f_k) = self.linearise(&nominal[k], &inputs[k]);
-            let row0 = NX * k;
-            // x_{k+1} − A_k x_k − B_k u_k = F − A_k x̄_k − B_k ū_k (x_0 is known).
-            let xbar = state_vector(&nominal[k]);
-            let mut rhs = f_k;
-            for i in 0..NX {
-                for j in 0..NX {
-                    rhs[i] -= a_k[i][j] * xbar[j];
-                }
-                for j in 0..NU {
-                    rhs[i] -= b_k[i][j] * inputs[k][j];
-                }
-            }
-            for i in 0..NX {
-                rows.push(row0 + i);
-                cols.push(xi(k + 1) + i);
-                vals.push(1.0);
-                if k == 0 {
-                    let x0 = state_vector(state);
-                    rhs[i] += a_k[i].iter().zip(&x0).map(|(a, x)| a * x).sum::<f64>();
-                } else {
-                    for (j, &a) in a_k[i].iter().enumerate() {
-                        if a != 0.0 {
-                            rows.push(row0 + i);
-                            cols.push(xi(k) + j);
-                            vals.push(-a);
-                        }
-                    }
-                }
-                for j in 0..NU {
-                    if b_k[i][j] != 0.0 {
-                        rows.push(row0 + i);
-                        cols.push(ui(k) + j);
-                        vals.push(-b_k[i][j] * limits[j]);
-                    }
-                }
-            }
+            let rhs = self.dynamics_rows(k, state, nominal, inputs, &mut triplets);
             b.extend_from_slice(&rhs);
         }
         let equality_rows = NX * n;
-        for k in 0..n {
-            for i in 0..NU {
-                let row = equality_rows + 2 * (NU * k + i);
-                rows.push(row);
-                cols.push(ui(k) + i);
-                vals.push(1.0);
-                rows.push(row + 1);
-                cols.push(ui(k) + i);
-                vals.push(-1.0);
-                b.push(1.0);
-                b.push(1.0);
-            }
-        }
+        input_limit_rows(n, &mut triplets, &mut b);
         let m = b.len();
-        let a = CscMatrix::new_from_triplets(m, vars, rows, cols, vals);
+        let a = CscMatrix::new_from_triplets(m, vars, triplets.rows, triplets.cols, triplets.vals);
         let p = CscMatrix::new_from_triplets(
             vars,
             vars,
@@ -350,6 +251,97 @@ impl Mpc {
             b,
             cones: vec![ZeroConeT(equality_rows), NonnegativeConeT(2 * NU * n)],
         }
+    }
+
+    /// Cost: diagonal P (upper triangle is the diagonal) and q, from the reference's state
+    /// at every step and the effort of every input.
+    fn cost(
+        &self,
+        state: &VehicleState,
+        nominal: &[VehicleState],
+        reference: &impl Fn(usize) -> Reference,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let c = &self.config;
+        let n = c.horizon;
+        let vars = (NX + NU) * n;
+        let mut p_diag = vec![0.0; vars];
+        let mut q = vec![0.0; vars];
+        let psi0 = state.eta[3];
+        let weights = [
+            c.position_weight,
+            c.position_weight,
+            c.position_weight,
+            c.yaw_weight,
+            c.velocity_weight,
+            c.velocity_weight,
+            c.velocity_weight,
+            c.yaw_rate_weight,
+        ];
+        for k in 1..=n {
+            let rk = reference(k - 1);
+            let factor = if k == n { c.terminal_factor } else { 1.0 };
+            let target = step_target(psi0, &rk, &nominal[k]);
+            for i in 0..NX {
+                let w = weights[i] * factor;
+                p_diag[state_index(k) + i] = 2.0 * w;
+                q[state_index(k) + i] = -2.0 * w * target[i];
+            }
+        }
+        // Inputs are variables in units of their limits (|ũ| ≤ 1), which keeps the QP well
+        // scaled: forces of 160 N beside positions of metres.
+        let limits = self.params.limits;
+        for k in 0..n {
+            for i in 0..NU {
+                p_diag[input_index(n, k) + i] = 2.0 * c.input_weight * limits[i] * limits[i];
+            }
+        }
+        (p_diag, q)
+    }
+
+    /// Step `k`'s dynamics as constraint rows, their entries added to `triplets`:
+    /// x_{k+1} − A_k x_k − B_k u_k = F − A_k x̄_k − B_k ū_k (x_0 is known). Returns their
+    /// right-hand side.
+    fn dynamics_rows(
+        &self,
+        k: usize,
+        state: &VehicleState,
+        nominal: &[VehicleState],
+        inputs: &[[f64; NU]],
+        triplets: &mut Triplets,
+    ) -> [f64; NX] {
+        let n = self.config.horizon;
+        let limits = self.params.limits;
+        let (a_k, b_k, f_k) = self.linearise(&nominal[k], &inputs[k]);
+        let row0 = NX * k;
+        let xbar = state_vector(&nominal[k]);
+        let mut rhs = f_k;
+        for i in 0..NX {
+            for j in 0..NX {
+                rhs[i] -= a_k[i][j] * xbar[j];
+            }
+            for j in 0..NU {
+                rhs[i] -= b_k[i][j] * inputs[k][j];
+            }
+        }
+        for i in 0..NX {
+            triplets.push(row0 + i, state_index(k + 1) + i, 1.0);
+            if k == 0 {
+                let x0 = state_vector(state);
+                rhs[i] += a_k[i].iter().zip(&x0).map(|(a, x)| a * x).sum::<f64>();
+            } else {
+                for (j, &a) in a_k[i].iter().enumerate() {
+                    if a != 0.0 {
+                        triplets.push(row0 + i, state_index(k) + j, -a);
+                    }
+                }
+            }
+            for j in 0..NU {
+                if b_k[i][j] != 0.0 {
+                    triplets.push(row0 + i, input_index(n, k) + j, -b_k[i][j] * limits[j]);
+                }
+            }
+        }
+        rhs
     }
 
     /// One horizon step of the model: RK4 in sub-steps of at most 50 ms, since the light
@@ -412,6 +404,73 @@ struct Qp {
     a: CscMatrix<f64>,
     b: Vec<f64>,
     cones: Vec<SupportedConeT<f64>>,
+}
+
+/// The input limits |ũ| ≤ 1 as two inequality rows per input, after the dynamics' rows:
+/// their entries added to `triplets`, their right-hand sides to `b`.
+fn input_limit_rows(n: usize, triplets: &mut Triplets, b: &mut Vec<f64>) {
+    let equality_rows = NX * n;
+    for k in 0..n {
+        for i in 0..NU {
+            let row = equality_rows + 2 * (NU * k + i);
+            triplets.push(row, input_index(n, k) + i, 1.0);
+            triplets.push(row + 1, input_index(n, k) + i, -1.0);
+            b.push(1.0);
+            b.push(1.0);
+        }
+    }
+}
+
+/// What the state should be at one step: the reference's position, its yaw on the
+/// continuous branch nearest the vehicle's (yaw `psi0`), and its velocity in the body frame
+/// the vehicle is `predicted` to have then.
+fn step_target(psi0: f64, rk: &Reference, predicted: &VehicleState) -> [f64; NX] {
+    // The reference yaw on the continuous branch nearest the vehicle's.
+    let yaw = psi0 + wrap_angle(rk.yaw - psi0);
+    // The reference velocity in the body frame the vehicle is predicted to have then.
+    let (s, co) = predicted.eta[3].sin_cos();
+    let body_velocity = [
+        co * rk.velocity.x + s * rk.velocity.y,
+        -s * rk.velocity.x + co * rk.velocity.y,
+        rk.velocity.z,
+        0.0,
+    ];
+    [
+        rk.position.x,
+        rk.position.y,
+        rk.position.z,
+        yaw,
+        body_velocity[0],
+        body_velocity[1],
+        body_velocity[2],
+        body_velocity[3],
+    ]
+}
+
+/// The column of state `k` (1..=n) among the QP's variables; x_0 is known, not a variable.
+fn state_index(k: usize) -> usize {
+    NX * (k - 1)
+}
+
+/// The column of input `k` (0..n) among the QP's variables, after the `n` states.
+fn input_index(n: usize, k: usize) -> usize {
+    NX * n + NU * k
+}
+
+/// A sparse matrix as (row, column, value) entries, in the order they were pushed.
+#[derive(Default)]
+struct Triplets {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+}
+
+impl Triplets {
+    fn push(&mut self, row: usize, col: usize, val: f64) {
+        self.rows.push(row);
+        self.cols.push(col);
+        self.vals.push(val);
+    }
 }
 
 fn state_vector(s: &VehicleState) -> [f64; NX] {

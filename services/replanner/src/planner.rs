@@ -293,7 +293,6 @@ impl Planner {
         position: Vector3<f64>,
         yaw: f64,
     ) -> Step {
-        let tolerance = self.config.tolerance;
         let mut recovery = None;
         if self.retraces() && self.mode == Mode::Normal {
             self.extend_track(position);
@@ -301,43 +300,11 @@ impl Planner {
         loop {
             match &mut self.mode {
                 Mode::Normal => {
-                    let Some(w) = self.waypoints.get(self.index) else {
-                        self.mode = self.way_home(field, tether, position);
-                        continue;
-                    };
-                    let target = Vector3::from(w.position);
-                    if (target - position).norm() <= tolerance {
-                        self.index += 1;
-                        continue;
+                    if let Some(step) =
+                        self.towards_waypoint(field, tether, position, &mut recovery)
+                    {
+                        return step;
                     }
-                    let react = self.config.kind == PlannerKind::React;
-                    let over = react && tether.length() > self.config.l_max;
-                    let predicted_over = react
-                        && self.config.look_ahead
-                        && !over
-                        && self.looked_ahead != Some(self.index)
-                        && {
-                            self.looked_ahead = Some(self.index);
-                            let straight = densify(&[position, target], PATH_SPACING);
-                            tether.simulate(field, &straight[1..]).length() > self.config.l_max
-                        };
-                    let found = (over || predicted_over)
-                        .then(|| self.recovery_to(field, tether, target))
-                        .flatten()
-                        // Looking ahead acts only on a pivot that works; under the soft limit
-                        // the vehicle goes on as it would have.
-                        .filter(|found| over || !found.soft_limit);
-                    if let Some(found) = found {
-                        self.recovery_events += 1;
-                        self.mode = Mode::Recovery {
-                            path: densify(&found.path, PATH_SPACING),
-                            next: 1,
-                            soft_limit: found.soft_limit,
-                        };
-                        recovery = Some(found);
-                        continue;
-                    }
-                    return self.target(target, w.yaw, PlannerReference::MODE_NORMAL, recovery);
                 }
                 Mode::Recovery {
                     path,
@@ -374,6 +341,58 @@ impl Planner {
                 }
             }
         }
+    }
+
+    /// Normal mode's tick: heads for the current waypoint, or moves on (the next waypoint, a
+    /// recovery, the way home) and returns `None`, the tick to go on in the new mode. A
+    /// recovery found is left in `recovery`.
+    fn towards_waypoint(
+        &mut self,
+        field: &SdfRef,
+        tether: &TautTether,
+        position: Vector3<f64>,
+        recovery: &mut Option<Recovery>,
+    ) -> Option<Step> {
+        let tolerance = self.config.tolerance;
+        let Some(w) = self.waypoints.get(self.index) else {
+            self.mode = self.way_home(field, tether, position);
+            return None;
+        };
+        let target = Vector3::from(w.position);
+        if (target - position).norm() <= tolerance {
+            self.index += 1;
+            return None;
+        }
+        let react = self.config.kind == PlannerKind::React;
+        let over = react && tether.length() > self.config.l_max;
+        let predicted_over =
+            react && self.config.look_ahead && !over && self.looked_ahead != Some(self.index) && {
+                self.looked_ahead = Some(self.index);
+                let straight = densify(&[position, target], PATH_SPACING);
+                tether.simulate(field, &straight[1..]).length() > self.config.l_max
+            };
+        let found = (over || predicted_over)
+            .then(|| self.recovery_to(field, tether, target))
+            .flatten()
+            // Looking ahead acts only on a pivot that works; under the soft limit
+            // the vehicle goes on as it would have.
+            .filter(|found| over || !found.soft_limit);
+        if let Some(found) = found {
+            self.recovery_events += 1;
+            self.mode = Mode::Recovery {
+                path: densify(&found.path, PATH_SPACING),
+                next: 1,
+                soft_limit: found.soft_limit,
+            };
+            *recovery = Some(found);
+            return None;
+        }
+        Some(self.target(
+            target,
+            w.yaw,
+            PlannerReference::MODE_NORMAL,
+            recovery.take(),
+        ))
     }
 
     /// The disentanglement search towards `target`, refined as configured; `None` if no

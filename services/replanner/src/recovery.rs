@@ -92,17 +92,9 @@ pub fn search(
         // Along the tether's segment from the last bend passed, offset out to the path's
         // clearance: the same side of every pipe as the tether itself.
         let (near, far) = (vertices[pivot + 1], vertices[pivot]);
-        let pieces = ((far - near).norm() / OFFSET_SPACING).ceil().max(1.0) as usize;
-        for k in 1..=pieces {
-            let on_tether = near + (far - near) * (k as f64 / pieces as f64);
-            let out = if k == pieces {
-                from
-            } else {
-                push_out(field, on_tether, clearance, PUSH_STEPS)
-            };
-            let last = way_back.last().copied().unwrap_or(vehicle);
-            way_back.extend(leg(paths.lattice(), last, out));
-        }
+        let start = way_back.last().copied().unwrap_or(vehicle);
+        let offset = offset_segment(field, paths.lattice(), clearance, start, (near, far), from);
+        way_back.extend(offset);
         since_tried += (far - near).norm();
         if pivot > 0 && since_tried < PIVOT_SPACING {
             continue;
@@ -119,36 +111,102 @@ pub fn search(
             retraced.update(field, *p);
         }
         retraced_to = retrace.len();
-        let end = retraced.simulate(field, &onward);
-        let candidate = [retrace, &onward].concat();
-        if end.length() > l_max {
-            if soft_limit == SoftLimit::LeastTether
-                && shortest_over
-                    .as_ref()
-                    .is_none_or(|(length, ..)| end.length() < *length)
-            {
-                shortest_over = Some((end.length(), pivot, candidate));
+        match judge(&paths, field, &retraced, retrace, onward, l_max) {
+            Judged::Within(path, predicted_length) => {
+                return Ok(Recovery {
+                    pivot: Some(pivot),
+                    path: [&[vehicle], path.as_slice()].concat(),
+                    predicted_length,
+                    soft_limit: false,
+                    evaluated,
+                });
             }
-            continue;
+            Judged::Over(candidate, length) => {
+                if soft_limit == SoftLimit::LeastTether
+                    && shortest_over
+                        .as_ref()
+                        .is_none_or(|(shortest, ..)| length < *shortest)
+                {
+                    shortest_over = Some((length, pivot, candidate));
+                }
+            }
         }
-        // The rough path judged the pivot; the taut one is shorter to fly, and is kept if the
-        // tether still ends within L_max along it.
-        let taut_onward = paths.taut(onward);
-        let taut_end = retraced.simulate(field, &taut_onward);
-        let taut = [retrace, &taut_onward].concat();
-        let (path, predicted_length) = if taut_end.length() <= l_max {
-            (taut, taut_end.length())
-        } else {
-            (candidate, end.length())
-        };
-        return Ok(Recovery {
-            pivot: Some(pivot),
-            path: [&[vehicle], path.as_slice()].concat(),
-            predicted_length,
-            soft_limit: false,
-            evaluated,
-        });
     }
+    under_soft_limit(&mut paths, field, tether, shortest_over, evaluated)
+}
+
+/// The points after `start` of the way back along the tether's segment from `near` to `far`,
+/// offset out to the path's clearance a point every [`OFFSET_SPACING`]; it ends at `from`,
+/// the bend at `far` pushed out.
+fn offset_segment(
+    field: &SdfRef,
+    lattice: &Lattice,
+    clearance: f64,
+    start: Vector3<f64>,
+    (near, far): (Vector3<f64>, Vector3<f64>),
+    from: Vector3<f64>,
+) -> Vec<Vector3<f64>> {
+    let mut way: Vec<Vector3<f64>> = Vec::new();
+    let pieces = ((far - near).norm() / OFFSET_SPACING).ceil().max(1.0) as usize;
+    for k in 1..=pieces {
+        let on_tether = near + (far - near) * (k as f64 / pieces as f64);
+        let out = if k == pieces {
+            from
+        } else {
+            push_out(field, on_tether, clearance, PUSH_STEPS)
+        };
+        let last = way.last().copied().unwrap_or(start);
+        way.extend(leg(lattice, last, out));
+    }
+    way
+}
+
+/// What a pivot's candidate came to.
+enum Judged {
+    /// The tether ends within L_max: the path after the vehicle, and the predicted length.
+    Within(Vec<Vector3<f64>>, f64),
+    /// The tether ends over L_max: the candidate after the vehicle, and its predicted length.
+    Over(Vec<Vector3<f64>>, f64),
+}
+
+/// Judges the candidate that follows `retrace` back to a pivot and then `onward`, with
+/// `retraced` the tether simulated along `retrace`.
+fn judge(
+    paths: &PathsTo,
+    field: &SdfRef,
+    retraced: &TautTether,
+    retrace: &[Vector3<f64>],
+    onward: Vec<Vector3<f64>>,
+    l_max: f64,
+) -> Judged {
+    let end = retraced.simulate(field, &onward);
+    let candidate = [retrace, &onward].concat();
+    if end.length() > l_max {
+        return Judged::Over(candidate, end.length());
+    }
+    // The rough path judged the pivot; the taut one is shorter to fly, and is kept if the
+    // tether still ends within L_max along it.
+    let taut_onward = paths.taut(onward);
+    let taut_end = retraced.simulate(field, &taut_onward);
+    let taut = [retrace, &taut_onward].concat();
+    if taut_end.length() <= l_max {
+        Judged::Within(taut, taut_end.length())
+    } else {
+        Judged::Within(candidate, end.length())
+    }
+}
+
+/// No pivot kept the tether within L_max: the shortest path straight to the waypoint, or
+/// the candidate over the limit that ends with a shorter tether (`shortest_over`, under
+/// [`SoftLimit::LeastTether`]).
+fn under_soft_limit(
+    paths: &mut PathsTo,
+    field: &SdfRef,
+    tether: &TautTether,
+    shortest_over: Option<(f64, usize, Vec<Vector3<f64>>)>,
+    evaluated: usize,
+) -> Result<Recovery, PathError> {
+    let vehicle = tether.vehicle();
     let rough = paths.rough_from(vehicle)?;
     let path = paths.taut(rough);
     let predicted_length = tether.simulate(field, &path[1..]).length();

@@ -238,80 +238,24 @@ impl<'a> EventLoop<'a> {
                 .expect("the heartbeat is always scheduled");
             let timeout = wake_at.saturating_duration_since(now);
 
-            let mut history_asked = false;
-            // Right after handling messages, the next one is likely close behind: poll for it
-            // a little before paying for a blocking wake-up (tens of µs on an idle vCPU).
-            let mut messages = match self.spin {
-                Some(budget) if handled_messages => self.spin_for(budget, timeout)?,
-                _ => false,
+            let Some(messages) = self.wait(
+                &waitset,
+                &source_guards,
+                &latched_guards,
+                handled_messages,
+                timeout,
+            )?
+            else {
+                return Ok(Exit::Signal);
             };
-            if messages {
-                if SignalHandler::termination_requested() {
-                    return Ok(Exit::Signal);
-                }
-            } else {
-                let mut failure = None;
-                let result = waitset
-                    .wait_and_process_once_with_timeout(
-                        |id| {
-                            for (guard, listener) in source_guards.iter().zip(&self.sources) {
-                                if id.has_event_from(guard) {
-                                    messages = true;
-                                    if let Err(e) = listener.try_wait(|_| {}) {
-                                        failure = Some(BusError::new("listener", "wake-up", e));
-                                    }
-                                }
-                            }
-                            if latched_guards.iter().any(|g| id.has_event_from(g)) {
-                                history_asked = true;
-                            }
-                            CallbackProgression::Continue
-                        },
-                        timeout,
-                    )
-                    .map_err(|e| BusError::new("waitset wait", self.bus.node_id(), e))?;
-                if let Some(e) = failure {
-                    return Err(e.into());
-                }
-                if matches!(
-                    result,
-                    WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
-                ) {
-                    return Ok(Exit::Signal);
-                }
-            }
             handled_messages = messages;
-            if history_asked {
-                for publisher in &self.latched {
-                    publisher.serve()?;
-                }
-            }
 
             let now = Instant::now();
             if now >= next_heartbeat {
                 self.bus.send_heartbeat()?;
                 next_heartbeat = now + HEARTBEAT_PERIOD;
             }
-            // No allocation on this path: it runs for every message.
-            let mut due = [None; 3];
-            if messages {
-                due[0] = Some(WakeReason::Messages);
-            }
-            if let (Some(at), Some(period)) = (next_tick, self.tick)
-                && now >= at
-            {
-                due[1] = Some(WakeReason::Tick);
-                // Skip missed ticks rather than bursting to catch up.
-                let mut next = at + period;
-                while next <= now {
-                    next += period;
-                }
-                next_tick = Some(next);
-            }
-            if wake.deadline.is_some_and(|at| now >= at) {
-                wake.deadline = None;
-                due[2] = Some(WakeReason::Deadline);
-            }
+            let due = self.due(now, messages, &mut next_tick, &mut wake);
             for reason in due.into_iter().flatten() {
                 wake.reason = reason;
                 if on_wake(&mut wake)? == Flow::Stop {
@@ -319,5 +263,98 @@ impl<'a> EventLoop<'a> {
                 }
             }
         }
+    }
+
+    /// Waits for the next wake-up, polling for a while first if messages were just handled,
+    /// else blocking on the WaitSet for up to `timeout`, and serves the latched topics' late
+    /// subscribers. Returns whether messages arrived; `None` on a termination signal.
+    fn wait(
+        &self,
+        waitset: &WaitSet<ipc::Service>,
+        source_guards: &[WaitSetGuard<'_, '_, ipc::Service>],
+        latched_guards: &[WaitSetGuard<'_, '_, ipc::Service>],
+        handled_messages: bool,
+        timeout: Duration,
+    ) -> Result<Option<bool>, BusError> {
+        let mut history_asked = false;
+        // Right after handling messages, the next one is likely close behind: poll for it
+        // a little before paying for a blocking wake-up (tens of µs on an idle vCPU).
+        let mut messages = match self.spin {
+            Some(budget) if handled_messages => self.spin_for(budget, timeout)?,
+            _ => false,
+        };
+        if messages {
+            if SignalHandler::termination_requested() {
+                return Ok(None);
+            }
+        } else {
+            let mut failure = None;
+            let result = waitset
+                .wait_and_process_once_with_timeout(
+                    |id| {
+                        for (guard, listener) in source_guards.iter().zip(&self.sources) {
+                            if id.has_event_from(guard) {
+                                messages = true;
+                                if let Err(e) = listener.try_wait(|_| {}) {
+                                    failure = Some(BusError::new("listener", "wake-up", e));
+                                }
+                            }
+                        }
+                        if latched_guards.iter().any(|g| id.has_event_from(g)) {
+                            history_asked = true;
+                        }
+                        CallbackProgression::Continue
+                    },
+                    timeout,
+                )
+                .map_err(|e| BusError::new("waitset wait", self.bus.node_id(), e))?;
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            if matches!(
+                result,
+                WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
+            ) {
+                return Ok(None);
+            }
+        }
+        if history_asked {
+            for publisher in &self.latched {
+                publisher.serve()?;
+            }
+        }
+        Ok(Some(messages))
+    }
+
+    /// Why to call back at `now`, in order: messages, the tick (scheduling the next one in
+    /// `next_tick`) and the deadline (clearing it from `wake`).
+    fn due(
+        &self,
+        now: Instant,
+        messages: bool,
+        next_tick: &mut Option<Instant>,
+        wake: &mut Wake,
+    ) -> [Option<WakeReason>; 3] {
+        // No allocation on this path: it runs for every message.
+        let mut due = [None; 3];
+        if messages {
+            due[0] = Some(WakeReason::Messages);
+        }
+        if let (Some(at), Some(period)) = (*next_tick, self.tick)
+            && now >= at
+        {
+            due[1] = Some(WakeReason::Tick);
+            // Skip missed ticks rather than bursting to catch up.
+            let mut next = at + period;
+            while next <= now {
+                next += period;
+            }
+            *next_tick = Some(next);
+        }
+        if wake.deadline.is_some_and(|at| now >= at) {
+            wake.deadline = None;
+            due[2] = Some(WakeReason::Deadline);
+        }
+        due
     }
 }

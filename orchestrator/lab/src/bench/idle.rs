@@ -61,48 +61,7 @@ pub fn run(seconds: f64, json: bool) -> Result<(), String> {
         .stderr(Stdio::null())
         .spawn()
         .map_err(|e| e.to_string())?;
-    let result = (|| {
-        let deadline = Instant::now() + Duration::from_secs(20);
-        let mut pids = Vec::new();
-        while pids.len() < 6 {
-            if Instant::now() > deadline {
-                return Err(format!("the idle graph did not come up: {pids:?}"));
-            }
-            std::thread::sleep(Duration::from_millis(100));
-            pids = children_of(react.id());
-        }
-        // Let start-up work (SDF sampling, plan publishing) finish.
-        std::thread::sleep(Duration::from_secs(2));
-        pids.push(react.id());
-        let ticks = |pids: &[u32]| -> Result<Vec<u64>, String> {
-            pids.iter()
-                .map(|&p| {
-                    cpu_ticks(p).ok_or_else(|| {
-                        format!("process {p} of the idle graph exited: a node crashed, no figure")
-                    })
-                })
-                .collect()
-        };
-        let before = ticks(&pids)?;
-        let started = Instant::now();
-        std::thread::sleep(Duration::from_secs_f64(seconds));
-        let elapsed = started.elapsed().as_secs_f64();
-        let after = ticks(&pids)?;
-        // A node restarted under the same pid cannot be told apart, but its ticks start
-        // again from zero: fewer ticks than before is a restart, never a figure.
-        let mut used = 0;
-        for ((a, b), pid) in after.iter().zip(&before).zip(&pids) {
-            used += a.checked_sub(*b).ok_or_else(|| {
-                format!("process {pid} of the idle graph restarted during the window, no figure")
-            })?;
-        }
-        let ticks_per_s = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
-        let percent = used as f64 / ticks_per_s / elapsed * 100.0;
-        if !percent.is_finite() || percent > 100.0 * pids.len() as f64 {
-            return Err(format!("an impossible CPU share: {percent} % of one core"));
-        }
-        Ok((pids.len(), percent, elapsed))
-    })();
+    let result = measure(react.id(), seconds);
     // SAFETY: plain kill(2) of our own child.
     unsafe { libc::kill(react.id() as i32, libc::SIGTERM) };
     let _ = react.wait();
@@ -119,6 +78,52 @@ pub fn run(seconds: f64, json: bool) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// The CPU share (% of one core) that the `react run` process `react_pid` and its children
+/// use over `seconds`, once at least six are up and settled: the processes counted, the share
+/// and the window (s).
+fn measure(react_pid: u32, seconds: f64) -> Result<(usize, f64, f64), String> {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let mut pids = Vec::new();
+    while pids.len() < 6 {
+        if Instant::now() > deadline {
+            return Err(format!("the idle graph did not come up: {pids:?}"));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+        pids = children_of(react_pid);
+    }
+    // Let start-up work (SDF sampling, plan publishing) finish.
+    std::thread::sleep(Duration::from_secs(2));
+    pids.push(react_pid);
+    let ticks = |pids: &[u32]| -> Result<Vec<u64>, String> {
+        pids.iter()
+            .map(|&p| {
+                cpu_ticks(p).ok_or_else(|| {
+                    format!("process {p} of the idle graph exited: a node crashed, no figure")
+                })
+            })
+            .collect()
+    };
+    let before = ticks(&pids)?;
+    let started = Instant::now();
+    std::thread::sleep(Duration::from_secs_f64(seconds));
+    let elapsed = started.elapsed().as_secs_f64();
+    let after = ticks(&pids)?;
+    // A node restarted under the same pid cannot be told apart, but its ticks start
+    // again from zero: fewer ticks than before is a restart, never a figure.
+    let mut used = 0;
+    for ((a, b), pid) in after.iter().zip(&before).zip(&pids) {
+        used += a.checked_sub(*b).ok_or_else(|| {
+            format!("process {pid} of the idle graph restarted during the window, no figure")
+        })?;
+    }
+    let ticks_per_s = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
+    let percent = used as f64 / ticks_per_s / elapsed * 100.0;
+    if !percent.is_finite() || percent > 100.0 * pids.len() as f64 {
+        return Err(format!("an impossible CPU share: {percent} % of one core"));
+    }
+    Ok((pids.len(), percent, elapsed))
 }
 
 /// Direct children of `parent`, from /proc.

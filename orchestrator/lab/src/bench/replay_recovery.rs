@@ -9,7 +9,7 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use react_replanner::recovery::search_towards;
 use react_replanner::settings::PlannerArgs;
-use react_tether_model::taut::TautTether;
+use react_tether_model::taut::{TautTether, TetherParams};
 use shared_types::{PlannerReference, TetherPath, WaypointList};
 
 use react_recording::mcap_read::{Loaded, RecordedMessage};
@@ -44,13 +44,7 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
         .find(|m| m.topic == "mission/waypoints")
         .and_then(decode)
         .ok_or("the recording has no mission/waypoints")?;
-    // Tethers by the rov/state they answer; decoded lazily, each one is 50 kB.
-    let tethers: HashMap<u64, &RecordedMessage> = loaded
-        .messages
-        .iter()
-        .filter(|m| m.topic == "tether/path")
-        .filter_map(|m| Some((react_recording::recorded::cause_seq(m)?, m)))
-        .collect();
+    let tethers = tethers_by_cause(loaded);
 
     let mut replayed = Vec::new();
     let mut events = 0;
@@ -64,17 +58,8 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
             continue;
         }
         events = reference.recovery_events;
-        let message = tethers
-            .get(&reference.stamp.cause_seq)
-            .and_then(|m| decode::<TetherPath>(m));
-        let message = message.as_ref().ok_or_else(|| {
-            format!(
-                "recovery event {events}: no tether/path answers rov/state seq {}",
-                reference.stamp.cause_seq
-            )
-        })?;
-        let tether = TautTether::from_message(message, args.tether_params(grid.voxel_size))
-            .ok_or_else(|| format!("recovery event {events}: an empty tether"))?;
+        let params = args.tether_params(grid.voxel_size);
+        let tether = event_tether(&tethers, &reference, events, params)?;
         let waypoint = plan
             .waypoints
             .get(reference.waypoint_index as usize)
@@ -86,11 +71,8 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
             })?;
         let target = Vector3::from(waypoint.position);
         let clearance = config.clearance + config.tolerance;
-        let mut times = Vec::with_capacity(repeats);
-        let mut last = None;
-        for _ in 0..repeats.max(1) {
-            let started = Instant::now();
-            let found = search_towards(
+        let (ms, found) = median_of(repeats, || {
+            search_towards(
                 &field,
                 &tether,
                 target,
@@ -99,19 +81,65 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
                 config.soft_limit,
                 Some(&refine),
             )
-            .map_err(|e| format!("recovery event {events}: {e}"))?;
-            times.push(started.elapsed().as_secs_f64() * 1e3);
-            last = Some(found);
-        }
-        let found = last.expect("at least one repeat");
-        times.sort_by(f64::total_cmp);
+            .map_err(|e| format!("recovery event {events}: {e}"))
+        })?;
         replayed.push(ReplayedSearch {
-            ms: times[times.len() / 2],
+            ms,
             pivots_tried: found.evaluated,
             soft_limit: found.soft_limit,
         });
     }
     Ok(replayed)
+}
+
+/// Tethers by the rov/state they answer; decoded lazily, each one is 50 kB.
+fn tethers_by_cause(loaded: &Loaded) -> HashMap<u64, &RecordedMessage> {
+    loaded
+        .messages
+        .iter()
+        .filter(|m| m.topic == "tether/path")
+        .filter_map(|m| Some((react_recording::recorded::cause_seq(m)?, m)))
+        .collect()
+}
+
+/// The tether of recovery event `events`: the `tether/path` that answers the rov/state of
+/// its `reference`.
+fn event_tether(
+    tethers: &HashMap<u64, &RecordedMessage>,
+    reference: &PlannerReference,
+    events: u32,
+    params: TetherParams,
+) -> Result<TautTether, String> {
+    let message = tethers
+        .get(&reference.stamp.cause_seq)
+        .and_then(|m| decode::<TetherPath>(m));
+    let message = message.as_ref().ok_or_else(|| {
+        format!(
+            "recovery event {events}: no tether/path answers rov/state seq {}",
+            reference.stamp.cause_seq
+        )
+    })?;
+    TautTether::from_message(message, params)
+        .ok_or_else(|| format!("recovery event {events}: an empty tether"))
+}
+
+/// Runs `search` `repeats` times (at least once), stopping at its first error: the median
+/// time (ms) and the last result.
+fn median_of<T>(
+    repeats: usize,
+    mut search: impl FnMut() -> Result<T, String>,
+) -> Result<(f64, T), String> {
+    let mut times = Vec::with_capacity(repeats);
+    let mut last = None;
+    for _ in 0..repeats.max(1) {
+        let started = Instant::now();
+        let found = search()?;
+        times.push(started.elapsed().as_secs_f64() * 1e3);
+        last = Some(found);
+    }
+    let found = last.expect("at least one repeat");
+    times.sort_by(f64::total_cmp);
+    Ok((times[times.len() / 2], found))
 }
 
 #[derive(clap::Parser, Debug)]

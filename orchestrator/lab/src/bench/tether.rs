@@ -1,9 +1,11 @@
 //! The taut-tether model's speed: per-update time while a tether wraps the pipe to 10 m, and
 //! the whole-path simulation of a 10 m candidate path from there.
 
+use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::Vector3;
+use react_sdf::sdf::SdfRef;
 use react_tether_model::taut::{TautTether, TetherParams};
 
 use crate::stats::Percentiles;
@@ -193,89 +195,115 @@ pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
     .load()?;
     let field = grid.view();
     if let Some(dir) = &args.trace {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        // `{:?}` prints the shortest text that reads back as the same f64.
-        let rows: String = std::iter::once("x,y,z\n".to_string())
-            .chain(
-                track
-                    .iter()
-                    .map(|p| format!("{:?},{:?},{:?}\n", p.x, p.y, p.z)),
-            )
-            .collect();
-        let path = dir.join("reversal-track.csv");
-        std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
+        write_track(dir, &track)?;
     }
+    let trace = args.trace.as_deref();
     let mut results = Vec::new();
     for &clearance in &args.clearances {
-        let params = TetherParams {
-            clearance,
-            delta: 0.05,
-        };
-        let mut tether = TautTether::new(anchor, params);
-        let mut continuity = react_tether_model::continuity::Continuity::default();
-        let mut lengths = Vec::with_capacity(track.len());
-        let (mut max_bend_offset, mut slips_out, mut elapsed) = (0.0f64, 0, 0.0);
-        let mut rows = String::from("update,length,slips,slipping,bend_offset\n");
-        for (k, p) in track.iter().enumerate() {
-            let started = Instant::now();
-            tether.update(&field, *p);
-            elapsed += started.elapsed().as_secs_f64();
-            lengths.push(tether.length());
-            continuity.record(tether.length(), *p, tether.slips(), tether.slipping());
-            let bend_offset = tether.bend_offset(&field);
-            max_bend_offset = max_bend_offset.max(bend_offset);
-            if args.trace.is_some() {
-                rows.push_str(&format!(
-                    "{},{},{},{},{bend_offset}\n",
-                    k + 1,
-                    tether.length(),
-                    tether.slips(),
-                    u8::from(tether.slipping())
-                ));
-            }
-            if k + 2 == out.len() {
-                slips_out = tether.slips();
-            }
-        }
-        if let Some(dir) = &args.trace {
-            let path = dir.join(format!("reversal-{clearance}.csv"));
-            std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
-        }
-        let n = lengths.len();
-        // Update k of the way back (0 at the turn) is at the point of update n − 1 − k out.
-        let turn = out.len() - 2;
-        let max_growth_m = (0..=turn)
-            .map(|k| lengths[n - 1 - k] - lengths[k])
-            .fold(f64::NEG_INFINITY, f64::max);
-        results.push(Reversal {
-            clearance_m: clearance,
-            updates: n,
-            at_turn_m: lengths[turn],
-            home_m: tether.length(),
-            straight_home_m: (tether.vehicle() - anchor).norm(),
-            max_growth_m,
-            slips_out,
-            slips: tether.slips(),
-            jumps: continuity.jumps,
-            max_bend_offset_m: max_bend_offset,
-            updates_ms: elapsed * 1e3,
-        });
+        let flown = out_and_back(&field, anchor, &track, out.len(), clearance, trace)?;
+        results.push(flown);
     }
     if json {
         println!("{}", serde_json::json!({ "reversal": results }));
         return Ok(());
     }
+    print_reversals(args, &out, &results);
+    Ok(())
+}
+
+/// Writes the track to `DIR/reversal-track.csv`, creating `DIR`.
+fn write_track(dir: &Path, track: &[Vector3<f64>]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    // `{:?}` prints the shortest text that reads back as the same f64.
+    let rows: String = std::iter::once("x,y,z\n".to_string())
+        .chain(
+            track
+                .iter()
+                .map(|p| format!("{:?},{:?},{:?}\n", p.x, p.y, p.z)),
+        )
+        .collect();
+    let path = dir.join("reversal-track.csv");
+    std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// One clearance's flight along `track`, out through the `out_len` − 1 points after the anchor
+/// and back; its tether after every update is written to `trace` if given.
+fn out_and_back(
+    field: &SdfRef<'_>,
+    anchor: Vector3<f64>,
+    track: &[Vector3<f64>],
+    out_len: usize,
+    clearance: f64,
+    trace: Option<&Path>,
+) -> Result<Reversal, String> {
+    let params = TetherParams {
+        clearance,
+        delta: 0.05,
+    };
+    let mut tether = TautTether::new(anchor, params);
+    let mut continuity = react_tether_model::continuity::Continuity::default();
+    let mut lengths = Vec::with_capacity(track.len());
+    let (mut max_bend_offset, mut slips_out, mut elapsed) = (0.0f64, 0, 0.0);
+    let mut rows = String::from("update,length,slips,slipping,bend_offset\n");
+    for (k, p) in track.iter().enumerate() {
+        let started = Instant::now();
+        tether.update(field, *p);
+        elapsed += started.elapsed().as_secs_f64();
+        lengths.push(tether.length());
+        continuity.record(tether.length(), *p, tether.slips(), tether.slipping());
+        let bend_offset = tether.bend_offset(field);
+        max_bend_offset = max_bend_offset.max(bend_offset);
+        if trace.is_some() {
+            rows.push_str(&format!(
+                "{},{},{},{},{bend_offset}\n",
+                k + 1,
+                tether.length(),
+                tether.slips(),
+                u8::from(tether.slipping())
+            ));
+        }
+        if k + 2 == out_len {
+            slips_out = tether.slips();
+        }
+    }
+    if let Some(dir) = trace {
+        let path = dir.join(format!("reversal-{clearance}.csv"));
+        std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let n = lengths.len();
+    // Update k of the way back (0 at the turn) is at the point of update n − 1 − k out.
+    let turn = out_len - 2;
+    let max_growth_m = (0..=turn)
+        .map(|k| lengths[n - 1 - k] - lengths[k])
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok(Reversal {
+        clearance_m: clearance,
+        updates: n,
+        at_turn_m: lengths[turn],
+        home_m: tether.length(),
+        straight_home_m: (tether.vehicle() - anchor).norm(),
+        max_growth_m,
+        slips_out,
+        slips: tether.slips(),
+        jumps: continuity.jumps,
+        max_bend_offset_m: max_bend_offset,
+        updates_ms: elapsed * 1e3,
+    })
+}
+
+/// Prints the out-and-backs as a table, one clearance a row.
+fn print_reversals(args: &ReversalArgs, out: &[Vector3<f64>], results: &[Reversal]) {
     println!(
         "{} out and back, {:.1} m each way, {} cm steps, 5 cm map of {}:",
         args.trajectory.display(),
-        fc_length(&out),
+        fc_length(out),
         args.step * 100.0,
         args.scan
     );
     println!(
         "clearance  at turn  home (straight)  max growth  slips out/all  jumps  bend offset  updates"
     );
-    for r in &results {
+    for r in results {
         println!(
             "{:>7.2} m {:>7.2} m {:>6.2} m ({:.2} m) {:>8.2} m {:>9}/{:<4} {:>6} {:>10.3} m {:>7.0} ms",
             r.clearance_m,
@@ -290,7 +318,6 @@ pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
             r.updates_ms
         );
     }
-    Ok(())
 }
 
 fn fc_length(points: &[Vector3<f64>]) -> f64 {

@@ -6,7 +6,7 @@ use serde::Serialize;
 use shared_types::{Coverage, MissionStatus, PlannerReference, RovState, TetherPath};
 
 use crate::stats::Percentiles;
-use react_recording::mcap_read::Loaded;
+use react_recording::mcap_read::{Loaded, RecordedMessage};
 use react_recording::recorded::decode;
 
 /// The figures of one run.
@@ -99,33 +99,21 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         return Err("the recording has no planner/reference: the mission never started".into());
     }
     let seconds = |ns: u64| ns as f64 * 1e-9;
-    let time = |r: &PlannerReference| seconds(r.stamp.mission_time_ns);
     let homing = |r: &&PlannerReference| {
         r.mode == PlannerReference::MODE_RETURN_HOME || r.mode == PlannerReference::MODE_DONE
     };
-    let last = time(references.last().expect("not empty"));
-    let inspection_end = references.iter().find(homing).map(time);
+    let last = mission_time(references.last().expect("not empty"));
+    let inspection_end = references.iter().find(homing).map(mission_time);
     let done = references
         .iter()
         .find(|r| r.mode == PlannerReference::MODE_DONE)
-        .map(time);
-    let mut time_over = 0.0;
-    for w in references.windows(2) {
-        if w[0].tether_length > l_max {
-            time_over += time(&w[1]) - time(&w[0]);
-        }
-    }
-    let mut searches = Vec::new();
-    let mut ticks = Vec::with_capacity(references.len());
-    let mut events = 0;
-    for r in &references {
-        let ms = r.planning_time_ns as f64 * 1e-6;
-        ticks.push(ms);
-        if r.recovery_events > events {
-            events = r.recovery_events;
-            searches.push(ms);
-        }
-    }
+        .map(mission_time);
+    let time_over = time_over_l_max(&references, l_max);
+    let PlannerTicks {
+        mut ticks,
+        mut searches,
+        events,
+    } = PlannerTicks::of(&references);
     let coverage: Vec<(f64, f64)> = on("sim/coverage")
         .filter_map(decode::<Coverage>)
         .map(|c| (seconds(c.stamp.mission_time_ns), c.fraction * 100.0))
@@ -145,13 +133,7 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
             .iter()
             .map(|r| r.tether_length)
             .fold(0.0, f64::max),
-        max_physical_tether_m: on("sim/tether_truth")
-            .filter_map(|m| {
-                let at = std::mem::offset_of!(TetherPath, length);
-                let bytes = m.data.get(at..at + 8)?;
-                Some(f64::from_le_bytes(bytes.try_into().ok()?))
-            })
-            .reduce(f64::max),
+        max_physical_tether_m: max_physical_tether(on("sim/tether_truth")),
         l_max_m: l_max,
         tether_slips: continuity.slips,
         tether_jumps: continuity.jumps,
@@ -163,7 +145,80 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         stuck,
         completed: done.is_some() && !stuck,
     };
+    let series = series_of(loaded, &references, coverage, inspection_end);
+    Ok((metrics, series))
+}
 
+/// The mission time of a planner reference (s).
+fn mission_time(r: &PlannerReference) -> f64 {
+    r.stamp.mission_time_ns as f64 * 1e-9
+}
+
+/// How long the tether was longer than `l_max` (s), each reference's length holding until
+/// the next.
+fn time_over_l_max(references: &[PlannerReference], l_max: f64) -> f64 {
+    let mut time_over = 0.0;
+    for w in references.windows(2) {
+        if w[0].tether_length > l_max {
+            time_over += mission_time(&w[1]) - mission_time(&w[0]);
+        }
+    }
+    time_over
+}
+
+/// The planner's tick times, and the ticks that ran a disentanglement search.
+struct PlannerTicks {
+    /// Every tick's planning time (ms).
+    ticks: Vec<f64>,
+    /// The planning time of each tick that raised the recovery event count (ms).
+    searches: Vec<f64>,
+    /// Recovery events in all.
+    events: u32,
+}
+
+impl PlannerTicks {
+    /// The ticks of `references`, in order.
+    fn of(references: &[PlannerReference]) -> Self {
+        let mut searches = Vec::new();
+        let mut ticks = Vec::with_capacity(references.len());
+        let mut events = 0;
+        for r in references {
+            let ms = r.planning_time_ns as f64 * 1e-6;
+            ticks.push(ms);
+            if r.recovery_events > events {
+                events = r.recovery_events;
+                searches.push(ms);
+            }
+        }
+        PlannerTicks {
+            ticks,
+            searches,
+            events,
+        }
+    }
+}
+
+/// The longest the sim's physical tether got (m), read off the length field of each
+/// `sim/tether_truth`; `None` without one.
+fn max_physical_tether<'a>(truths: impl Iterator<Item = &'a RecordedMessage>) -> Option<f64> {
+    truths
+        .filter_map(|m| {
+            let at = std::mem::offset_of!(TetherPath, length);
+            let bytes = m.data.get(at..at + 8)?;
+            Some(f64::from_le_bytes(bytes.try_into().ok()?))
+        })
+        .reduce(f64::max)
+}
+
+/// What the plots draw of the run in `loaded`, its `coverage` already read and its
+/// inspection ended at `inspection_end` (s), if it did.
+fn series_of(
+    loaded: &Loaded,
+    references: &[PlannerReference],
+    coverage: Vec<(f64, f64)>,
+    inspection_end: Option<f64>,
+) -> Series {
+    let on = |topic: &'static str| loaded.messages.iter().filter(move |m| m.topic == topic);
     let inspection_end_ns = inspection_end.map(|t| (t * 1e9) as u64);
     let tethers: Vec<TetherPath> = on("tether/path")
         .filter(|m| inspection_end_ns.is_none_or(|end| m.publish_time <= end))
@@ -176,19 +231,18 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
             .map(|n| Vector3::new(n[0] as f64, n[1] as f64, n[2] as f64))
             .collect()
     };
-    let series = Series {
+    Series {
         coverage,
         tether: references
             .iter()
-            .map(|r| (time(r), r.tether_length))
+            .map(|r| (mission_time(r), r.tether_length))
             .collect(),
         trajectory: on("rov/state")
             .filter_map(decode::<RovState>)
             .map(|s| Vector3::from(s.position))
             .collect(),
         tether_at_inspection_end: tethers.last().map(nodes).unwrap_or_default(),
-    };
-    Ok((metrics, series))
+    }
 }
 
 #[cfg(test)]

@@ -12,6 +12,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use clap::Parser;
+use nalgebra::Vector3;
 use react_camera::{Camera, CoverageModel, CoverageTally};
 use react_coverage::sources::{PlanArgs, plan};
 use react_sdf::map::{BuildOptions, MapSource, PLANNING_MARGIN, coverage_surface};
@@ -144,12 +145,48 @@ pub fn run(args: &ExperimentArgs) -> Result<(), String> {
         plan_coverage * 100.0
     ));
 
+    let flown = fly_both(&experiment, &plan_file, home, &out)?;
+    draw_plots(&experiment, &out, &flown)?;
+
+    let runs = &flown.runs;
+    let report = report::markdown(&experiment, waypoints.len(), plan_coverage * 100.0, runs);
+    write(&out.join("report.md"), report.as_bytes())?;
+    let json = metrics_json(&experiment, home, waypoints.len(), plan_coverage, runs)?;
+    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+    write(&out.join("metrics.json"), text.as_bytes())?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&json).map_err(|e| e.to_string())?
+        );
+    } else {
+        print!("{report}");
+        println!("\nwritten to {}", out.display());
+    }
+    Ok(())
+}
+
+/// Both planners' runs, read back from their recordings, and the obstacles the plots draw.
+struct Flown {
+    runs: Vec<metrics::Metrics>,
+    series: Vec<metrics::Series>,
+    obstacles: Vec<Vector3<f64>>,
+}
+
+/// Flies the plan with each planner in turn, recorded to `out/PLANNER.mcap`, and reads the
+/// figures back from each recording; the obstacles from the first.
+fn fly_both(
+    experiment: &Experiment,
+    plan_file: &Path,
+    home: [f64; 3],
+    out: &Path,
+) -> Result<Flown, String> {
     let mut runs = Vec::new();
     let mut series = Vec::new();
     let mut obstacles = Vec::new();
     for planner in Planner::BOTH {
         let record = out.join(format!("{}.mcap", planner.name()));
-        fly(&experiment, planner, &plan_file, home, &out, &record)?;
+        fly(experiment, planner, plan_file, home, out, &record)?;
         let loaded = react_recording::mcap_read::load(&record)?;
         let (m, s) = metrics::of_run(&loaded, planner.name(), experiment.l_max)
             .map_err(|e| format!("{}: {e}", record.display()))?;
@@ -160,11 +197,21 @@ pub fn run(args: &ExperimentArgs) -> Result<(), String> {
         runs.push(m);
         series.push(s);
     }
+    Ok(Flown {
+        runs,
+        series,
+        obstacles,
+    })
+}
 
+/// Draws coverage and tether length against time, and the top and side views, into `out`.
+fn draw_plots(experiment: &Experiment, out: &Path, flown: &Flown) -> Result<(), String> {
     crate::charts::register_font()?;
     let named = |pick: fn(&metrics::Series) -> &[(f64, f64)]| -> Vec<(&str, &[(f64, f64)])> {
-        runs.iter()
-            .zip(&series)
+        flown
+            .runs
+            .iter()
+            .zip(&flown.series)
             .map(|(m, s)| (m.planner.as_str(), pick(s)))
             .collect()
     };
@@ -182,27 +229,35 @@ pub fn run(args: &ExperimentArgs) -> Result<(), String> {
         &named(|s| &s.tether),
         Some(("L_max", experiment.l_max)),
     )?;
-    let panels: Vec<(&str, &metrics::Series)> = runs
+    let panels: Vec<(&str, &metrics::Series)> = flown
+        .runs
         .iter()
-        .zip(&series)
+        .zip(&flown.series)
         .map(|(m, s)| (m.planner.as_str(), s))
         .collect();
     crate::charts::views(
         &out.join("top.png"),
         crate::charts::View::Top,
-        &obstacles,
+        &flown.obstacles,
         &panels,
     )?;
     crate::charts::views(
         &out.join("side.png"),
         crate::charts::View::Side,
-        &obstacles,
+        &flown.obstacles,
         &panels,
-    )?;
+    )
+}
 
-    let report = report::markdown(&experiment, waypoints.len(), plan_coverage * 100.0, &runs);
-    write(&out.join("report.md"), report.as_bytes())?;
-    let json = serde_json::json!({
+/// `metrics.json`: the experiment's settings, its plan and each planner's figures.
+fn metrics_json(
+    experiment: &Experiment,
+    home: [f64; 3],
+    waypoints: usize,
+    plan_coverage: f64,
+    runs: &[metrics::Metrics],
+) -> Result<serde_json::Value, String> {
+    Ok(serde_json::json!({
         "experiment": experiment.name,
         "scene": experiment.scene,
         "scale": experiment.scale,
@@ -212,7 +267,7 @@ pub fn run(args: &ExperimentArgs) -> Result<(), String> {
         "home": home,
         "plan": {
             "flags": experiment.plan,
-            "waypoints": waypoints.len(),
+            "waypoints": waypoints,
             "coverage_percent": plan_coverage * 100.0,
         },
         "runs": runs
@@ -221,19 +276,7 @@ pub fn run(args: &ExperimentArgs) -> Result<(), String> {
             .collect::<Result<serde_json::Map<_, _>, serde_json::Error>>()
             .map_err(|e| e.to_string())?,
         "paper": experiment.paper,
-    });
-    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
-    write(&out.join("metrics.json"), text.as_bytes())?;
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&json).map_err(|e| e.to_string())?
-        );
-    } else {
-        print!("{report}");
-        println!("\nwritten to {}", out.display());
-    }
-    Ok(())
+    }))
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {

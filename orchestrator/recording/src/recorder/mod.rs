@@ -12,7 +12,7 @@ use shared_types::topics::{GRAPH_RECORDER, ROV_STATE};
 use shared_types::{Bus, Flow, Namespace, PlainBytes, RecorderProgress, RovState, Stamp};
 
 use crate::pattern::topic_matches;
-use writer::{RUN_METADATA, Recording};
+use writer::{RUN_METADATA, Recording, TopicStats};
 
 /// Polled topics (heartbeats) are drained at least this often.
 const POLL: Duration = Duration::from_millis(100);
@@ -39,22 +39,7 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
         .map(react_viz::live::LiveServer::start)
         .transpose()?;
     let bus = Bus::open_supervised("recorder", options.namespace).map_err(|e| e.to_string())?;
-    let mut subscribers: Vec<(&'static str, Box<dyn RawSubscriber>)> = Vec::new();
-    for topic in all_topics() {
-        // Its own progress is flow control, not data (and it would read its own bursts).
-        let own = topic.name == GRAPH_RECORDER.name;
-        if own || !options.topics.iter().any(|p| topic_matches(p, topic.name)) {
-            continue;
-        }
-        recording.add_topic(topic.name, &(topic.layout)())?;
-        subscribers.push((
-            topic.name,
-            topic.subscribe(&bus).map_err(|e| e.to_string())?,
-        ));
-    }
-    if subscribers.is_empty() {
-        return Err(format!("no topic matches {:?}", options.topics));
-    }
+    let subscribers = subscribe(&bus, &mut recording, options.topics)?;
     let progress = bus.publisher(&GRAPH_RECORDER).map_err(|e| e.to_string())?;
     let mut event_loop = bus.event_loop().tick_every(POLL).serve(&progress);
     for (_, subscriber) in &subscribers {
@@ -112,12 +97,44 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
     // Whatever arrived between the last wake-up and the stop.
     drain_all(&mut recording)?;
     let stats = recording.finish()?;
+    print_counts(&stats, options.output);
+    Ok(())
+}
+
+/// A recorded topic's name and its subscriber.
+type TopicSubscriber = (&'static str, Box<dyn RawSubscriber>);
+
+/// Adds every topic that one of `patterns` matches to `recording` and subscribes to it, in
+/// the order of [`all_topics`]; none matching is an error.
+fn subscribe(
+    bus: &Bus,
+    recording: &mut Recording,
+    patterns: &[String],
+) -> Result<Vec<TopicSubscriber>, String> {
+    let mut subscribers: Vec<TopicSubscriber> = Vec::new();
+    for topic in all_topics() {
+        // Its own progress is flow control, not data (and it would read its own bursts).
+        let own = topic.name == GRAPH_RECORDER.name;
+        if own || !patterns.iter().any(|p| topic_matches(p, topic.name)) {
+            continue;
+        }
+        recording.add_topic(topic.name, &(topic.layout)())?;
+        subscribers.push((topic.name, topic.subscribe(bus).map_err(|e| e.to_string())?));
+    }
+    if subscribers.is_empty() {
+        return Err(format!("no topic matches {patterns:?}"));
+    }
+    Ok(subscribers)
+}
+
+/// Prints how many messages were recorded to `output`, and the topics that dropped some.
+fn print_counts(stats: &BTreeMap<&'static str, TopicStats>, output: &Path) {
     let total: u64 = stats.values().map(|s| s.messages).sum();
     let dropped: u64 = stats.values().map(|s| s.dropped).sum();
     eprintln!(
         "recorder: {total} messages on {} topics, {dropped} dropped, to {}",
         stats.values().filter(|s| s.messages > 0).count(),
-        options.output.display()
+        output.display()
     );
     for (topic, s) in stats.iter().filter(|(_, s)| s.dropped > 0) {
         eprintln!(
@@ -126,7 +143,6 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
             s.messages + s.dropped
         );
     }
-    Ok(())
 }
 
 fn run_metadata(options: &RecordOptions) -> BTreeMap<String, String> {

@@ -359,25 +359,7 @@ impl TautTether {
             self.vertices[previous] = onto_surface(field, &tol, self.vertices[previous]);
         }
         let from = self.vertices[previous];
-        let target = if field.distance(rov) < tol.clearance {
-            // Inside the zone: aim at where the line to the last bend leaves it (see
-            // `link_tail`), else at the projection.
-            // Failing that, the model's end stays where it is while the link to it is short
-            // and free, so that the length changes no faster than the vehicle moves; only
-            // then is the end put at the projection.
-            let bend = self.vertices[previous.saturating_sub(1).max(self.head - 1)];
-            zone_exit(field, &tol, rov, bend)
-                .filter(|&exit| segment_clear(field, &tol, bend, exit))
-                .or_else(|| {
-                    let keeps = previous >= self.head
-                        && (from - rov).norm() <= tol.clearance
-                        && link_free(field, &tol, from, rov);
-                    keeps.then_some(from)
-                })
-                .unwrap_or_else(|| onto_surface(field, &tol, rov))
-        } else {
-            rov
-        };
+        let target = self.end_target(field, &tol, rov, previous);
         // A jump longer than δ (a coarse input path) is split, so that the tether follows
         // the vehicle's straight-line motion and catches on what that motion passes.
         let pieces = ((target - from).norm() / self.params.delta).ceil().max(1.0) as usize;
@@ -415,10 +397,47 @@ impl TautTether {
         if (rov - target).norm() > 0.0 {
             self.link_tail(field, &tol, rov);
         }
+        let faster = length_before - self.length() - motion;
+        self.log_slip(field, faster, &shortening);
+    }
+
+    /// Where the model's end, vertex `previous`, goes for a vehicle at `rov`: the vehicle
+    /// itself, or for a vehicle inside the clearance zone the point its link starts from.
+    fn end_target(
+        &self,
+        field: &impl DistanceField,
+        tol: &Tolerances,
+        rov: Vector3<f64>,
+        previous: usize,
+    ) -> Vector3<f64> {
+        let from = self.vertices[previous];
+        if field.distance(rov) < tol.clearance {
+            // Inside the zone: aim at where the line to the last bend leaves it (see
+            // `link_tail`), else at the projection.
+            // Failing that, the model's end stays where it is while the link to it is short
+            // and free, so that the length changes no faster than the vehicle moves; only
+            // then is the end put at the projection.
+            let bend = self.vertices[previous.saturating_sub(1).max(self.head - 1)];
+            zone_exit(field, tol, rov, bend)
+                .filter(|&exit| segment_clear(field, tol, bend, exit))
+                .or_else(|| {
+                    let keeps = previous >= self.head
+                        && (from - rov).norm() <= tol.clearance
+                        && link_free(field, tol, from, rov);
+                    keeps.then_some(from)
+                })
+                .unwrap_or_else(|| onto_surface(field, tol, rov))
+        } else {
+            rov
+        }
+    }
+
+    /// Logs a slip when the update shortened the tether by `faster` more than the vehicle
+    /// moved; consecutive slipping updates are one slip.
+    fn log_slip(&mut self, field: &impl DistanceField, faster: f64, shortening: &Shortening) {
         // A slip: the tether shortened faster than the vehicle moved, and mostly by bends
         // that lay on the surface sliding off it or letting go (not by a bend hanging in free
         // space snapping tight, which a taut model never has).
-        let faster = length_before - self.length() - motion;
         let slipped = faster > slip_excess(field)
             && shortening.by_supported >= shortening.by_hanging
             && shortening.largest.is_some();

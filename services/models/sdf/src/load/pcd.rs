@@ -134,32 +134,9 @@ fn parse_header(bytes: &[u8]) -> Result<(Header, &[u8]), ParseError> {
         };
         match key {
             "VERSION" | "VIEWPOINT" => {}
-            "FIELDS" => {
-                fields = values
-                    .iter()
-                    .map(|name| Field {
-                        name: name.to_string(),
-                        size: 4,
-                        kind: b'F',
-                        count: 1,
-                    })
-                    .collect()
-            }
+            "FIELDS" => fields = named_fields(&values),
             "SIZE" => sizes = Some(numbers("SIZE")?),
-            "TYPE" => {
-                kinds = Some(
-                    values
-                        .iter()
-                        .map(|v| match *v {
-                            "F" | "I" | "U" => Ok(v.as_bytes()[0]),
-                            other => Err(ParseError::at(
-                                line_number,
-                                format!("TYPE '{other}': expected F, I or U"),
-                            )),
-                        })
-                        .collect::<Result<_, _>>()?,
-                )
-            }
+            "TYPE" => kinds = Some(field_kinds(&values, line_number)?),
             "COUNT" => counts = Some(numbers("COUNT")?),
             "WIDTH" => width_height.0 = numbers("WIDTH")?.first().copied(),
             "HEIGHT" => width_height.1 = numbers("HEIGHT")?.first().copied(),
@@ -188,6 +165,34 @@ fn parse_header(bytes: &[u8]) -> Result<(Header, &[u8]), ParseError> {
     } else {
         "the header has no DATA line".to_string()
     }))
+}
+
+/// The fields FIELDS names, as 4-byte floats of one value until SIZE, TYPE and COUNT say
+/// otherwise.
+fn named_fields(names: &[&str]) -> Vec<Field> {
+    names
+        .iter()
+        .map(|name| Field {
+            name: name.to_string(),
+            size: 4,
+            kind: b'F',
+            count: 1,
+        })
+        .collect()
+}
+
+/// The fields' kinds from the TYPE entry on line `line_number`: `F`, `I` or `U`.
+fn field_kinds(values: &[&str], line_number: usize) -> Result<Vec<u8>, ParseError> {
+    values
+        .iter()
+        .map(|v| match *v {
+            "F" | "I" | "U" => Ok(v.as_bytes()[0]),
+            other => Err(ParseError::at(
+                line_number,
+                format!("TYPE '{other}': expected F, I or U"),
+            )),
+        })
+        .collect()
 }
 
 fn finish_header(

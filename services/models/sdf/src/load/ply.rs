@@ -127,25 +127,7 @@ impl Reader<'_> {
 
 pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
     let (format, elements, body_start, header_lines) = parse_header(bytes)?;
-    let body = &bytes[body_start..];
-    let mut reader = Reader {
-        format,
-        bytes: body,
-        at: 0,
-        tokens: Vec::new(),
-    };
-    if format == Format::Ascii {
-        let text =
-            std::str::from_utf8(body).map_err(|_| ParseError::new("ascii data is not text"))?;
-        reader.tokens = text
-            .lines()
-            .enumerate()
-            .flat_map(|(k, line)| {
-                line.split_whitespace()
-                    .map(move |t| (t, header_lines + 1 + k))
-            })
-            .collect();
-    }
+    let mut reader = body_reader(format, &bytes[body_start..], header_lines)?;
     let mut vertices: Vec<[f64; 3]> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let mut has_faces = false;
@@ -179,17 +161,7 @@ pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
                         }
                     }
                     Some(count_type) => {
-                        let n = reader.next(count_type, &what)?;
-                        if !(0.0..=1e6).contains(&n) {
-                            return Err(ParseError::new(format!(
-                                "{}: list of {n} entries",
-                                what()
-                            )));
-                        }
-                        let mut polygon = Vec::with_capacity(n as usize);
-                        for _ in 0..n as usize {
-                            polygon.push(reader.next(property.value, &what)?);
-                        }
+                        let polygon = read_list(&mut reader, count_type, property.value, &what)?;
                         let is_indices =
                             matches!(property.name.as_str(), "vertex_indices" | "vertex_index");
                         if is_face && is_indices {
@@ -210,6 +182,48 @@ pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
     } else {
         Ok(Input::Cloud(vertices.into_iter().collect()))
     }
+}
+
+/// The reader of the body after the header's `header_lines` lines: in an ASCII file, of its
+/// tokens, each with its line number for errors.
+fn body_reader(format: Format, body: &[u8], header_lines: usize) -> Result<Reader<'_>, ParseError> {
+    let mut reader = Reader {
+        format,
+        bytes: body,
+        at: 0,
+        tokens: Vec::new(),
+    };
+    if format == Format::Ascii {
+        let text =
+            std::str::from_utf8(body).map_err(|_| ParseError::new("ascii data is not text"))?;
+        reader.tokens = text
+            .lines()
+            .enumerate()
+            .flat_map(|(k, line)| {
+                line.split_whitespace()
+                    .map(move |t| (t, header_lines + 1 + k))
+            })
+            .collect();
+    }
+    Ok(reader)
+}
+
+/// The entries of a list property: its count as `count_type`, then that many `value`s.
+fn read_list(
+    reader: &mut Reader,
+    count_type: Scalar,
+    value: Scalar,
+    what: &dyn Fn() -> String,
+) -> Result<Vec<f64>, ParseError> {
+    let n = reader.next(count_type, what)?;
+    if !(0.0..=1e6).contains(&n) {
+        return Err(ParseError::new(format!("{}: list of {n} entries", what())));
+    }
+    let mut entries = Vec::with_capacity(n as usize);
+    for _ in 0..n as usize {
+        entries.push(reader.next(value, what)?);
+    }
+    Ok(entries)
 }
 
 fn push_fan(polygon: &[f64], triangles: &mut Vec<[u32; 3]>) -> Result<(), String> {
