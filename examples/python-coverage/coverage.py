@@ -528,6 +528,8 @@ def main(argv):
     try:
         check_layouts()
         args = parse_args(argv)
+        if os.environ.get("REACT_CHECK_ARGS"):
+            return 0  # only the command line was to be checked, as the Rust binaries do
         if args.print_layout:
             import json
 

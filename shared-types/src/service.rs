@@ -21,6 +21,24 @@ pub fn run_main(
     }
 }
 
+/// Set in a binary's environment, it checks its command line and exits without doing the
+/// work: 0 when the line parses, the parser's error and 2 when it does not. The tests check
+/// every command the documentation shows this way, so a stale one fails the build.
+pub const CHECK_ARGS_ENV: &str = "REACT_CHECK_ARGS";
+
+/// Whether the process was started only to check its command line ([`CHECK_ARGS_ENV`]).
+pub fn only_checking_args() -> bool {
+    std::env::var_os(CHECK_ARGS_ENV).is_some()
+}
+
+/// The parsed `args`, or the end of the process when only its command line was to be checked.
+pub fn unless_only_checking<A>(args: A) -> A {
+    if only_checking_args() {
+        std::process::exit(0);
+    }
+    args
+}
+
 /// Parses `x,y,z` into three finite numbers; for command-line options.
 pub fn parse_vec3(text: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();

@@ -35,6 +35,14 @@ pub fn bin_dir() -> PathBuf {
     dir
 }
 
+/// The repository's root: the tests crate lies one level below it.
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ lies in the repository")
+        .to_path_buf()
+}
+
 pub fn react() -> PathBuf {
     bin_dir().join("react")
 }

@@ -76,7 +76,11 @@ fn main() -> ExitCode {
     shared_types::service::init_logging();
     let _span = tracing::info_span!("react").entered();
     let done = |result: Result<(), String>| result.map(|()| ExitCode::SUCCESS);
-    let outcome = match Cli::parse().command {
+    let command = Cli::parse().command;
+    if shared_types::service::only_checking_args() {
+        return check_only(&command);
+    }
+    let outcome = match command {
         Command::Run(args) => run_cli::run(args),
         Command::Record(args) => record_cli::run(args),
         Command::Inspect(args) => inspect_cli::run(args),
@@ -96,4 +100,20 @@ fn main() -> ExitCode {
         eprintln!("react: error: {e}");
         ExitCode::FAILURE
     })
+}
+
+/// The command line parsed: a graph to run is also loaded and every node's command line
+/// checked by its own binary, the rest exits at once.
+fn check_only(command: &Command) -> ExitCode {
+    let checked = match command {
+        Command::Run(args) => run_cli::check(args),
+        _ => Ok(()),
+    };
+    match checked {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("react: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

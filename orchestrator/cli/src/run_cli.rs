@@ -46,6 +46,21 @@ pub struct RunArgs {
     pub chaos_faults: Option<u32>,
 }
 
+/// Loads the graph and has every node's binary check its command line
+/// (`REACT_CHECK_ARGS`), without starting the graph: a node whose arguments went stale is an
+/// error naming the graph and the node.
+pub fn check(args: &RunArgs) -> Result<(), String> {
+    let exe =
+        std::env::current_exe().map_err(|e| format!("cannot find the react executable: {e}"))?;
+    let sibling_dir = exe.parent().map(PathBuf::from).unwrap_or_default();
+    let graph = react_supervisor::graph::load(&args.graph, &sibling_dir)?;
+    for node in &graph.nodes {
+        react_supervisor::process::check_args(node)
+            .map_err(|e| format!("{}: node '{}': {e}", args.graph.display(), node.id))?;
+    }
+    Ok(())
+}
+
 pub fn run(args: RunArgs) -> Result<ExitCode, String> {
     let RunArgs {
         graph,

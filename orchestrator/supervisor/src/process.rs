@@ -19,6 +19,49 @@ pub struct RunContext {
     pub spin_us: u64,
 }
 
+/// How long a node's binary may take to check its command line.
+const CHECK_ARGS_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// Has `node`'s own binary check its command line (`REACT_CHECK_ARGS`) without running:
+/// the parser's first error line when it refuses it.
+pub fn check_args(node: &crate::graph::NodeSpec) -> Result<(), String> {
+    let program = node.program.display();
+    let mut child = Command::new(&node.program)
+        .args(&node.args)
+        .envs(&node.env)
+        .env(shared_types::service::CHECK_ARGS_ENV, "1")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("{program}: {e}"))?;
+    let deadline = Instant::now() + CHECK_ARGS_TIMEOUT;
+    let status = loop {
+        match child.try_wait().map_err(|e| format!("{program}: {e}"))? {
+            Some(status) => break status,
+            None if Instant::now() > deadline => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!(
+                    "{program} did not exit within {} s: it does not check its arguments alone",
+                    CHECK_ARGS_TIMEOUT.as_secs()
+                ));
+            }
+            None => std::thread::sleep(Duration::from_millis(10)),
+        }
+    };
+    if status.success() {
+        return Ok(());
+    }
+    let mut stderr = String::new();
+    if let Some(mut pipe) = child.stderr.take() {
+        use std::io::Read;
+        let _ = pipe.read_to_string(&mut stderr);
+    }
+    let first = stderr.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+    Err(format!("{program} refuses its arguments: {}", first.trim()))
+}
+
 /// Starts `program` as node `node_id` of the run.
 ///
 /// The child gets its own process group, so a terminal's Ctrl-C reaches only `react`, which

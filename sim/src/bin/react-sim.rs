@@ -12,7 +12,7 @@ use std::time::Instant;
 use clap::Parser;
 use react_sim::node::{Args, RESEND_AFTER, Sim, Turn};
 use shared_types::checkpoint::Persistence;
-use shared_types::service::run_main;
+use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::{
     CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, PLANNER_REFERENCE, ROV_STATE, SIM_COVERAGE,
     SIM_TETHER_TRUTH,
@@ -21,7 +21,7 @@ use shared_types::{Bus, ClockMode, Flow};
 
 fn main() -> ExitCode {
     run_main("react-sim", || {
-        let mut sim = Sim::from_args(&Args::parse(), ClockMode::from_env()?)?;
+        let mut sim = Sim::from_args(&unless_only_checking(Args::parse()), ClockMode::from_env()?)?;
         let bus = Bus::from_env("sim")?;
         let persistence = Persistence::if_supervised(bus.namespace(), bus.node_id());
         persistence.resume(&mut sim)?;

@@ -8,13 +8,14 @@ use std::process::ExitCode;
 use clap::Parser;
 use react_control::node::{Answer, Args, ControlNode};
 use shared_types::checkpoint::Persistence;
-use shared_types::service::run_main;
+use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::{CONTROL_WRENCH, PLANNER_REFERENCE, ROV_STATE};
 use shared_types::{Bus, ClockMode, Flow};
 
 fn main() -> ExitCode {
     run_main("react-control", || {
-        let mut node = ControlNode::new(&Args::parse(), ClockMode::from_env()?)?;
+        let mut node =
+            ControlNode::new(&unless_only_checking(Args::parse()), ClockMode::from_env()?)?;
         let bus = Bus::from_env("control")?;
         let states = bus.subscriber(&ROV_STATE)?;
         let references = bus.subscriber(&PLANNER_REFERENCE)?;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use react_coverage::sources::{PlanArgs, plan};
-use shared_types::service::run_main;
+use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::MISSION_WAYPOINTS;
 use shared_types::{Bus, Stamp};
 
@@ -18,7 +18,7 @@ struct Args {
 
 fn main() -> ExitCode {
     run_main("react-coverage", || {
-        let args = Args::parse();
+        let args = unless_only_checking(Args::parse());
         let made = plan(&args.plan)?;
         let waypoints = &made.waypoints;
         let bus = Bus::from_env("coverage")?;

@@ -6,13 +6,13 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use react_mapping::node::{Args, MappingNode};
-use shared_types::service::run_main;
+use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::MAP_POINTS;
 use shared_types::{Bus, Flow};
 
 fn main() -> ExitCode {
     run_main("react-mapping", || {
-        let mut node = MappingNode::build(&Args::parse())?;
+        let mut node = MappingNode::build(&unless_only_checking(Args::parse()))?;
         let bus = Bus::from_env("mapping")?;
         let publisher = bus.map_publisher(node.grid().values.len())?;
         let updates = bus.subscriber(&MAP_POINTS)?;

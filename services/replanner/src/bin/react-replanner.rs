@@ -10,7 +10,7 @@ use react_replanner::node::{Args, ReplannerNode, fill_recovery_path};
 use react_sdf::sdf::SdfRef;
 use shared_types::checkpoint::Persistence;
 use shared_types::namespace::seed_from_env;
-use shared_types::service::run_main;
+use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::{
     MISSION_STATUS, MISSION_WAYPOINTS, PLANNER_RECOVERY_PATH, PLANNER_REFERENCE, ROV_STATE,
     TETHER_PATH,
@@ -19,7 +19,8 @@ use shared_types::{Bus, Flow};
 
 fn main() -> ExitCode {
     run_main("react-replanner", || {
-        let mut node = ReplannerNode::new(Args::parse().planner, seed_from_env())?;
+        let mut node =
+            ReplannerNode::new(unless_only_checking(Args::parse()).planner, seed_from_env())?;
         let bus = Bus::from_env("replanner")?;
         let persistence = Persistence::if_supervised(bus.namespace(), bus.node_id());
         node.keep_track_in(persistence.point_log("track"));

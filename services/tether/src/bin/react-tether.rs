@@ -9,14 +9,14 @@ use clap::Parser;
 use react_sdf::sdf::SdfRef;
 use react_tether::node::{Args, TetherNode};
 use shared_types::checkpoint::Persistence;
-use shared_types::service::run_main;
+use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::{ROV_STATE, TETHER_PATH};
 use shared_types::{Bus, Flow};
 
 fn main() -> ExitCode {
     run_main("react-tether", || {
         // Everything given on the command line is checked before the bus is touched.
-        let mut node = TetherNode::from_args(&Args::parse())?;
+        let mut node = TetherNode::from_args(&unless_only_checking(Args::parse()))?;
         let bus = Bus::from_env("tether")?;
         let persistence = Persistence::if_supervised(bus.namespace(), bus.node_id());
         persistence.resume(&mut node)?;
