@@ -3,6 +3,8 @@
 
 use react_recording::mcap_read::{Loaded, RecordedMessage};
 
+use super::undisturbed;
+
 /// Runs the built-in pipe graph with a helix of `turns` turns (instead of two) and returns
 /// its recording.
 pub fn run_long_pipe_mission(turns: u32) -> Result<Loaded, String> {
@@ -30,6 +32,10 @@ pub fn run_long_pipe_mission(turns: u32) -> Result<Loaded, String> {
             "react run: {}",
             String::from_utf8_lossy(&out.stderr).trim()
         ));
+    }
+    if let Err(e) = undisturbed(String::from_utf8_lossy(&out.stdout).trim()) {
+        let _ = std::fs::remove_file(&record);
+        return Err(e);
     }
     let loaded = react_recording::mcap_read::load(&record);
     let _ = std::fs::remove_file(&record);

@@ -146,3 +146,39 @@ pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
     }?;
     Ok(ExitCode::SUCCESS)
 }
+
+/// Checks the `react run --json` report of a benchmark's graph: a node that exited and was
+/// restarted during the run makes every figure of it meaningless, so it is an error, never
+/// a number.
+pub(crate) fn undisturbed(report: &str) -> Result<(), String> {
+    let report: serde_json::Value = serde_json::from_str(report)
+        .map_err(|e| format!("the benchmark's graph gave no report ({e}): {report}"))?;
+    let restarted: Vec<String> = report["restarts"]
+        .as_object()
+        .into_iter()
+        .flatten()
+        .filter(|(_, n)| n.as_u64().unwrap_or(1) > 0)
+        .map(|(id, n)| format!("{id} ({n} times)"))
+        .collect();
+    if restarted.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "nodes of the benchmark's graph exited and were restarted: {}; no figure",
+            restarted.join(", ")
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_graph_whose_node_restarted_gives_no_figure() {
+        assert!(undisturbed(r#"{"restarts":{}}"#).is_ok());
+        let err = undisturbed(r#"{"restarts":{"coverage":3}}"#).unwrap_err();
+        assert!(err.contains("coverage (3 times)"), "{err}");
+        assert!(undisturbed("react: error").is_err());
+    }
+}

@@ -74,6 +74,7 @@ pub fn run(minutes: f64, every: f64, json: bool) -> Result<(), String> {
     if !out.status.success() {
         return Err(format!("react run failed: {report}"));
     }
+    super::undisturbed(&report)?;
     let left = namespace.leftover_files().len();
     print_report(&samples, recorded, left, &report, json);
     Ok(())
