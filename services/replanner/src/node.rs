@@ -62,7 +62,7 @@ pub struct ReplannerNode {
 
 impl ReplannerNode {
     /// A node for `args`, checked before the bus is touched.
-    pub fn new(args: PlannerArgs, seed: u64) -> Result<ReplannerNode, String> {
+    pub fn new(Args { planner: args }: Args, seed: u64) -> Result<ReplannerNode, String> {
         Ok(ReplannerNode {
             config: args.config(seed)?,
             stuck_watch: StuckWatch::new(args.stuck_after),

@@ -19,8 +19,7 @@ use shared_types::{Bus, Flow};
 
 fn main() -> ExitCode {
     run_main("react-replanner", || {
-        let mut node =
-            ReplannerNode::new(unless_only_checking(Args::parse()).planner, seed_from_env())?;
+        let mut node = ReplannerNode::new(unless_only_checking(Args::parse()), seed_from_env())?;
         let bus = Bus::from_env("replanner")?;
         let persistence = Persistence::if_supervised(bus.namespace(), bus.node_id());
         node.keep_track_in(persistence.point_log("track"));
