@@ -1,8 +1,11 @@
 //! The layering the architecture promises, checked on the manifests and sources: no service
-//! crate depends on another service's crate (models live in `services/models/`), and every
-//! service binary only wires topics to its library's node.
+//! crate depends on another service's crate (models live in `services/models/`), every
+//! service binary only wires topics to its library's node, and no function outside the tests
+//! is longer than 80 lines.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use syn::visit::Visit;
 
 use react_e2e::repo_root;
 
@@ -55,4 +58,137 @@ fn every_service_binary_is_a_thin_main() {
             );
         }
     }
+}
+
+/// The longest a function outside the tests may be, from `fn` to its closing brace.
+const MAX_FUNCTION_LINES: usize = 80;
+
+/// Every `.rs` file below `dir`.
+fn rust_files(dir: &Path, found: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            rust_files(&path, found);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            found.push(path);
+        }
+    }
+}
+
+/// The library and binary sources of every crate: `src/` folders, not tests or benches.
+fn sources() -> Vec<PathBuf> {
+    let root = repo_root();
+    let mut crates = vec![
+        root.join("shared-types"),
+        root.join("sim"),
+        root.join("tests"),
+    ];
+    for group in ["services", "services/models", "orchestrator"] {
+        for entry in std::fs::read_dir(root.join(group)).unwrap().flatten() {
+            if entry.path().join("Cargo.toml").is_file() {
+                crates.push(entry.path());
+            }
+        }
+    }
+    let mut files = Vec::new();
+    for dir in crates {
+        rust_files(&dir.join("src"), &mut files);
+    }
+    files.sort();
+    files
+}
+
+fn is_test(attrs: &[syn::Attribute]) -> bool {
+    attrs.iter().any(|a| {
+        a.path().is_ident("test")
+            || (a.path().is_ident("cfg") && a.parse_args::<syn::Ident>().is_ok_and(|i| i == "test"))
+    })
+}
+
+/// Functions longer than the limit, as `name (lines)`, outside `#[cfg(test)]` and `#[test]`.
+#[derive(Default)]
+struct LongFunctions(Vec<String>);
+
+impl LongFunctions {
+    fn measure(&mut self, name: &syn::Ident, sig: &syn::Signature, body: &syn::Block) {
+        let start = sig.fn_token.span.start().line;
+        let end = body.brace_token.span.close().end().line;
+        let lines = end + 1 - start;
+        if lines > MAX_FUNCTION_LINES {
+            self.0
+                .push(format!("{name} at line {start} ({lines} lines)"));
+        }
+    }
+}
+
+impl<'ast> Visit<'ast> for LongFunctions {
+    fn visit_item_mod(&mut self, module: &'ast syn::ItemMod) {
+        if !is_test(&module.attrs) {
+            syn::visit::visit_item_mod(self, module);
+        }
+    }
+
+    fn visit_item_fn(&mut self, f: &'ast syn::ItemFn) {
+        if !is_test(&f.attrs) {
+            self.measure(&f.sig.ident, &f.sig, &f.block);
+            syn::visit::visit_item_fn(self, f);
+        }
+    }
+
+    fn visit_impl_item_fn(&mut self, f: &'ast syn::ImplItemFn) {
+        if !is_test(&f.attrs) {
+            self.measure(&f.sig.ident, &f.sig, &f.block);
+            syn::visit::visit_impl_item_fn(self, f);
+        }
+    }
+
+    fn visit_trait_item_fn(&mut self, f: &'ast syn::TraitItemFn) {
+        if let Some(body) = &f.default {
+            self.measure(&f.sig.ident, &f.sig, body);
+        }
+        syn::visit::visit_trait_item_fn(self, f);
+    }
+}
+
+/// The functions over the limit in `source`.
+fn long_functions(source: &str) -> Vec<String> {
+    let file = syn::parse_file(source).expect("the workspace's sources parse");
+    let mut long = LongFunctions::default();
+    long.visit_file(&file);
+    long.0
+}
+
+#[test]
+fn no_function_outside_the_tests_is_over_80_lines() {
+    let files = sources();
+    assert!(files.len() > 100, "only {} source files found", files.len());
+    let mut found = Vec::new();
+    for file in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for f in long_functions(&text) {
+            found.push(format!(
+                "{}: {f}",
+                file.strip_prefix(repo_root()).unwrap().display()
+            ));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "split these into named steps:\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn a_long_function_is_found_and_a_long_test_is_not() {
+    let body = "    let x = 1;\n".repeat(MAX_FUNCTION_LINES);
+    let source = format!(
+        "fn long() {{\n{body}}}\n#[cfg(test)]\nmod tests {{\n    fn helper() {{\n{body}    }}\n}}\n"
+    );
+    let found = long_functions(&source);
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert!(
+        found[0].starts_with("long at line 1 (82 lines)"),
+        "{found:?}"
+    );
 }
