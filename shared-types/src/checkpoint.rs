@@ -122,10 +122,6 @@ impl Persistence {
         }
     }
 
-    pub fn checkpoint(&self) -> Option<&Checkpoint> {
-        self.checkpoint.as_ref()
-    }
-
     /// Restores `node` from the saved state if a node of this run saved one, and says
     /// whether it did. A state that does not load or does not restore is an error naming
     /// the file.

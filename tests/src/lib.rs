@@ -43,6 +43,24 @@ pub fn repo_root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Every file below `dir` whose name ends in `.extension`, sorted.
+pub fn files_below(dir: &Path, extension: &str) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).into_iter().flatten().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                folders.push(path);
+            } else if path.extension().is_some_and(|e| e == extension) {
+                found.push(path);
+            }
+        }
+    }
+    found.sort();
+    found
+}
+
 pub fn react() -> PathBuf {
     bin_dir().join("react")
 }

@@ -17,7 +17,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use react_e2e::{bin_dir, react, repo_root};
+use react_e2e::{bin_dir, files_below, react, repo_root};
 
 /// The documents a reader is pointed at. Superseded results under `docs/results/` keep the
 /// commands of their day and are not checked.
@@ -25,28 +25,14 @@ fn documents() -> Vec<PathBuf> {
     let root = repo_root();
     let mut docs = vec![root.join("README.md"), root.join("ARCHITECTURE.md")];
     for dir in ["docs", "examples"] {
-        let mut found: Vec<PathBuf> = walk(&root.join(dir))
-            .into_iter()
-            .filter(|p| p.extension().is_some_and(|e| e == "md"))
-            .filter(|p| !p.starts_with(root.join("docs/results")))
-            .collect();
-        found.sort();
-        docs.extend(found);
+        let found = files_below(&root.join(dir), "md");
+        docs.extend(
+            found
+                .into_iter()
+                .filter(|p| !p.starts_with(root.join("docs/results"))),
+        );
     }
     docs
-}
-
-fn walk(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        let path = entry.path();
-        if path.is_dir() {
-            out.extend(walk(&path));
-        } else {
-            out.push(path);
-        }
-    }
-    out
 }
 
 /// One command or graph file as a document shows it.

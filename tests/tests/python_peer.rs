@@ -2,15 +2,10 @@
 //! `examples/python-coverage/` in place of `react-coverage`, and the replanner follows exactly
 //! the plan the Python process published.
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use react_e2e::*;
 use shared_types::{MissionStatus, PlainBytes, WaypointList};
-
-fn repo_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
 
 /// A `PATH` on which `python3` imports iceoryx2: the system's if it can, else a virtual
 /// environment under `target/` with the bindings from PyPI, made once, so the README's test

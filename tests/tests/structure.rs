@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use syn::visit::Visit;
 
-use react_e2e::repo_root;
+use react_e2e::{files_below, repo_root};
 
 /// The service crates: one per process of the graph.
 const SERVICES: [(&str, &str); 6] = [
@@ -63,18 +63,6 @@ fn every_service_binary_is_a_thin_main() {
 /// The longest a function outside the tests may be, from `fn` to its closing brace.
 const MAX_FUNCTION_LINES: usize = 80;
 
-/// Every `.rs` file below `dir`.
-fn rust_files(dir: &Path, found: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        let path = entry.path();
-        if path.is_dir() {
-            rust_files(&path, found);
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            found.push(path);
-        }
-    }
-}
-
 /// The library and binary sources of every crate: `src/` folders, not tests or benches.
 fn sources() -> Vec<PathBuf> {
     let root = repo_root();
@@ -90,10 +78,10 @@ fn sources() -> Vec<PathBuf> {
             }
         }
     }
-    let mut files = Vec::new();
-    for dir in crates {
-        rust_files(&dir.join("src"), &mut files);
-    }
+    let mut files: Vec<PathBuf> = crates
+        .iter()
+        .flat_map(|dir| files_below(&dir.join("src"), "rs"))
+        .collect();
     files.sort();
     files
 }

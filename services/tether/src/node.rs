@@ -82,10 +82,6 @@ impl TetherNode {
         Ok(TetherNode { tether, seq: 0 })
     }
 
-    pub fn tether(&self) -> &TautTether {
-        &self.tether
-    }
-
     /// Moves the tether's vehicle end to `state`'s position.
     pub fn update(&mut self, field: &SdfRef, state: &RovState) {
         self.tether.update(field, Vector3::from(state.position));

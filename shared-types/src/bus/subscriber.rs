@@ -94,11 +94,6 @@ impl<T: Message> Subscriber<T> {
         Ok(None)
     }
 
-    /// Messages refused by [`Subscriber::receive_valid`] so far.
-    pub fn rejected(&self) -> u64 {
-        self.rejected.borrow().count()
-    }
-
     /// Drains the queue and returns a copy of the newest message, if any arrived.
     pub fn latest(&self) -> Result<Option<T>, BusError> {
         let mut newest = None;
