@@ -77,6 +77,12 @@ pub struct TypeLayout {
     pub trailing: Option<Scalar>,
 }
 
+/// A fixed-layout message type's [`TypeLayout`] through a trait, for code generic over
+/// message types. Implemented by [`fixed_layout!`].
+pub trait HasLayout {
+    fn type_layout() -> TypeLayout;
+}
+
 /// Types that can describe their own byte layout.
 pub trait Describe {
     fn field_type() -> FieldType;
@@ -266,6 +272,12 @@ macro_rules! fixed_layout {
                 // SAFETY: every field is an integer, a float, or an array or struct of those
                 // (enforced by `Describe`), for which the all-zero bit pattern is valid.
                 unsafe { ::core::mem::zeroed() }
+            }
+        }
+
+        impl $crate::layout::HasLayout for $name {
+            fn type_layout() -> $crate::layout::TypeLayout {
+                Self::layout()
             }
         }
 

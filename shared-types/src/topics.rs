@@ -5,6 +5,8 @@
 
 use std::marker::PhantomData;
 
+use crate::bus::Message;
+use crate::layout::HasLayout;
 use crate::messages::*;
 
 /// Quality-of-service settings of one topic.
@@ -82,34 +84,56 @@ pub struct MapTopic {
     pub name: &'static str,
 }
 
-pub const ROV_STATE: Topic<RovState> = Topic::new("rov/state", Qos::STREAM);
-pub const TETHER_PATH: Topic<TetherPath> = Topic::new("tether/path", Qos::LARGE_STREAM);
-pub const MISSION_WAYPOINTS: Topic<WaypointList> = Topic::new("mission/waypoints", Qos::LATCHED);
-pub const MISSION_STATUS: Topic<MissionStatus> = Topic::new("mission/status", Qos::LATCHED);
-pub const PLANNER_REFERENCE: Topic<PlannerReference> = Topic::new("planner/reference", Qos::STREAM);
-pub const PLANNER_RECOVERY_PATH: Topic<RecoveryPath> =
-    Topic::new("planner/recovery_path", Qos::LATCHED);
-pub const CONTROL_WRENCH: Topic<Wrench> = Topic::new("control/wrench", Qos::STREAM);
-pub const SIM_COVERAGE: Topic<Coverage> = Topic::new("sim/coverage", Qos::STREAM);
-pub const SIM_TETHER_TRUTH: Topic<TetherPath> = Topic::new("sim/tether_truth", Qos::LARGE_STREAM);
-pub const GRAPH_HEARTBEAT: Topic<NodeHeartbeat> = Topic::new("graph/heartbeat", Qos::HEARTBEAT);
-pub const GRAPH_COMMAND: Topic<GraphCommand> = Topic::new("graph/command", Qos::LATCHED);
-/// Lifecycle events; the history lets the recorder, which starts first, see its own start.
-pub const GRAPH_EVENTS: Topic<GraphEvent> = Topic::new(
-    "graph/events",
-    Qos {
-        history: 16,
-        ..Qos::STREAM
-    },
-);
-pub const GRAPH_RECORDER: Topic<RecorderProgress> = Topic::new("graph/recorder", Qos::LATCHED);
-/// Obstacle points to add to the map at runtime; the map is republished after each.
-pub const MAP_POINTS: Topic<ObstaclePoints> = Topic::new(
-    "map/points",
-    Qos {
-        history: 0,
-        buffer: 16,
-        ..Qos::LATCHED
-    },
-);
+/// Visits the fixed-layout topics of the table with their message types, so that type-erased
+/// users (the recorder, the replayer, the layout checks) list exactly the declared topics.
+pub trait TopicVisitor {
+    fn visit<T: Message + HasLayout>(&mut self, topic: &Topic<T>);
+}
+
+/// Declares each fixed-layout topic once: its constant, and its place in
+/// [`visit_fixed_topics`].
+macro_rules! topic_table {
+    ($( $(#[$doc:meta])* $konst:ident: $message:ty = ($name:literal, $qos:expr); )*) => {
+        $( $(#[$doc])* pub const $konst: Topic<$message> = Topic::new($name, $qos); )*
+
+        /// Calls `visitor` once for every fixed-layout topic, in the order of the table.
+        pub fn visit_fixed_topics(visitor: &mut impl TopicVisitor) {
+            $( visitor.visit(&$konst); )*
+        }
+    };
+}
+
+topic_table! {
+    ROV_STATE: RovState = ("rov/state", Qos::STREAM);
+    TETHER_PATH: TetherPath = ("tether/path", Qos::LARGE_STREAM);
+    MISSION_WAYPOINTS: WaypointList = ("mission/waypoints", Qos::LATCHED);
+    MISSION_STATUS: MissionStatus = ("mission/status", Qos::LATCHED);
+    PLANNER_REFERENCE: PlannerReference = ("planner/reference", Qos::STREAM);
+    PLANNER_RECOVERY_PATH: RecoveryPath = ("planner/recovery_path", Qos::LATCHED);
+    CONTROL_WRENCH: Wrench = ("control/wrench", Qos::STREAM);
+    SIM_COVERAGE: Coverage = ("sim/coverage", Qos::STREAM);
+    SIM_TETHER_TRUTH: TetherPath = ("sim/tether_truth", Qos::LARGE_STREAM);
+    GRAPH_HEARTBEAT: NodeHeartbeat = ("graph/heartbeat", Qos::HEARTBEAT);
+    GRAPH_COMMAND: GraphCommand = ("graph/command", Qos::LATCHED);
+    /// Lifecycle events; the history lets the recorder, which starts first, see its own start.
+    GRAPH_EVENTS: GraphEvent = (
+        "graph/events",
+        Qos {
+            history: 16,
+            ..Qos::STREAM
+        }
+    );
+    GRAPH_RECORDER: RecorderProgress = ("graph/recorder", Qos::LATCHED);
+    /// Obstacle points to add to the map at runtime; the map is republished after each.
+    MAP_POINTS: ObstaclePoints = (
+        "map/points",
+        Qos {
+            history: 0,
+            buffer: 16,
+            ..Qos::LATCHED
+        }
+    );
+}
+
+/// The map, the one topic of the table without a fixed layout.
 pub const MAP_SDF: MapTopic = MapTopic { name: "map/sdf" };

@@ -9,9 +9,10 @@ use super::{
     Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber, decode_map_message,
     encode_map_message,
 };
+pub use crate::layout::HasLayout;
 use crate::layout::{Scalar, TypeLayout};
 use crate::messages::*;
-use crate::topics::{self, Topic};
+use crate::topics::{self, Topic, TopicVisitor};
 
 /// Receives the exact bytes of a topic's messages.
 pub trait RawSubscriber: WakeSource {
@@ -98,30 +99,6 @@ fn fixed<T: Message + HasLayout>(topic: &Topic<T>) -> AnyTopic {
     }
 }
 
-/// Gives the generated `layout()` of a message type a trait path.
-pub trait HasLayout {
-    fn type_layout() -> TypeLayout;
-}
-
-macro_rules! has_layout {
-    ($($t:ty),*) => { $(impl HasLayout for $t { fn type_layout() -> TypeLayout { <$t>::layout() } })* };
-}
-has_layout!(
-    RovState,
-    TetherPath,
-    WaypointList,
-    PlannerReference,
-    RecoveryPath,
-    Wrench,
-    Coverage,
-    MissionStatus,
-    NodeHeartbeat,
-    GraphCommand,
-    GraphEvent,
-    RecorderProgress,
-    ObstaclePoints
-);
-
 /// The layout of the map topic: the header, then the `f32` grid.
 pub fn map_layout() -> TypeLayout {
     TypeLayout {
@@ -131,31 +108,24 @@ pub fn map_layout() -> TypeLayout {
     }
 }
 
-/// Every topic of the table, in a stable order.
+/// Every topic of the table, in the order of the table.
 pub fn all_topics() -> Vec<AnyTopic> {
-    vec![
-        fixed(&topics::ROV_STATE),
-        fixed(&topics::TETHER_PATH),
-        fixed(&topics::MISSION_WAYPOINTS),
-        fixed(&topics::MISSION_STATUS),
-        fixed(&topics::PLANNER_REFERENCE),
-        fixed(&topics::PLANNER_RECOVERY_PATH),
-        fixed(&topics::CONTROL_WRENCH),
-        fixed(&topics::SIM_COVERAGE),
-        fixed(&topics::SIM_TETHER_TRUTH),
-        fixed(&topics::GRAPH_HEARTBEAT),
-        fixed(&topics::GRAPH_COMMAND),
-        fixed(&topics::GRAPH_EVENTS),
-        fixed(&topics::GRAPH_RECORDER),
-        fixed(&topics::MAP_POINTS),
-        AnyTopic {
-            name: topics::MAP_SDF.name,
-            layout: map_layout,
-            qos: topics::Qos::LATCHED,
-            subscribe: |bus, _, _| Ok(Box::new(bus.map_subscriber()?)),
-            publish: |bus, _, _| Ok(Box::new(bus.map_publisher(1)?)),
-        },
-    ]
+    struct Collect(Vec<AnyTopic>);
+    impl TopicVisitor for Collect {
+        fn visit<T: Message + HasLayout>(&mut self, topic: &Topic<T>) {
+            self.0.push(fixed(topic));
+        }
+    }
+    let mut all = Collect(Vec::new());
+    topics::visit_fixed_topics(&mut all);
+    all.0.push(AnyTopic {
+        name: topics::MAP_SDF.name,
+        layout: map_layout,
+        qos: topics::Qos::LATCHED,
+        subscribe: |bus, _, _| Ok(Box::new(bus.map_subscriber()?)),
+        publish: |bus, _, _| Ok(Box::new(bus.map_publisher(1)?)),
+    });
+    all.0
 }
 
 /// The topic of the table called `name`.
