@@ -177,3 +177,27 @@ pub(crate) fn open_event(
         .open_or_create()
         .map_err(|e| BusError::new("event service", name.as_str(), e))
 }
+
+/// A notifier on the event service `name`; errors name `topic`, the topic it serves.
+pub(crate) fn event_notifier(
+    node: &Node<ipc::Service>,
+    name: &ServiceName,
+    topic: &str,
+) -> Result<iceoryx2::port::notifier::Notifier<ipc::Service>, BusError> {
+    open_event(node, name)?
+        .notifier_builder()
+        .create()
+        .map_err(|e| BusError::new("notifier", topic, e))
+}
+
+/// A listener on the event service `name`; errors name `topic`, the topic it serves.
+pub(crate) fn event_listener(
+    node: &Node<ipc::Service>,
+    name: &ServiceName,
+    topic: &str,
+) -> Result<iceoryx2::port::listener::Listener<ipc::Service>, BusError> {
+    open_event(node, name)?
+        .listener_builder()
+        .create()
+        .map_err(|e| BusError::new("listener", topic, e))
+}

@@ -3,7 +3,10 @@ use std::mem::MaybeUninit;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
-use super::{BusError, Message, connect_event_name, data_event_name, open_event, service_name};
+use super::{
+    BusError, Message, connect_event_name, data_event_name, event_listener, event_notifier,
+    service_name,
+};
 use crate::namespace::Namespace;
 use crate::stamp::monotonic_ns;
 use crate::topics::{Qos, Topic};
@@ -30,28 +33,16 @@ pub(super) fn create<T: Message>(
         .max_loaned_samples(1)
         .create()
         .map_err(|e| BusError::new("publisher", topic.name, e))?;
-    let notifier = if topic.qos.notify {
-        let events = open_event(node, &data_event_name(namespace, topic.name)?)?;
-        Some(
-            events
-                .notifier_builder()
-                .create()
-                .map_err(|e| BusError::new("notifier", topic.name, e))?,
-        )
-    } else {
-        None
-    };
-    let connect_listener = if topic.qos.history > 0 {
-        let events = open_event(node, &connect_event_name(namespace, topic.name)?)?;
-        Some(
-            events
-                .listener_builder()
-                .create()
-                .map_err(|e| BusError::new("listener", topic.name, e))?,
-        )
-    } else {
-        None
-    };
+    let (notify, latched) = (topic.qos.notify, topic.qos.history > 0);
+    let notifier = notify
+        .then(|| event_notifier(node, &data_event_name(namespace, topic.name)?, topic.name))
+        .transpose()?;
+    let connect_listener = latched
+        .then(|| {
+            let name = connect_event_name(namespace, topic.name)?;
+            event_listener(node, &name, topic.name)
+        })
+        .transpose()?;
     Ok(Publisher {
         port,
         notifier,

@@ -1,7 +1,9 @@
 use iceoryx2::prelude::*;
 
 use super::publisher::open_pubsub;
-use super::{BusError, Message, connect_event_name, data_event_name, open_event};
+use super::{
+    BusError, Message, connect_event_name, data_event_name, event_listener, event_notifier,
+};
 use crate::namespace::Namespace;
 use crate::service::Rejections;
 use crate::topics::Topic;
@@ -32,13 +34,8 @@ pub(super) fn create<T: Message>(
         .create()
         .map_err(|e| BusError::new("subscriber", topic.name, e))?;
     let listener = if topic.qos.notify {
-        let events = open_event(node, &data_event_name(namespace, topic.name)?)?;
-        Some(
-            events
-                .listener_builder()
-                .create()
-                .map_err(|e| BusError::new("listener", topic.name, e))?,
-        )
+        let name = data_event_name(namespace, topic.name)?;
+        Some(event_listener(node, &name, topic.name)?)
     } else {
         None
     };
@@ -59,11 +56,7 @@ pub(super) fn request_history(
     namespace: &Namespace,
     topic: &str,
 ) -> Result<(), BusError> {
-    let events = open_event(node, &connect_event_name(namespace, topic)?)?;
-    let notifier = events
-        .notifier_builder()
-        .create()
-        .map_err(|e| BusError::new("notifier", topic, e))?;
+    let notifier = event_notifier(node, &connect_event_name(namespace, topic)?, topic)?;
     notifier
         .notify()
         .map_err(|e| BusError::new("notify", topic, e))?;
