@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::Namespace;
+use crate::{Error, Namespace};
 
 /// Where checkpoints live: the shared-memory file system, which the run's sweep covers.
 const CHECKPOINT_DIR: &str = "/dev/shm";
@@ -52,15 +52,18 @@ impl Checkpoint {
 
     /// The saved state: `Ok(None)` when there is none yet, an error naming the file when it
     /// cannot be read or does not parse as `T`.
-    pub fn load<T: DeserializeOwned>(&self) -> Result<Option<T>, String> {
+    pub fn load<T: DeserializeOwned>(&self) -> Result<Option<T>, Error> {
         let text = match std::fs::read_to_string(&self.path) {
             Ok(text) => text,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(format!("{}: {e}", self.path.display())),
+            Err(source) => return Err(io_error(&self.path, source)),
         };
         serde_json::from_str(&text)
             .map(Some)
-            .map_err(|e| format!("{}: {e}", self.path.display()))
+            .map_err(|source| Error::Json {
+                path: self.path.clone(),
+                source,
+            })
     }
 
     /// The append-only list of points `name` beside this checkpoint.
@@ -72,16 +75,20 @@ impl Checkpoint {
 
     /// Replaces the saved state with `state`: written beside it, then renamed over it, so a
     /// crash mid-write leaves the previous state whole.
-    pub fn save<T: Serialize>(&self, state: &T) -> Result<(), String> {
-        let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", self.path.display());
+    pub fn save<T: Serialize>(&self, state: &T) -> Result<(), Error> {
+        // Every failure names the checkpoint, not the partial file beside it.
+        let fail = |source| io_error(&self.path, source);
         if let Some(dir) = self.path.parent() {
-            std::fs::create_dir_all(dir).map_err(|e| fail(&e))?;
+            std::fs::create_dir_all(dir).map_err(fail)?;
         }
-        let text = serde_json::to_vec(state).map_err(|e| fail(&e))?;
+        let text = serde_json::to_vec(state).map_err(|source| Error::Json {
+            path: self.path.clone(),
+            source,
+        })?;
         let mut partial = self.path.clone().into_os_string();
         partial.push(".partial");
-        std::fs::write(&partial, text).map_err(|e| fail(&e))?;
-        std::fs::rename(&partial, &self.path).map_err(|e| fail(&e))
+        std::fs::write(&partial, text).map_err(fail)?;
+        std::fs::rename(&partial, &self.path).map_err(fail)
     }
 }
 
@@ -93,11 +100,14 @@ pub trait Durable {
     /// What the checkpoint holds.
     type Saved: Serialize + DeserializeOwned;
 
+    /// Why a saved state was refused: each node says it in its own crate's error.
+    type Error: std::error::Error + Send + Sync + 'static;
+
     /// The state to save now.
     fn saved(&self) -> Self::Saved;
 
     /// Goes on from `saved`. An error says what is wrong with it; the caller names the file.
-    fn restore(&mut self, saved: Self::Saved) -> Result<(), String>;
+    fn restore(&mut self, saved: Self::Saved) -> Result<(), Self::Error>;
 }
 
 /// Where a node keeps its [`Durable`] state: the run's checkpoint when the orchestrator
@@ -125,20 +135,22 @@ impl Persistence {
     /// Restores `node` from the saved state if a node of this run saved one, and says
     /// whether it did. A state that does not load or does not restore is an error naming
     /// the file.
-    pub fn resume<N: Durable>(&self, node: &mut N) -> Result<bool, String> {
+    pub fn resume<N: Durable>(&self, node: &mut N) -> Result<bool, Error> {
         let Some(checkpoint) = &self.checkpoint else {
             return Ok(false);
         };
         let Some(saved) = checkpoint.load::<N::Saved>()? else {
             return Ok(false);
         };
-        node.restore(saved)
-            .map_err(|e| format!("{}: {e}", checkpoint.path().display()))?;
+        node.restore(saved).map_err(|source| Error::Restore {
+            path: checkpoint.path().to_path_buf(),
+            source: Box::new(source),
+        })?;
         Ok(true)
     }
 
     /// Saves `node`'s state, replacing the last; nothing when unsupervised.
-    pub fn save<N: Durable>(&self, node: &N) -> Result<(), String> {
+    pub fn save<N: Durable>(&self, node: &N) -> Result<(), Error> {
         match &self.checkpoint {
             Some(checkpoint) => checkpoint.save(&node.saved()),
             None => Ok(()),
@@ -166,9 +178,8 @@ impl PointLog {
     }
 
     /// Appends `points` to the log.
-    pub fn append(&self, points: &[[f64; 3]]) -> Result<(), String> {
+    pub fn append(&self, points: &[[f64; 3]]) -> Result<(), Error> {
         use std::io::Write;
-        let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", self.path.display());
         let text: String = points
             .iter()
             .map(|[x, y, z]| format!("{x},{y},{z}\n"))
@@ -178,17 +189,17 @@ impl PointLog {
             .append(true)
             .open(&self.path)
             .and_then(|mut file| file.write_all(text.as_bytes()))
-            .map_err(|e| fail(&e))
+            .map_err(|source| io_error(&self.path, source))
     }
 
     /// The logged points; none when there is no log. A last line without its newline is a
     /// write the crash cut short and is left out; any other line that does not hold three
     /// finite numbers is an error naming the file and the line.
-    pub fn load(&self) -> Result<Vec<[f64; 3]>, String> {
+    pub fn load(&self) -> Result<Vec<[f64; 3]>, Error> {
         let text = match std::fs::read_to_string(&self.path) {
             Ok(text) => text,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-            Err(e) => return Err(format!("{}: {e}", self.path.display())),
+            Err(source) => return Err(io_error(&self.path, source)),
         };
         let whole = &text[..text.rfind('\n').map_or(0, |end| end + 1)];
         whole
@@ -202,24 +213,29 @@ impl PointLog {
                     .unwrap_or_default();
                 match values[..] {
                     [x, y, z] if values.iter().all(|v| v.is_finite()) => Ok([x, y, z]),
-                    _ => Err(format!(
-                        "{}: line {}: expected x,y,z, found '{line}'",
-                        self.path.display(),
-                        i + 1
-                    )),
+                    _ => Err(Error::PointLogLine {
+                        path: self.path.clone(),
+                        line: i + 1,
+                        text: line.to_string(),
+                    }),
                 }
             })
             .collect()
     }
 
     /// Removes the log: a fresh start has no points.
-    pub fn clear(&self) -> Result<(), String> {
+    pub fn clear(&self) -> Result<(), Error> {
         match std::fs::remove_file(&self.path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                Err(format!("{}: {e}", self.path.display()))
-            }
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(&self.path, e)),
             _ => Ok(()),
         }
+    }
+}
+
+fn io_error(path: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        source,
     }
 }
 
@@ -236,7 +252,7 @@ mod tests {
         checkpoint.save(&vec![1u32, 5]).unwrap();
         assert_eq!(checkpoint.load::<Vec<u32>>().unwrap(), Some(vec![1, 5]));
         std::fs::write(checkpoint.path(), "{not json").unwrap();
-        let err = checkpoint.load::<Vec<u32>>().unwrap_err();
+        let err = checkpoint.load::<Vec<u32>>().unwrap_err().to_string();
         assert!(
             err.starts_with(&format!("{}: ", checkpoint.path().display())),
             "{err}"
@@ -247,14 +263,20 @@ mod tests {
     /// A counter that refuses odd values, as a node refuses a state it cannot go on from.
     struct Counter(u32);
 
+    /// The value a [`Counter`] refused.
+    #[derive(Debug, thiserror::Error)]
+    #[error("{0} is odd")]
+    struct Odd(u32);
+
     impl Durable for Counter {
         type Saved = u32;
+        type Error = Odd;
         fn saved(&self) -> u32 {
             self.0
         }
-        fn restore(&mut self, saved: u32) -> Result<(), String> {
+        fn restore(&mut self, saved: u32) -> Result<(), Odd> {
             if saved % 2 == 1 {
-                return Err(format!("{saved} is odd"));
+                return Err(Odd(saved));
             }
             self.0 = saved;
             Ok(())
@@ -272,7 +294,7 @@ mod tests {
         assert!(kept.resume(&mut node).unwrap());
         assert_eq!(node.0, 4);
         kept.save(&Counter(5)).unwrap();
-        let err = kept.resume(&mut node).unwrap_err();
+        let err = kept.resume(&mut node).unwrap_err().to_string();
         assert_eq!(err, format!("{}: 5 is odd", checkpoint.path().display()));
         assert_eq!(node.0, 4, "a refused state leaves the node as it was");
         let unsupervised = Persistence::default();
@@ -301,7 +323,7 @@ mod tests {
             .unwrap();
         assert_eq!(log.load().unwrap(), points);
         std::fs::write(log.path(), "1,2,3\n1,x,3\n").unwrap();
-        let err = log.load().unwrap_err();
+        let err = log.load().unwrap_err().to_string();
         assert!(
             err.ends_with("node.track.csv: line 2: expected x,y,z, found '1,x,3'"),
             "{err}"

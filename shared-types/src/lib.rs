@@ -6,6 +6,7 @@
 pub mod bus;
 pub mod checkpoint;
 pub mod digest;
+mod error;
 pub mod layout;
 pub mod messages;
 pub mod namespace;
@@ -16,6 +17,7 @@ pub mod topics;
 pub mod validate;
 
 pub use bus::{Bus, BusError, EventLoop, Exit, Flow, Wake, WakeReason};
+pub use error::Error;
 pub use layout::{PlainBytes, TypeLayout};
 pub use messages::*;
 pub use namespace::{ClockMode, Namespace};

@@ -189,13 +189,13 @@ pub enum ClockMode {
 
 impl ClockMode {
     /// The clock mode from the environment, lockstep when unset.
-    pub fn from_env() -> Result<Self, String> {
+    pub fn from_env() -> Result<Self, crate::Error> {
         match std::env::var(CLOCK_ENV).as_deref() {
             Err(_) | Ok("lockstep") => Ok(ClockMode::Lockstep),
             Ok("realtime") => Ok(ClockMode::Realtime),
-            Ok(other) => Err(format!(
-                "{CLOCK_ENV}='{other}': expected 'lockstep' or 'realtime'"
-            )),
+            Ok(other) => Err(crate::Error::ClockMode {
+                value: other.to_string(),
+            }),
         }
     }
 

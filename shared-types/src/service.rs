@@ -2,18 +2,19 @@
 
 use std::process::ExitCode;
 
+use crate::Error;
+
 /// Runs a service's body: logs go to stderr (filter with `RUST_LOG`), and an error ends the
 /// process with one line naming the service and a non-zero exit code.
-pub fn run_main(
-    name: &str,
-    body: impl FnOnce() -> Result<(), Box<dyn std::error::Error>>,
-) -> ExitCode {
+pub fn run_main(name: &str, body: impl FnOnce() -> anyhow::Result<()>) -> ExitCode {
     init_logging();
     // Every line of a graph's interleaved output says which node wrote it.
     let node = std::env::var(crate::namespace::NODE_ID_ENV).unwrap_or_else(|_| name.to_string());
     let _span = tracing::info_span!("node", id = %node).entered();
     match body() {
         Ok(()) => ExitCode::SUCCESS,
+        // `{e}`, not `{e:#}`: every error's own message already says all the user needs, on
+        // one line.
         Err(e) => {
             eprintln!("{name}: error: {e}");
             ExitCode::FAILURE
@@ -40,18 +41,24 @@ pub fn unless_only_checking<A>(args: A) -> A {
 }
 
 /// Parses `x,y,z` into three finite numbers; for command-line options.
-pub fn parse_vec3(text: &str) -> Result<[f64; 3], String> {
+pub fn parse_vec3(text: &str) -> Result<[f64; 3], Error> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 3 {
-        return Err(format!("'{text}': expected x,y,z"));
+        return Err(Error::NotVec3 {
+            text: text.to_string(),
+        });
     }
     let mut out = [0.0; 3];
     for (slot, part) in out.iter_mut().zip(&parts) {
-        let value: f64 = part
-            .parse()
-            .map_err(|_| format!("'{text}': '{part}' is not a number"))?;
+        let value: f64 = part.parse().map_err(|_| Error::NotANumber {
+            text: text.to_string(),
+            part: part.to_string(),
+        })?;
         if !value.is_finite() {
-            return Err(format!("'{text}': '{part}' is not finite"));
+            return Err(Error::NotFinite {
+                text: text.to_string(),
+                part: part.to_string(),
+            });
         }
         *slot = value;
     }
@@ -73,11 +80,14 @@ pub fn init_logging() {
 }
 
 /// Checks that a command-line number is finite and above zero (NaN is refused too).
-pub fn require_positive(flag: &str, value: f64) -> Result<(), String> {
+pub fn require_positive(flag: &str, value: f64) -> Result<(), Error> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(format!("{flag} {value} must be positive"))
+        Err(Error::NotPositive {
+            flag: flag.to_string(),
+            value,
+        })
     }
 }
 

@@ -2,6 +2,9 @@
 //! time with a physical tether, contact with the scene, and the coverage of `react-camera`'s
 //! camera (no IPC here).
 
+mod error;
 pub mod node;
 pub mod snapshot;
 pub mod world;
+
+pub use error::Error;

@@ -24,6 +24,7 @@ use shared_types::{
     TetherPath, WakeReason, Wrench,
 };
 
+use crate::Error;
 use crate::snapshot::WorldSnapshot;
 use crate::world::{Disturbance, PhysicalTether, World};
 
@@ -176,9 +177,9 @@ pub enum Turn {
 
 impl Sim {
     /// The sim the arguments describe, at its first tick; checked before the bus is touched.
-    pub fn from_args(args: &Args, clock: ClockMode) -> Result<Sim, String> {
+    pub fn from_args(args: &Args, clock: ClockMode) -> Result<Sim, Error> {
         if !(args.dt.is_finite() && args.dt > 0.0 && args.dt <= 1.0) {
-            return Err(format!("--dt {} must be in (0, 1] s", args.dt));
+            return Err(Error::BadDt { dt: args.dt });
         }
         Ok(Sim {
             world: world(args)?,
@@ -286,6 +287,7 @@ impl Sim {
 
 impl Durable for Sim {
     type Saved = Saved;
+    type Error = Error;
 
     fn saved(&self) -> Saved {
         Saved {
@@ -295,10 +297,10 @@ impl Durable for Sim {
         }
     }
 
-    fn restore(&mut self, saved: Saved) -> Result<(), String> {
+    fn restore(&mut self, saved: Saved) -> Result<(), Error> {
         saved.world.restore(&mut self.world)?;
         if saved.tick == 0 || !saved.camera_pitch.is_finite() {
-            return Err("not a state of a running sim".into());
+            return Err(Error::NotRunning);
         }
         self.tick = saved.tick;
         self.camera_pitch = saved.camera_pitch;
@@ -308,18 +310,16 @@ impl Durable for Sim {
 }
 
 /// The world the arguments describe, checked before the bus is touched.
-pub fn world(args: &Args) -> Result<World, String> {
+pub fn world(args: &Args) -> Result<World, Error> {
     if !(args.mismatch > -0.9 && args.mismatch < 10.0) {
-        return Err(format!(
-            "--mismatch {}: must be between -0.9 and 10",
-            args.mismatch
-        ));
+        return Err(Error::BadMismatch {
+            mismatch: args.mismatch,
+        });
     }
     if !(args.disturbance.is_finite() && args.disturbance >= 0.0) {
-        return Err(format!(
-            "--disturbance {} N must not be negative",
-            args.disturbance
-        ));
+        return Err(Error::NegativeDisturbance {
+            disturbance: args.disturbance,
+        });
     }
     let mut world = World::new(
         Params::BLUEROV2.mismatched(args.mismatch),
@@ -335,7 +335,7 @@ pub fn world(args: &Args) -> Result<World, String> {
     }
     let Some(scene) = &args.scene else {
         if args.tether_length.is_some() {
-            return Err("--tether-length needs --scene (the tether wraps around it)".into());
+            return Err(Error::TetherNeedsScene);
         }
         return Ok(world);
     };
@@ -346,7 +346,10 @@ pub fn world(args: &Args) -> Result<World, String> {
         scale: args.scale,
         offset: args.offset,
     };
-    let scene_error = |e: String| format!("--scene '{scene}': {e}");
+    let scene_error = |source: react_sdf::Error| Error::Scene {
+        scene: scene.clone(),
+        source,
+    };
     let source = MapSource::parse(&spec).map_err(scene_error)?;
     let map = obtain_from(&source, &spec, &options, None).map_err(scene_error)?;
     let surface = coverage_surface(&source, &options, Some(&map), 0.1).map_err(scene_error)?;

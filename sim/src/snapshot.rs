@@ -6,6 +6,7 @@
 use nalgebra::{Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
+use crate::Error;
 use crate::world::{StepReport, World};
 use react_camera::CoverageTally;
 use react_vehicle::VehicleState;
@@ -43,10 +44,10 @@ impl WorldSnapshot {
     /// Puts the snapshot's state into `world`, which the same arguments built. Refuses a
     /// snapshot of another kind of world (a tether, a coverage model or a disturbance that
     /// one has and the other has not, another number of triangles).
-    pub fn restore(&self, world: &mut World) -> Result<(), String> {
+    pub fn restore(&self, world: &mut World) -> Result<(), Error> {
         let finite = self.eta.iter().chain(self.nu.iter()).all(|v| v.is_finite());
         if !finite {
-            return Err("the saved vehicle state is not finite".into());
+            return Err(Error::NonFiniteVehicle);
         }
         match (&mut world.coverage, &self.seen) {
             (Some((model, tally)), Some(hex)) => {
@@ -54,26 +55,26 @@ impl WorldSnapshot {
                 *tally = CoverageTally::from_seen(model, seen)?;
             }
             (None, None) => {}
-            _ => return Err("saved with another scene setting (--scene)".into()),
+            _ => return Err(Error::OtherScene),
         }
         match (&mut world.tether, &self.tether) {
             (Some(tether), Some(vertices)) => {
                 if vertices.first() != Some(&tether.model.anchor()) {
-                    return Err("the saved tether starts elsewhere than --anchor".into());
+                    return Err(Error::TetherOffAnchor);
                 }
                 tether.model = react_tether_model::taut::TautTether::from_vertices(
                     vertices.clone(),
                     tether.model.params(),
                 )
-                .ok_or("the saved tether has fewer than two vertices")?;
+                .ok_or(Error::TooFewTetherVertices)?;
             }
             (None, None) => {}
-            _ => return Err("saved with another --tether-length setting".into()),
+            _ => return Err(Error::OtherTetherLength),
         }
         match (&mut world.disturbance, self.disturbance_rng) {
             (Some(disturbance), Some(state)) => disturbance.set_rng_state(state),
             (None, None) => {}
-            _ => return Err("saved with another --current/--disturbance setting".into()),
+            _ => return Err(Error::OtherDisturbance),
         }
         world.state = VehicleState {
             eta: self.eta,
@@ -97,22 +98,20 @@ fn pack_bits(bits: &[bool]) -> String {
         .collect()
 }
 
-fn unpack_bits(hex: &str, len: usize) -> Result<Vec<bool>, String> {
+fn unpack_bits(hex: &str, len: usize) -> Result<Vec<bool>, Error> {
     if hex.len() != len.div_ceil(4) {
-        return Err(format!(
-            "{} hex digits of coverage for {len} triangles",
-            hex.len()
-        ));
+        return Err(Error::CoverageLength {
+            digits: hex.len(),
+            triangles: len,
+        });
     }
     let mut bits = Vec::with_capacity(len);
     for c in hex.chars() {
-        let value = c
-            .to_digit(16)
-            .ok_or_else(|| format!("'{c}' in the coverage bits is not a hex digit"))?;
+        let value = c.to_digit(16).ok_or(Error::NotHex { digit: c })?;
         bits.extend((0..4).map(|i| value & (1 << i) != 0));
     }
     if bits[len..].iter().any(|&b| b) {
-        return Err("coverage bits past the last triangle".into());
+        return Err(Error::CoveragePastEnd);
     }
     bits.truncate(len);
     Ok(bits)
@@ -185,7 +184,7 @@ mod tests {
             },
         ));
         let err = snapshot.restore(&mut tethered).unwrap_err();
-        assert!(err.contains("--tether-length"), "{err}");
+        assert!(err.to_string().contains("--tether-length"), "{err}");
         let mut calm = world();
         calm.disturbance = None;
         assert!(snapshot.restore(&mut calm).is_err());

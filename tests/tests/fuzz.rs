@@ -195,7 +195,7 @@ fn fc_planner_trajectory() {
             return Ok(false);
         };
         match react_coverage::fc_planner::parse(text) {
-            Err(e) => one_line(&e),
+            Err(e) => one_line(&e.to_string()),
             Ok(samples) => {
                 let finite = samples.iter().all(|s| {
                     s.position
@@ -223,7 +223,7 @@ fn plan_csv() {
             return Ok(false);
         };
         match react_coverage::plan::parse_csv(text) {
-            Err(e) => one_line(&e),
+            Err(e) => one_line(&e.to_string()),
             Ok(plan) => {
                 let finite = plan.iter().all(|w| {
                     w.position

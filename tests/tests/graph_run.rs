@@ -222,4 +222,29 @@ fn the_baseline_planner_winds_the_tether_round_the_pipe_and_unwinds_it_only_on_t
     );
     assert_clear_of_pipe(&tether);
     assert!(leftover_files(&run.id).is_empty());
+
+    // `react metrics` reads the same run off the recording, and knows the planner and its
+    // L_max from the recorded graph.
+    let out = run_react(&["metrics", run.record.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let metrics: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one object");
+    assert_eq!(metrics["planner"], "baseline");
+    assert_eq!(metrics["l_max_m"], 6.0);
+    assert_eq!(metrics["recovery_events"], 0);
+    let last = references.last().unwrap().tether_length;
+    assert_eq!(metrics["final_tether_m"].as_f64(), Some(last));
+    let longest = references
+        .iter()
+        .map(|r| r.tether_length)
+        .fold(0.0, f64::max);
+    assert_eq!(metrics["max_tether_m"].as_f64(), Some(longest));
+    assert!(
+        metrics["time_over_l_max_s"].as_f64().unwrap() > 0.0,
+        "{metrics}"
+    );
+    assert_eq!(metrics["completed"], true);
 }

@@ -13,12 +13,10 @@ pub struct CleanArgs {
     pub quiet: f64,
 }
 
-pub fn run(args: CleanArgs) -> Result<ExitCode, String> {
+pub fn run(args: CleanArgs) -> anyhow::Result<ExitCode> {
     let quiet = args.quiet;
     if !(quiet.is_finite() && quiet >= 0.0) {
-        return Err(format!(
-            "--quiet {quiet}: must be a number of seconds, at least 0"
-        ));
+        anyhow::bail!("--quiet {quiet}: must be a number of seconds, at least 0");
     }
     let mut cleaned = cleanup::sweep_dead_runs();
     cleaned.extend(cleanup::sweep_unmarked_runs(Duration::from_secs_f64(quiet)));

@@ -49,7 +49,7 @@ pub enum CoverageCommand {
     },
 }
 
-pub fn run(command: CoverageCommand) -> Result<(), String> {
+pub fn run(command: CoverageCommand) -> anyhow::Result<()> {
     match command {
         CoverageCommand::Plan { args, output, json } => make_plan(&args, &output, json),
         CoverageCommand::Eval {
@@ -69,7 +69,7 @@ pub fn run(command: CoverageCommand) -> Result<(), String> {
 }
 
 /// `react coverage plan`: makes the plan, writes it to `output` and reports it.
-fn make_plan(args: &PlanArgs, output: &Path, json: bool) -> Result<(), String> {
+fn make_plan(args: &PlanArgs, output: &Path, json: bool) -> anyhow::Result<()> {
     let made = plan(args)?;
     write_csv(output, &made.waypoints)?;
     if json {
@@ -110,7 +110,7 @@ fn scene_model(
     resolution: f64,
     scale: f64,
     offset: [f64; 3],
-) -> Result<CoverageModel, String> {
+) -> anyhow::Result<CoverageModel> {
     shared_types::service::require_positive("--resolution", resolution)?;
     let options = BuildOptions {
         margin: react_sdf::map::PLANNING_MARGIN,
@@ -118,13 +118,13 @@ fn scene_model(
         offset,
         ..BuildOptions::default()
     };
-    let source = MapSource::parse(mesh).map_err(|e| format!("--mesh {e}"))?;
+    let source = MapSource::parse(mesh).map_err(|e| anyhow::anyhow!("--mesh {e}"))?;
     let surface = coverage_surface(&source, &options, None, resolution)?;
-    CoverageModel::new(&surface, camera, occlusion)
+    Ok(CoverageModel::new(&surface, camera, occlusion)?)
 }
 
 /// `react coverage eval`: reports the share of `model` the poses in `poses` see.
-fn eval(model: &CoverageModel, poses: &Path, json: bool) -> Result<(), String> {
+fn eval(model: &CoverageModel, poses: &Path, json: bool) -> anyhow::Result<()> {
     let plan = read_csv(poses)?;
     let mut tally = CoverageTally::new(model);
     for w in &plan {

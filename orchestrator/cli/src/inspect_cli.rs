@@ -23,20 +23,17 @@ pub struct EchoArgs {
     pub limit: Option<usize>,
 }
 
-pub fn run(args: InspectArgs) -> Result<ExitCode, String> {
+pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     let inspection = inspect::inspect(&args.file)?;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&inspection).map_err(|e| e.to_string())?
-        );
+        println!("{}", serde_json::to_string(&inspection)?);
     } else {
         inspect::print(&inspection);
     }
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn echo(args: EchoArgs) -> Result<ExitCode, String> {
+pub fn echo(args: EchoArgs) -> anyhow::Result<ExitCode> {
     inspect::echo(&args.file, &args.topic, args.limit)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,10 +1,14 @@
 //! `react`: runs, supervises, records, inspects and replays REACT service graphs. One
 //! module per verb owns its arguments; the work is done by the orchestrator's libraries.
 
+mod bench_cli;
 mod clean_cli;
 mod coverage_cli;
+mod experiment_cli;
 mod inspect_cli;
+mod metrics_cli;
 mod path_cli;
+mod profile_cli;
 mod record_cli;
 mod replay_cli;
 mod run_cli;
@@ -44,10 +48,13 @@ enum Command {
     Recover(path_cli::RecoverArgs),
     /// Fly one scene and coverage plan with REACT and with the baseline, and report both:
     /// recordings, metrics.json, report.md and plots in recordings/NAME/.
-    Experiment(react_lab::experiment::ExperimentArgs),
+    Experiment(experiment_cli::ExperimentArgs),
     /// Latency of the replanning path in a recording, hop by hop: rov/state → tether/path →
     /// planner/reference → control/wrench, with a histogram and the slowest ticks.
-    Profile(react_lab::profile::ProfileArgs),
+    Profile(profile_cli::ProfileArgs),
+    /// The figures of recorded runs, as `react experiment` reports them: mission time,
+    /// coverage, the tether's longest and last length, time over L_max, recoveries, slips.
+    Metrics(metrics_cli::MetricsArgs),
     /// Coverage plans: make one offline, or evaluate what camera poses see.
     Coverage {
         #[command(subcommand)]
@@ -68,14 +75,13 @@ enum Command {
     /// Measure the bus: per-hop latency against plain iceoryx2, and idle CPU.
     Bench {
         #[command(subcommand)]
-        what: react_lab::bench::BenchCommand,
+        what: bench_cli::BenchCommand,
     },
 }
 
 fn main() -> ExitCode {
     shared_types::service::init_logging();
     let _span = tracing::info_span!("react").entered();
-    let done = |result: Result<(), String>| result.map(|()| ExitCode::SUCCESS);
     let command = Cli::parse().command;
     if shared_types::service::only_checking_args() {
         return check_only(&command);
@@ -88,18 +94,26 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay_cli::run(args),
         Command::Path(args) => done(path_cli::run(&args)),
         Command::Recover(args) => done(path_cli::recover(&args)),
-        Command::Experiment(args) => done(react_lab::experiment::run(&args)),
-        Command::Profile(args) => done(react_lab::profile::run(&args)),
+        Command::Experiment(args) => done(experiment_cli::run(args)),
+        Command::Profile(args) => done(profile_cli::run(&args)),
+        Command::Metrics(args) => done(metrics_cli::run(&args)),
         Command::Coverage { what } => done(coverage_cli::run(what)),
         Command::Sdf { what } => done(sdf_cli::run(what)),
         Command::Tether { what } => done(tether_cli::run(what)),
         Command::Clean(args) => clean_cli::run(args),
-        Command::Bench { what } => react_lab::bench::run(what),
+        Command::Bench { what } => bench_cli::run(what),
     };
+    // `{e}`, not `{e:#}`: each message already reads in full, and the alternate form would
+    // repeat the sources that a library's message includes.
     outcome.unwrap_or_else(|e| {
         eprintln!("react: error: {e}");
         ExitCode::FAILURE
     })
+}
+
+/// A verb that only succeeds or fails: success exits 0.
+fn done<E: Into<anyhow::Error>>(result: Result<(), E>) -> anyhow::Result<ExitCode> {
+    result.map(|()| ExitCode::SUCCESS).map_err(Into::into)
 }
 
 /// The command line parsed: a graph to run is also loaded and every node's command line

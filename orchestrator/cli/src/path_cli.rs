@@ -25,7 +25,7 @@ pub struct PathArgs {
     json: bool,
 }
 
-pub fn run(args: &PathArgs) -> Result<(), String> {
+pub fn run(args: &PathArgs) -> anyhow::Result<()> {
     require_positive("--clearance", args.clearance)?;
     let grid = args.map.load()?;
     let field = grid.view();
@@ -41,7 +41,7 @@ pub fn run(args: &PathArgs) -> Result<(), String> {
         Ok(path) => Some(path),
         Err(PathError::Unreachable) => None,
         // An end in collision or off the map is bad input, not an answer.
-        Err(e) => return Err(e.to_string()),
+        Err(e) => return Err(e.into()),
     };
     if let (Some(out), Some(path)) = (&args.out, &path) {
         react_tether_model::points::write_csv(out, path.iter().map(|p| [p.x, p.y, p.z]))?;
@@ -98,7 +98,7 @@ pub struct RecoverArgs {
 }
 
 /// `react recover`: one disentanglement search from a given tether.
-pub fn recover(args: &RecoverArgs) -> Result<(), String> {
+pub fn recover(args: &RecoverArgs) -> anyhow::Result<()> {
     require_positive("--lmax", args.lmax)?;
     require_positive("--clearance", args.clearance)?;
     let grid = args.map.load()?;
@@ -110,7 +110,7 @@ pub fn recover(args: &RecoverArgs) -> Result<(), String> {
     };
     let tether =
         react_tether_model::taut::TautTether::from_vertices(nodes, params).ok_or_else(|| {
-            format!(
+            anyhow::anyhow!(
                 "{}: a tether needs at least two points",
                 args.tether.display()
             )
@@ -123,8 +123,7 @@ pub fn recover(args: &RecoverArgs) -> Result<(), String> {
         args.lmax,
         args.clearance,
         args.soft_limit,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let time_ms = started.elapsed().as_secs_f64() * 1e3;
     if let Some(out) = &args.out {
         react_tether_model::points::write_csv(out, recovery.path.iter().map(|p| [p.x, p.y, p.z]))?;

@@ -24,8 +24,8 @@ pub struct RecordArgs {
     pub live: Option<u16>,
 }
 
-pub fn run(args: RecordArgs) -> Result<ExitCode, String> {
-    let namespace = Namespace::new(&args.namespace).map_err(|e| e.to_string())?;
+pub fn run(args: RecordArgs) -> anyhow::Result<ExitCode> {
+    let namespace = Namespace::new(&args.namespace)?;
     let graph_text = args
         .graph
         .as_deref()

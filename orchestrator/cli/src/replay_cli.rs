@@ -25,12 +25,12 @@ pub struct ReplayArgs {
     pub linger_ms: u64,
 }
 
-pub fn run(args: ReplayArgs) -> Result<ExitCode, String> {
+pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let rate = args.rate;
     if !(rate >= 0.0 && rate.is_finite()) {
-        return Err(format!("--rate {rate}: must be 0 or positive"));
+        anyhow::bail!("--rate {rate}: must be 0 or positive");
     }
-    let namespace = Namespace::new(&args.namespace).map_err(|e| e.to_string())?;
+    let namespace = Namespace::new(&args.namespace)?;
     let replayed = replay(&ReplayOptions {
         file: &args.file,
         namespace: &namespace,

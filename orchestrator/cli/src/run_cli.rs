@@ -9,7 +9,7 @@ use react_supervisor::{Outcome, RunOptions, RunReport};
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
-    /// The graph file (TOML).
+    /// The graph file (TOML), or a built-in graph: `pipe`, `pipe-baseline`.
     pub graph: PathBuf,
     /// Stop after this many seconds of mission.
     #[arg(long)]
@@ -49,19 +49,19 @@ pub struct RunArgs {
 /// Loads the graph and has every node's binary check its command line
 /// (`REACT_CHECK_ARGS`), without starting the graph: a node whose arguments went stale is an
 /// error naming the graph and the node.
-pub fn check(args: &RunArgs) -> Result<(), String> {
-    let exe =
-        std::env::current_exe().map_err(|e| format!("cannot find the react executable: {e}"))?;
+pub fn check(args: &RunArgs) -> anyhow::Result<()> {
+    let exe = std::env::current_exe()
+        .map_err(|e| anyhow::anyhow!("cannot find the react executable: {e}"))?;
     let sibling_dir = exe.parent().map(PathBuf::from).unwrap_or_default();
     let graph = react_supervisor::graph::load(&args.graph, &sibling_dir)?;
     for node in &graph.nodes {
         react_supervisor::process::check_args(node)
-            .map_err(|e| format!("{}: node '{}': {e}", args.graph.display(), node.id))?;
+            .map_err(|e| anyhow::anyhow!("{}: node '{}': {e}", args.graph.display(), node.id))?;
     }
     Ok(())
 }
 
-pub fn run(args: RunArgs) -> Result<ExitCode, String> {
+pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
     let RunArgs {
         graph,
         duration,
@@ -76,16 +76,14 @@ pub fn run(args: RunArgs) -> Result<ExitCode, String> {
         chaos_faults,
     } = args;
 
-    let exe =
-        std::env::current_exe().map_err(|e| format!("cannot find the react executable: {e}"))?;
+    let exe = std::env::current_exe()
+        .map_err(|e| anyhow::anyhow!("cannot find the react executable: {e}"))?;
     let sibling_dir = exe.parent().map(PathBuf::from).unwrap_or_default();
     let graph = react_supervisor::graph::load(&graph, &sibling_dir)?;
     if let Some(d) = duration
         && !(d > 0.0 && d.is_finite())
     {
-        return Err(format!(
-            "--duration {d}: must be a positive number of seconds"
-        ));
+        anyhow::bail!("--duration {d}: must be a positive number of seconds");
     }
     let options = RunOptions {
         duration: duration.map(Duration::from_secs_f64),
@@ -148,11 +146,9 @@ fn chaos_options(
     interval: f64,
     stall_fraction: f64,
     max_faults: Option<u32>,
-) -> Result<ChaosOptions, String> {
+) -> anyhow::Result<ChaosOptions> {
     if !(interval.is_finite() && interval > 0.0) {
-        return Err(format!(
-            "--chaos-interval {interval}: must be a positive number of seconds"
-        ));
+        anyhow::bail!("--chaos-interval {interval}: must be a positive number of seconds");
     }
     let options = ChaosOptions {
         seed,

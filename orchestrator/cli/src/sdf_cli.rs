@@ -39,7 +39,7 @@ pub enum SdfCommand {
     },
 }
 
-pub fn run(command: SdfCommand) -> Result<(), String> {
+pub fn run(command: SdfCommand) -> anyhow::Result<()> {
     match command {
         SdfCommand::Build {
             input,
@@ -62,9 +62,9 @@ fn build(
     force: bool,
     surface: Option<&Path>,
     json: bool,
-) -> Result<(), String> {
+) -> anyhow::Result<()> {
     if force && output.exists() {
-        std::fs::remove_file(output).map_err(|e| format!("{}: {e}", output.display()))?;
+        std::fs::remove_file(output).map_err(|e| anyhow::anyhow!("{}: {e}", output.display()))?;
     }
     let map = obtain(input, options, Some(output))?;
     for warning in &map.warnings {
@@ -113,7 +113,7 @@ fn build(
 }
 
 /// `react sdf query`: the signed distance of `map` at each of `points`, on stdout.
-fn query(map: &str, points: &Path, json: bool) -> Result<(), String> {
+fn query(map: &str, points: &Path, json: bool) -> anyhow::Result<()> {
     let map = obtain(map, &BuildOptions::default(), None)?;
     let view = map.grid.view();
     let points = react_tether_model::points::read_csv(points)?;
@@ -132,7 +132,7 @@ fn query(map: &str, points: &Path, json: bool) -> Result<(), String> {
         rows.iter()
             .try_for_each(|(p, d)| writeln!(out, "{},{},{},{d}", p[0], p[1], p[2]))
     };
-    written.map_err(|e| format!("stdout: {e}"))
+    written.map_err(|e| anyhow::anyhow!("stdout: {e}"))
 }
 
 /// The process's peak resident memory (MB), from getrusage.

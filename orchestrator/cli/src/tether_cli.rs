@@ -45,7 +45,7 @@ pub enum TetherCommand {
     },
 }
 
-pub fn run(command: TetherCommand) -> Result<(), String> {
+pub fn run(command: TetherCommand) -> anyhow::Result<()> {
     let TetherCommand::Simulate {
         map,
         anchor,
@@ -84,7 +84,7 @@ fn feed(
     field: &SdfRef<'_>,
     positions: &[Vector3<f64>],
     trace: Option<&Path>,
-) -> Result<Vec<f64>, String> {
+) -> anyhow::Result<Vec<f64>> {
     let mut times_us = Vec::with_capacity(positions.len());
     let mut rows = String::from("update,length,contacts,slips,slipping,bend_offset,us\n");
     for (i, p) in positions.iter().enumerate() {
@@ -105,7 +105,7 @@ fn feed(
         }
     }
     if let Some(trace) = trace {
-        std::fs::write(trace, rows).map_err(|e| format!("{}: {e}", trace.display()))?;
+        std::fs::write(trace, rows).map_err(|e| anyhow::anyhow!("{}: {e}", trace.display()))?;
     }
     Ok(times_us)
 }

@@ -58,12 +58,19 @@ fn bad_options_are_refused() {
         &react(&["record", "--namespace", "Bad Id", "-o", "/tmp/x.mcap"]),
         "invalid run id",
     );
+    one_line_error(
+        &react(&["metrics", "/nonexistent/run.mcap"]),
+        "/nonexistent/run.mcap",
+    );
 }
 
 #[test]
 fn the_built_in_graph_is_known_by_name() {
     // A graph that does not exist under that name is neither a file nor built in.
-    one_line_error(&react(&["run", "no-such-graph"]), "built-in graphs: pipe");
+    one_line_error(
+        &react(&["run", "no-such-graph"]),
+        "built-in graphs: pipe, pipe-baseline",
+    );
 }
 
 /// `react tether simulate` on the pipe scene from an anchor beside the pipe, with `extra`.

@@ -6,19 +6,25 @@ use std::path::Path;
 use nalgebra::Vector3;
 use plotters::prelude::*;
 
+use crate::Error;
+use crate::error::ChartFault;
 use crate::experiment::metrics::Series;
 
 const SIZE: (u32, u32) = (1000, 600);
 const COLOURS: [RGBColor; 2] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0)];
 
 /// Makes the charts' font available; call before drawing.
-pub fn register_font() -> Result<(), String> {
+pub fn register_font() -> Result<(), Error> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
-        .map_err(|_| "the plots' font (DejaVu Sans) does not load".to_string())
+        .map_err(|_| Error::Font)
 }
 
-fn failed(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> String + '_ {
-    move |e| format!("{}: {e}", path.display())
+/// What a drawing error of the chart at `path` becomes.
+fn failed(path: &Path) -> impl Fn(ChartFault) -> Error + '_ {
+    move |source| Error::Chart {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// One line per planner against mission time, with an optional horizontal limit.
@@ -28,10 +34,10 @@ pub fn against_time(
     y_label: &str,
     lines: &[(&str, &[(f64, f64)])],
     limit: Option<(&str, f64)>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let fail = failed(path);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    root.fill(&WHITE).map_err(&fail)?;
     let points = lines.iter().flat_map(|(_, l)| l.iter());
     let t_max = points.clone().map(|p| p.0).fold(1.0, f64::max);
     let y_max = points
@@ -45,21 +51,21 @@ pub fn against_time(
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..t_max, 0.0..y_max)
-        .map_err(|e| fail(&e))?;
+        .map_err(&fail)?;
     chart
         .configure_mesh()
         .x_desc("mission time (s)")
         .y_desc(y_label)
         .label_style(("sans-serif", 16))
         .draw()
-        .map_err(|e| fail(&e))?;
+        .map_err(&fail)?;
     for ((name, line), colour) in lines.iter().zip(COLOURS) {
         chart
             .draw_series(LineSeries::new(
                 line.iter().copied(),
                 colour.stroke_width(2),
             ))
-            .map_err(|e| fail(&e))?
+            .map_err(&fail)?
             .label(*name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
     }
@@ -71,7 +77,7 @@ pub fn against_time(
                 6,
                 BLACK.stroke_width(2),
             ))
-            .map_err(|e| fail(&e))?
+            .map_err(&fail)?
             .label(name)
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     }
@@ -81,8 +87,8 @@ pub fn against_time(
         .border_style(BLACK)
         .label_font(("sans-serif", 16))
         .draw()
-        .map_err(|e| fail(&e))?;
-    root.present().map_err(|e| fail(&e))
+        .map_err(&fail)?;
+    root.present().map_err(&fail)
 }
 
 /// Which two axes a view shows.
@@ -117,11 +123,11 @@ pub fn views(
     view: View,
     obstacles: &[Vector3<f64>],
     runs: &[(&str, &Series)],
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let fail = failed(path);
     let root =
         BitMapBackend::new(path, (SIZE.0 * runs.len() as u32 / 2 + 200, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    root.fill(&WHITE).map_err(&fail)?;
     let every = obstacles
         .iter()
         .chain(runs.iter().flat_map(|(_, s)| s.trajectory.iter()))
@@ -141,27 +147,27 @@ pub fn views(
             .x_label_area_size(40)
             .y_label_area_size(50)
             .build_cartesian_2d(x_range.clone(), y_range.clone())
-            .map_err(|e| fail(&e))?;
+            .map_err(&fail)?;
         chart
             .configure_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
             .label_style(("sans-serif", 14))
             .draw()
-            .map_err(|e| fail(&e))?;
+            .map_err(&fail)?;
         chart
             .draw_series(
                 obstacles
                     .iter()
                     .map(|p| Circle::new(view.project(p), 1, RGBColor(170, 170, 170).filled())),
             )
-            .map_err(|e| fail(&e))?;
+            .map_err(&fail)?;
         chart
             .draw_series(LineSeries::new(
                 series.trajectory.iter().map(|p| view.project(p)),
                 COLOURS[0].stroke_width(1),
             ))
-            .map_err(|e| fail(&e))?
+            .map_err(&fail)?
             .label("trajectory")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], COLOURS[0].stroke_width(2)));
         chart
@@ -172,7 +178,7 @@ pub fn views(
                     .map(|p| view.project(p)),
                 RED.stroke_width(3),
             ))
-            .map_err(|e| fail(&e))?
+            .map_err(&fail)?
             .label("tether at the last waypoint")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(3)));
         chart
@@ -181,9 +187,9 @@ pub fn views(
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
             .draw()
-            .map_err(|e| fail(&e))?;
+            .map_err(&fail)?;
     }
-    root.present().map_err(|e| fail(&e))
+    root.present().map_err(&fail)
 }
 
 /// Obstacle points for the views: voxel centres inside the map's surfaces, thinned to at
@@ -207,10 +213,10 @@ pub fn obstacle_points(grid: &react_sdf::sdf::SdfGrid, limit: usize) -> Vec<Vect
 
 /// A histogram of `values` (µs) in `bins` equal bins, with the count on a log scale so the
 /// tail shows.
-pub fn histogram(path: &Path, title: &str, values: &[f64], bins: usize) -> Result<(), String> {
+pub fn histogram(path: &Path, title: &str, values: &[f64], bins: usize) -> Result<(), Error> {
     let fail = failed(path);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    root.fill(&WHITE).map_err(&fail)?;
     let max = values.iter().copied().fold(1.0, f64::max);
     let width = max / bins as f64;
     let mut counts = vec![0u64; bins];
@@ -224,14 +230,14 @@ pub fn histogram(path: &Path, title: &str, values: &[f64], bins: usize) -> Resul
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..max, (1u64..top * 2).log_scale())
-        .map_err(|e| fail(&e))?;
+        .map_err(&fail)?;
     chart
         .configure_mesh()
         .x_desc("latency (µs)")
         .y_desc("ticks")
         .label_style(("sans-serif", 16))
         .draw()
-        .map_err(|e| fail(&e))?;
+        .map_err(&fail)?;
     chart
         .draw_series(
             counts
@@ -243,6 +249,6 @@ pub fn histogram(path: &Path, title: &str, values: &[f64], bins: usize) -> Resul
                     Rectangle::new([(x, 1), (x + width, c.max(1))], COLOURS[0].filled())
                 }),
         )
-        .map_err(|e| fail(&e))?;
-    root.present().map_err(|e| fail(&e))
+        .map_err(&fail)?;
+    root.present().map_err(&fail)
 }

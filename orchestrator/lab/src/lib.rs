@@ -3,7 +3,11 @@
 
 pub mod bench;
 pub mod charts;
+mod error;
 pub mod experiment;
 pub mod map_args;
 pub mod profile;
+pub mod recorded_run;
 pub mod stats;
+
+pub use error::Error;

@@ -3,6 +3,8 @@
 use react_sdf::map::BuildOptions;
 use react_sdf::sdf::SdfGrid;
 
+use crate::Error;
+
 /// Which map a command works on.
 #[derive(clap::Args, Debug)]
 pub struct MapArgs {
@@ -21,7 +23,7 @@ pub struct MapArgs {
 }
 
 impl MapArgs {
-    pub fn load(&self) -> Result<SdfGrid, String> {
+    pub fn load(&self) -> Result<SdfGrid, Error> {
         let options = BuildOptions {
             voxel: self.voxel,
             margin: self.margin,
@@ -29,13 +31,16 @@ impl MapArgs {
             ..BuildOptions::default()
         };
         Ok(react_sdf::map::obtain(&self.map, &options, None)
-            .map_err(|e| format!("--map '{}': {e}", self.map))?
+            .map_err(|source| Error::Map {
+                spec: self.map.clone(),
+                source,
+            })?
             .grid)
     }
 }
 
 /// A built-in scene's map with the command line's defaults (benchmarks).
-pub fn load_map(spec: &str, voxel: f64) -> Result<SdfGrid, String> {
+pub fn load_map(spec: &str, voxel: f64) -> Result<SdfGrid, Error> {
     MapArgs {
         map: spec.to_string(),
         voxel,

@@ -7,22 +7,24 @@
 //! A hop is the time from one send to the next: the receiving service's wake-up and its work.
 //! Per tick the hops add up to the end-to-end latency exactly; so do their means.
 
+use shared_types::topics::{CONTROL_WRENCH, PLANNER_REFERENCE, ROV_STATE, TETHER_PATH};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use shared_types::{PlannerReference, Stamp};
 
+use crate::Error;
 use crate::stats::Percentiles;
 use react_recording::mcap_read::Loaded;
 use react_recording::recorded::decode;
 
 /// The chain, in order.
 pub const CHAIN: [&str; 4] = [
-    "rov/state",
-    "tether/path",
-    "planner/reference",
-    "control/wrench",
+    ROV_STATE.name,
+    TETHER_PATH.name,
+    PLANNER_REFERENCE.name,
+    CONTROL_WRENCH.name,
 ];
 /// What each hop measures.
 pub const HOPS: [&str; 3] = [
@@ -30,20 +32,6 @@ pub const HOPS: [&str; 3] = [
     "tether/path → planner/reference (replanning)",
     "planner/reference → control/wrench (MPC)",
 ];
-
-#[derive(clap::Args, Debug)]
-pub struct ProfileArgs {
-    /// A recording of a graph with the sim, tether, replanner and control.
-    file: PathBuf,
-    /// The histogram of the end-to-end latency [default: FILE's name with -latency.png].
-    #[arg(long)]
-    plot: Option<PathBuf>,
-    /// How many of the slowest ticks to list.
-    #[arg(long, default_value_t = 5)]
-    slowest: usize,
-    #[arg(long)]
-    json: bool,
-}
 
 /// Latency of one hop or of the whole chain (µs).
 #[derive(Debug, Clone, Serialize)]
@@ -101,7 +89,7 @@ fn figures(name: &str, values: &[f64]) -> Figures {
 }
 
 /// Every tick's way through the chain, and its figures; `slowest` of the slowest ticks.
-pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, String> {
+pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, Error> {
     // Each topic's first message per cause (a restarted publisher may answer a state again).
     let mut sent: [HashMap<u64, Stamp>; 4] = Default::default();
     let mut references: HashMap<u64, PlannerReference> = HashMap::new();
@@ -146,11 +134,9 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, String> {
         });
     }
     if ticks.is_empty() {
-        return Err(format!(
-            "no tick goes all the way through {}: record a graph with the sim, tether, \
-             replanner and control",
-            CHAIN.join(" → ")
-        ));
+        return Err(Error::NoTickThroughChain {
+            chain: CHAIN.join(" → "),
+        });
     }
     ticks.sort_by_key(|t| t.state_seq);
     let hops = (0..3)
@@ -175,14 +161,13 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, String> {
     })
 }
 
-pub fn run(args: &ProfileArgs) -> Result<(), String> {
-    let loaded = react_recording::mcap_read::load(&args.file)?;
-    let profile =
-        profile(&loaded, args.slowest).map_err(|e| format!("{}: {e}", args.file.display()))?;
-    let plot = args
-        .plot
-        .clone()
-        .unwrap_or_else(|| default_plot(&args.file));
+pub fn run(file: &Path, plot: Option<&Path>, slowest: usize, json: bool) -> Result<(), Error> {
+    let loaded = react_recording::mcap_read::load(file)?;
+    let profile = profile(&loaded, slowest).map_err(|e| Error::InRecording {
+        path: file.to_path_buf(),
+        source: Box::new(e),
+    })?;
+    let plot = plot.map_or_else(|| default_plot(file), Path::to_path_buf);
     crate::charts::register_font()?;
     crate::charts::histogram(
         &plot,
@@ -190,15 +175,15 @@ pub fn run(args: &ProfileArgs) -> Result<(), String> {
         &profile.end_to_end_us,
         60,
     )?;
-    if args.json {
-        let mut json = serde_json::to_value(&profile).map_err(|e| e.to_string())?;
+    if json {
+        let mut json = serde_json::to_value(&profile)?;
         json["plot"] = serde_json::json!(plot);
         println!("{json}");
         return Ok(());
     }
     println!(
         "{}: {} ticks through {}",
-        args.file.display(),
+        file.display(),
         profile.ticks,
         CHAIN.join(" → ")
     );

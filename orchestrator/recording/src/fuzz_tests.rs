@@ -101,7 +101,7 @@ fn recordings() {
     let plain = uncompressed_recording();
     fuzz("mcap", vec![whole, cut, plain], |bytes| {
         match crate::mcap_read::load_bytes("fuzz.mcap", bytes) {
-            Err(e) => one_line(&e),
+            Err(e) => one_line(&e.to_string()),
             Ok(loaded) => {
                 // What `react echo` does with every message it read (bar the tether paths,
                 // whose thousands of nodes would take most of the time budget).

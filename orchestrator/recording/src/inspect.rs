@@ -6,6 +6,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use crate::Error;
 use crate::mcap_read;
 
 #[derive(Debug, Serialize)]
@@ -31,7 +32,7 @@ pub struct Inspection {
     pub topics: Vec<TopicSummary>,
 }
 
-pub fn inspect(path: &Path) -> Result<Inspection, String> {
+pub fn inspect(path: &Path) -> Result<Inspection, Error> {
     let loaded = mcap_read::load(path)?;
     let mut per_topic: BTreeMap<&str, (u64, u64, u64)> = BTreeMap::new();
     for m in &loaded.messages {
@@ -118,7 +119,7 @@ pub fn print(inspection: &Inspection) {
 
 /// Prints every message of the topics matching `pattern` as one JSON object a line, decoded
 /// with the recording's own schema.
-pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), String> {
+pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Error> {
     let loaded = mcap_read::load(path)?;
     let selected = loaded
         .messages
@@ -128,8 +129,13 @@ pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Stri
     let mut out = std::io::stdout().lock();
     for m in selected {
         let value = match loaded.layouts.get(&m.topic) {
-            Some(layout) => shared_types::layout::decode(layout, &m.data)
-                .map_err(|e| format!("{}: {}: {e}", path.display(), m.topic))?,
+            Some(layout) => {
+                shared_types::layout::decode(layout, &m.data).map_err(|source| Error::Decode {
+                    path: path.to_path_buf(),
+                    topic: m.topic.clone(),
+                    source,
+                })?
+            }
             None => foreign(&loaded, &m.topic, &m.data),
         };
         let line =
@@ -138,7 +144,7 @@ pub fn echo(path: &Path, pattern: &str, limit: Option<usize>) -> Result<(), Stri
             Ok(()) => {}
             // The reader went away (`react echo … | head`): nothing more to print.
             Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
-            Err(e) => return Err(format!("stdout: {e}")),
+            Err(e) => return Err(Error::Stdout(e)),
         }
     }
     Ok(())

@@ -2,6 +2,7 @@
 //! the readers and schema decoding behind `inspect`, `echo` and the experiments, replay onto
 //! a live bus, and the chunk check.
 
+mod error;
 pub mod inspect;
 pub mod mcap_check;
 pub mod mcap_read;
@@ -9,6 +10,8 @@ pub mod pattern;
 pub mod recorded;
 pub mod recorder;
 pub mod replay;
+
+pub use error::Error;
 
 #[cfg(test)]
 mod fuzz_tests;

@@ -6,6 +6,7 @@ use std::path::Path;
 use mcap::read::Options;
 use shared_types::TypeLayout;
 
+use crate::Error;
 use crate::recorder::format::{RECORDER_METADATA, RUN_METADATA, SCHEMA_ENCODING, restore};
 
 /// One recorded message.
@@ -35,17 +36,20 @@ pub struct Loaded {
 }
 
 /// Loads `path`. A truncated file yields every message before the cut.
-pub fn load(path: &Path) -> Result<Loaded, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+pub fn load(path: &Path) -> Result<Loaded, Error> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
     load_bytes(&path.display().to_string(), &bytes)
 }
 
 /// As [`load`], for the bytes of a file named `file` (in errors).
-pub fn load_bytes(file: &str, bytes: &[u8]) -> Result<Loaded, String> {
+pub fn load_bytes(file: &str, bytes: &[u8]) -> Result<Loaded, Error> {
     if !bytes.starts_with(mcap::MAGIC) {
-        return Err(format!(
-            "{file}: not an MCAP file (no MCAP magic at the start)"
-        ));
+        return Err(Error::NoMagic {
+            file: file.to_string(),
+        });
     }
     let mut loaded = Loaded::default();
     // Only what holds together is handed to the mcap crate (see `mcap_check`).
@@ -53,7 +57,10 @@ pub fn load_bytes(file: &str, bytes: &[u8]) -> Result<Loaded, String> {
     loaded.truncated = sound < bytes.len();
     let bytes = &bytes[..sound];
     let stream = mcap::MessageStream::new_with_options(bytes, Options::IgnoreEndMagic.into())
-        .map_err(|e| format!("{file}: not an MCAP file: {e}"))?;
+        .map_err(|source| Error::NotMcap {
+            file: file.to_string(),
+            source,
+        })?;
     for message in stream {
         match message {
             Ok(m) => {
@@ -61,8 +68,12 @@ pub fn load_bytes(file: &str, bytes: &[u8]) -> Result<Loaded, String> {
                     && schema.encoding == SCHEMA_ENCODING
                     && !loaded.layouts.contains_key(&m.channel.topic)
                 {
-                    let layout: TypeLayout = serde_json::from_slice(&schema.data)
-                        .map_err(|e| format!("{file}: schema of {}: {e}", m.channel.topic))?;
+                    let layout: TypeLayout =
+                        serde_json::from_slice(&schema.data).map_err(|source| Error::Schema {
+                            file: file.to_string(),
+                            topic: m.channel.topic.clone(),
+                            source,
+                        })?;
                     loaded.layouts.insert(m.channel.topic.clone(), layout);
                 }
                 let data = match loaded.layouts.get(&m.channel.topic) {
@@ -90,7 +101,10 @@ pub fn load_bytes(file: &str, bytes: &[u8]) -> Result<Loaded, String> {
         }
     }
     for record in mcap::read::LinearReader::new_with_options(bytes, Options::IgnoreEndMagic.into())
-        .map_err(|e| format!("{file}: {e}"))?
+        .map_err(|source| Error::Records {
+            file: file.to_string(),
+            source,
+        })?
     {
         match record {
             Ok(mcap::records::Record::Metadata(m)) if m.name == RUN_METADATA => {

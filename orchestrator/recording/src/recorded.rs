@@ -3,7 +3,9 @@
 
 use react_sdf::sdf::SdfGrid;
 use shared_types::PlainBytes;
+use shared_types::topics::MAP_SDF;
 
+use crate::Error;
 use crate::mcap_read::{Loaded, RecordedMessage};
 
 /// The `stamp.cause_seq` of a recorded message (every message starts with its stamp), read
@@ -24,11 +26,11 @@ pub fn decode<T: PlainBytes>(message: &RecordedMessage) -> Option<T> {
 }
 
 /// The map the run planned on: the recorded `map/sdf`.
-pub fn map(loaded: &Loaded) -> Result<SdfGrid, String> {
+pub fn map(loaded: &Loaded) -> Result<SdfGrid, Error> {
     let message = loaded
         .messages
         .iter()
-        .find(|m| m.topic == "map/sdf")
-        .ok_or("the recording has no map/sdf")?;
-    SdfGrid::from_message_bytes(&message.data)
+        .find(|m| m.topic == MAP_SDF.name)
+        .ok_or(Error::NoMap)?;
+    Ok(SdfGrid::from_message_bytes(&message.data)?)
 }

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use shared_types::bus::raw::{RawPublisher, find_topic};
 use shared_types::{Bus, Flow, Namespace};
 
+use crate::Error;
 use crate::mcap_read;
 use crate::pattern::topic_matches;
 
@@ -25,9 +26,9 @@ pub struct ReplayOptions<'a> {
 }
 
 /// Replays and returns the number of messages published.
-pub fn replay(options: &ReplayOptions) -> Result<u64, String> {
+pub fn replay(options: &ReplayOptions) -> Result<u64, Error> {
     let loaded = mcap_read::load(options.file)?;
-    let bus = Bus::open_supervised("replay", options.namespace).map_err(|e| e.to_string())?;
+    let bus = Bus::open_supervised("replay", options.namespace)?;
     let mut publishers: HashMap<String, Box<dyn RawPublisher>> = HashMap::new();
     for m in &loaded.messages {
         if publishers.contains_key(&m.topic)
@@ -35,17 +36,11 @@ pub fn replay(options: &ReplayOptions) -> Result<u64, String> {
         {
             continue;
         }
-        let topic = find_topic(&m.topic).ok_or_else(|| {
-            format!(
-                "{}: topic '{}' is not in the topic table",
-                options.file.display(),
-                m.topic
-            )
+        let topic = find_topic(&m.topic).ok_or_else(|| Error::UnknownTopic {
+            path: options.file.to_path_buf(),
+            topic: m.topic.clone(),
         })?;
-        publishers.insert(
-            m.topic.clone(),
-            topic.publish(&bus).map_err(|e| e.to_string())?,
-        );
+        publishers.insert(m.topic.clone(), topic.publish(&bus)?);
     }
     let selected: Vec<_> = loaded
         .messages
@@ -61,7 +56,7 @@ pub fn replay(options: &ReplayOptions) -> Result<u64, String> {
     for publisher in publishers.values() {
         event_loop = event_loop.serve(publisher.as_ref());
     }
-    bus.set_ready().map_err(|e| e.to_string())?;
+    bus.set_ready()?;
     let opened = Instant::now();
     event_loop
         .run(|_| {
@@ -97,6 +92,6 @@ pub fn replay(options: &ReplayOptions) -> Result<u64, String> {
             }
             Ok(Flow::Continue)
         })
-        .map_err(|e| e.to_string())?;
+        .map_err(Error::from_loop)?;
     Ok(sent)
 }

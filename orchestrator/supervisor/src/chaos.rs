@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 
 use shared_types::rng::SplitMix64;
 
+use crate::Error;
+
 /// What `--chaos` and its options ask for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChaosOptions {
@@ -28,15 +30,14 @@ pub struct ChaosOptions {
 }
 
 impl ChaosOptions {
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), Error> {
         if self.mean_interval.is_zero() {
-            return Err("--chaos-interval: must be more than zero seconds".into());
+            return Err(Error::ChaosInterval);
         }
         if !(0.0..=1.0).contains(&self.stall_fraction) {
-            return Err(format!(
-                "--chaos-stall {}: must be a fraction between 0 and 1",
-                self.stall_fraction
-            ));
+            return Err(Error::ChaosStall {
+                fraction: self.stall_fraction,
+            });
         }
         Ok(())
     }

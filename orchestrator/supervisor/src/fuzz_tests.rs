@@ -46,7 +46,7 @@ topics = ["rov/*", "tether/path"]
                 return Ok(false);
             };
             match crate::graph::parse(Path::new("fuzz.toml"), text, &sibling) {
-                Err(e) => one_line(&e),
+                Err(e) => one_line(&e.to_string()),
                 Ok(graph) => {
                     let mut ids: Vec<&str> = graph.nodes.iter().map(|n| n.id.as_str()).collect();
                     ids.sort();

@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use shared_types::ClockMode;
 
+use crate::Error;
+
 /// A parsed and validated graph file.
 #[derive(Debug, Clone)]
 pub struct Graph {
@@ -154,10 +156,16 @@ struct RawGraph {
 }
 
 /// Graphs built into `react`, runnable by name.
-const BUILTIN: &[(&str, &str)] = &[("pipe", include_str!("../graphs/pipe.toml"))];
+const BUILTIN: &[(&str, &str)] = &[
+    ("pipe", include_str!("../graphs/pipe.toml")),
+    (
+        "pipe-baseline",
+        include_str!("../graphs/pipe-baseline.toml"),
+    ),
+];
 
 /// The text of a graph: a built-in one by name (`pipe` or `builtin:pipe`), or a file.
-pub fn source_text(path: &Path) -> Result<(PathBuf, String), String> {
+pub fn source_text(path: &Path) -> Result<(PathBuf, String), Error> {
     let text = path.to_string_lossy();
     let name = text.strip_prefix("builtin:").unwrap_or(&text);
     if let Some((name, source)) = BUILTIN.iter().find(|(n, _)| *n == name)
@@ -165,21 +173,23 @@ pub fn source_text(path: &Path) -> Result<(PathBuf, String), String> {
     {
         return Ok((PathBuf::from(format!("builtin:{name}")), source.to_string()));
     }
-    let source = std::fs::read_to_string(path).map_err(|e| {
+    let source = std::fs::read_to_string(path).map_err(|source| {
         let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-        format!(
-            "{}: cannot read: {e} (built-in graphs: {})",
-            path.display(),
-            names.join(", ")
-        )
+        Error::ReadGraph {
+            path: path.to_path_buf(),
+            builtins: names.join(", "),
+            source,
+        }
     })?;
     Ok((path.to_path_buf(), source))
 }
 
 /// The arguments of the first node of graph text `source` that runs `program`, without
 /// resolving commands: for tools that read back how a recorded run was configured.
-pub fn node_args(source: &str, program: &str) -> Result<Option<Vec<String>>, String> {
-    let raw: RawGraph = toml::from_str(source).map_err(|e| format!("graph: {}", e.message()))?;
+pub fn node_args(source: &str, program: &str) -> Result<Option<Vec<String>>, Error> {
+    let raw: RawGraph = toml::from_str(source).map_err(|source| Error::GraphText {
+        source: Box::new(source),
+    })?;
     Ok(raw
         .nodes
         .into_iter()
@@ -189,63 +199,46 @@ pub fn node_args(source: &str, program: &str) -> Result<Option<Vec<String>>, Str
 
 /// Reads, parses and validates a graph file. `sibling_dir` is where `react` itself lives: a
 /// bare command is looked up there first, then on `PATH`.
-pub fn load(path: &Path, sibling_dir: &Path) -> Result<Graph, String> {
+pub fn load(path: &Path, sibling_dir: &Path) -> Result<Graph, Error> {
     let (path, source) = source_text(path)?;
     parse(&path, &source, sibling_dir)
 }
 
 /// Parses and validates graph text `source` read from `path` (named in errors; commands
 /// with a `/` are relative to its folder).
-pub fn parse(path: &Path, source: &str, sibling_dir: &Path) -> Result<Graph, String> {
-    let file = path.display();
+pub fn parse(path: &Path, source: &str, sibling_dir: &Path) -> Result<Graph, Error> {
+    let file = || path.to_path_buf();
     let raw: RawGraph = toml::from_str(source).map_err(|e| {
         let (line, column) = e
             .span()
             .map(|span| line_column(source, span.start))
             .unwrap_or((1, 1));
-        format!("{file}:{line}:{column}: {}", e.message().trim())
+        Error::Syntax {
+            path: file(),
+            line,
+            column,
+            source: Box::new(e),
+        }
     })?;
     if raw.nodes.is_empty() {
-        return Err(format!("{file}: the graph has no [[node]]"));
+        return Err(Error::NoNodes { path: file() });
     }
-    shared_types::Namespace::new(&sanitize(&raw.graph.name))
-        .map_err(|_| format!("{file}: graph.name '{}' is empty", raw.graph.name))?;
+    shared_types::Namespace::new(&sanitize(&raw.graph.name)).map_err(|_| Error::EmptyName {
+        path: file(),
+        name: raw.graph.name.clone(),
+    })?;
     let graph_dir = path.parent().unwrap_or(Path::new("."));
     let mut seen = HashSet::new();
     let mut nodes = Vec::with_capacity(raw.nodes.len());
     for node in raw.nodes {
-        if node.id.is_empty()
-            || node.id.len() > shared_types::NODE_ID_BYTES
-            || !node
-                .id
-                .bytes()
-                .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
-        {
-            return Err(format!(
-                "{file}: node id '{}' must be 1 to {} letters, digits, '-' or '_'",
-                node.id,
-                shared_types::NODE_ID_BYTES
-            ));
-        }
-        if node.id == "react" || node.id == "recorder" {
-            return Err(format!("{file}: node id '{}' is reserved", node.id));
-        }
-        if !seen.insert(node.id.clone()) {
-            return Err(format!("{file}: duplicate node id '{}'", node.id));
-        }
-        if node.liveness_ms < 500 {
-            return Err(format!(
-                "{file}: node '{}': liveness_ms {} is below the 500 ms a heartbeat needs",
-                node.id, node.liveness_ms
-            ));
-        }
+        check_node(path, &node, &mut seen)?;
         let program = resolve_command(&node.run, graph_dir, sibling_dir).ok_or_else(|| {
-            format!(
-                "{file}: node '{}': command '{}' not found (looked beside react in {} and on PATH)",
-                node.id,
-                node.run,
-                sibling_dir.display()
-            )
+            Error::UnknownCommand {
+                path: file(),
+                node: node.id.clone(),
+                command: node.run.clone(),
+                sibling_dir: sibling_dir.to_path_buf(),
+            }
         })?;
         nodes.push(NodeSpec {
             id: node.id,
@@ -263,6 +256,46 @@ pub fn parse(path: &Path, source: &str, sibling_dir: &Path) -> Result<Graph, Str
         record: raw.record,
         path: path.to_path_buf(),
     })
+}
+
+/// Checks a node's id (its form, that it is not reserved and not in `seen` yet, and adds it
+/// there) and its liveness deadline.
+fn check_node(path: &Path, node: &RawNode, seen: &mut HashSet<String>) -> Result<(), Error> {
+    let file = || path.to_path_buf();
+    let id = || node.id.clone();
+    if node.id.is_empty()
+        || node.id.len() > shared_types::NODE_ID_BYTES
+        || !node
+            .id
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
+    {
+        return Err(Error::BadNodeId {
+            path: file(),
+            id: id(),
+            max: shared_types::NODE_ID_BYTES,
+        });
+    }
+    if node.id == "react" || node.id == "recorder" {
+        return Err(Error::ReservedNodeId {
+            path: file(),
+            id: id(),
+        });
+    }
+    if !seen.insert(id()) {
+        return Err(Error::DuplicateNodeId {
+            path: file(),
+            id: id(),
+        });
+    }
+    if node.liveness_ms < 500 {
+        return Err(Error::LivenessTooShort {
+            path: file(),
+            node: id(),
+            liveness_ms: node.liveness_ms,
+        });
+    }
+    Ok(())
 }
 
 /// A graph name turned into something usable in a run id and a file name.
@@ -377,7 +410,7 @@ path = "out/{name}-{run}.mcap"
     #[test]
     fn syntax_errors_name_the_file_line_and_column() {
         let (_dir, path) = write("[graph]\nname = \"x\"\n[[node]\nid = 1\n");
-        let err = load(&path, Path::new("/")).unwrap_err();
+        let err = load(&path, Path::new("/")).unwrap_err().to_string();
         assert!(err.starts_with(&format!("{}:3:", path.display())), "{err}");
         assert!(!err.contains('\n'), "one line: {err}");
     }
@@ -386,37 +419,31 @@ path = "out/{name}-{run}.mcap"
     fn unknown_fields_are_refused() {
         let (_dir, path) =
             write("[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\nrestrat = 1\n");
-        let err = load(&path, Path::new("/")).unwrap_err();
+        let err = load(&path, Path::new("/")).unwrap_err().to_string();
         assert!(err.contains(":6:") && err.contains("restrat"), "{err}");
     }
 
     #[test]
     fn duplicate_ids_unknown_commands_and_bad_ids_are_refused() {
-        let dup = "[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\n";
-        let (_d1, path) = write(dup);
-        assert!(
-            load(&path, Path::new("/"))
-                .unwrap_err()
-                .contains("duplicate node id 'a'")
-        );
-        let (_d2, path) =
-            write("[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"no-such-program-xyz\"\n");
-        let err = load(&path, Path::new("/")).unwrap_err();
-        assert!(
-            err.contains("command 'no-such-program-xyz' not found"),
-            "{err}"
-        );
-        let (_d3, path) = write("[graph]\nname = \"x\"\n[[node]]\nid = \"a b\"\nrun = \"sh\"\n");
-        assert!(
-            load(&path, Path::new("/"))
-                .unwrap_err()
-                .contains("node id 'a b'")
-        );
-        let (_d4, path) = write("[graph]\nname = \"x\"\n");
-        assert!(
-            load(&path, Path::new("/"))
-                .unwrap_err()
-                .contains("no [[node]]")
-        );
+        let cases = [
+            (
+                "[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\n[[node]]\nid = \"a\"\nrun = \"sh\"\n",
+                "duplicate node id 'a'",
+            ),
+            (
+                "[graph]\nname = \"x\"\n[[node]]\nid = \"a\"\nrun = \"no-such-program-xyz\"\n",
+                "command 'no-such-program-xyz' not found",
+            ),
+            (
+                "[graph]\nname = \"x\"\n[[node]]\nid = \"a b\"\nrun = \"sh\"\n",
+                "node id 'a b'",
+            ),
+            ("[graph]\nname = \"x\"\n", "no [[node]]"),
+        ];
+        for (text, expected) in cases {
+            let (_dir, path) = write(text);
+            let err = load(&path, Path::new("/")).unwrap_err().to_string();
+            assert!(err.contains(expected), "{err}");
+        }
     }
 }

@@ -8,9 +8,12 @@
 
 pub mod chaos;
 pub mod cleanup;
+mod error;
 pub mod graph;
 mod node;
 pub mod process;
+
+pub use error::Error;
 
 #[cfg(test)]
 mod fuzz_tests;
@@ -73,9 +76,9 @@ pub struct RunReport {
 }
 
 /// Runs `graph` to its end. Errors are problems found before anything started.
-pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
+pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, Error> {
     let namespace = match &options.run_id {
-        Some(id) => Namespace::new(id).map_err(|e| e.to_string())?,
+        Some(id) => Namespace::new(id)?,
         None => fresh_namespace(&graph.settings.name),
     };
     let recording = if options.no_record {
@@ -93,7 +96,8 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
     }
     cleanup::sweep_dead_runs();
     cleanup::sweep_unmarked_runs(cleanup::UNMARKED_QUIET);
-    let marker = cleanup::RunMarker::create(&namespace).map_err(|e| format!("run marker: {e}"))?;
+    let marker =
+        cleanup::RunMarker::create(&namespace).map_err(|source| Error::RunMarker { source })?;
 
     let context = RunContext {
         namespace: namespace.clone(),
@@ -114,7 +118,7 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, String> {
 
     let faults;
     let outcome = {
-        let bus = Bus::open("react", &namespace).map_err(|e| e.to_string())?;
+        let bus = Bus::open("react", &namespace)?;
         let mut supervisor = Supervisor::new(&bus, &context, graph, nodes, options.duration)?;
         supervisor.chaos = options.chaos.map(Chaos::new);
         let outcome = supervisor.supervise();
@@ -161,16 +165,15 @@ impl<'a> Supervisor<'a> {
         graph: &'a Graph,
         nodes: Vec<Managed>,
         duration: Option<Duration>,
-    ) -> Result<Self, String> {
-        let err = |e: shared_types::BusError| e.to_string();
+    ) -> Result<Self, Error> {
         Ok(Supervisor {
             bus,
             context,
             graph,
             nodes,
-            commands: bus.publisher(&GRAPH_COMMAND).map_err(err)?,
-            events: bus.publisher(&GRAPH_EVENTS).map_err(err)?,
-            heartbeats: bus.subscriber(&GRAPH_HEARTBEAT).map_err(err)?,
+            commands: bus.publisher(&GRAPH_COMMAND)?,
+            events: bus.publisher(&GRAPH_EVENTS)?,
+            heartbeats: bus.subscriber(&GRAPH_HEARTBEAT)?,
             started_at: Instant::now(),
             mission_started: None,
             duration,
@@ -186,15 +189,15 @@ impl<'a> Supervisor<'a> {
             (0..self.nodes.len()).partition(|&i| self.nodes[i].spec.id == node::RECORDER_ID);
         for index in recorders {
             if let Err(e) = self.start(index) {
-                return Outcome::Failed(e);
+                return Outcome::Failed(e.to_string());
             }
             if let Err(e) = self.wait_ready(index) {
-                return Outcome::Failed(e);
+                return Outcome::Failed(e.to_string());
             }
         }
         for index in workers {
             if let Err(e) = self.start(index) {
-                return Outcome::Failed(e);
+                return Outcome::Failed(e.to_string());
             }
         }
         let mut outcome = None;
@@ -240,7 +243,7 @@ impl<'a> Supervisor<'a> {
                 .all(|n| n.ready || n.status == NodeStatus::Finished)
             {
                 if let Err(e) = self.start_mission() {
-                    return Some(Outcome::Failed(e));
+                    return Some(Outcome::Failed(e.to_string()));
                 }
             } else if now - self.started_at
                 > Duration::from_millis(self.graph.settings.ready_timeout_ms)
@@ -282,7 +285,7 @@ impl<'a> Supervisor<'a> {
         None
     }
 
-    fn start(&mut self, index: usize) -> Result<(), String> {
+    fn start(&mut self, index: usize) -> Result<(), Error> {
         let node = &mut self.nodes[index];
         let env: Vec<(String, String)> = node.spec.env.clone().into_iter().collect();
         let child = process::spawn(
@@ -292,12 +295,10 @@ impl<'a> Supervisor<'a> {
             &node.spec.args,
             &env,
         )
-        .map_err(|e| {
-            format!(
-                "node '{}': cannot start {}: {e}",
-                node.spec.id,
-                node.spec.program.display()
-            )
+        .map_err(|source| Error::Start {
+            node: node.spec.id.clone(),
+            program: node.spec.program.clone(),
+            source,
         })?;
         let pid = child.id();
         node.started(child);
@@ -307,39 +308,36 @@ impl<'a> Supervisor<'a> {
     }
 
     /// Blocks until node `index` reports ready (before the graph's event loop runs).
-    fn wait_ready(&mut self, index: usize) -> Result<(), String> {
+    fn wait_ready(&mut self, index: usize) -> Result<(), Error> {
         let deadline = Instant::now() + Duration::from_millis(self.graph.settings.ready_timeout_ms);
         while !self.nodes[index].ready {
             if let Some(status) = self.nodes[index].try_reap() {
-                return Err(format!(
-                    "{} exited while starting: {}",
-                    self.nodes[index].spec.id,
-                    process::describe(&status)
-                ));
+                return Err(Error::ExitedWhileStarting {
+                    node: self.nodes[index].spec.id.clone(),
+                    status,
+                });
             }
             if Instant::now() > deadline {
-                return Err(format!(
-                    "{} not ready after {} ms",
-                    self.nodes[index].spec.id, self.graph.settings.ready_timeout_ms
-                ));
+                return Err(Error::NotReady {
+                    node: self.nodes[index].spec.id.clone(),
+                    timeout_ms: self.graph.settings.ready_timeout_ms,
+                });
             }
             // node.wait keeps the orchestrator responsive to SIGINT/SIGTERM meanwhile.
             if self.bus.node().wait(Duration::from_millis(10)).is_err() {
-                return Err("interrupted while starting".into());
+                return Err(Error::Interrupted);
             }
             self.read_heartbeats(Instant::now());
         }
         Ok(())
     }
 
-    fn start_mission(&mut self) -> Result<(), String> {
-        self.commands
-            .send(&GraphCommand {
-                stamp: Stamp::new(1, 0, 0),
-                command: GraphCommand::COMMAND_START,
-                ..GraphCommand::zeroed()
-            })
-            .map_err(|e| e.to_string())?;
+    fn start_mission(&mut self) -> Result<(), Error> {
+        self.commands.send(&GraphCommand {
+            stamp: Stamp::new(1, 0, 0),
+            command: GraphCommand::COMMAND_START,
+            ..GraphCommand::zeroed()
+        })?;
         self.mission_started = Some(Instant::now());
         tracing::info!(
             nodes = self.nodes.len(),
@@ -387,7 +385,7 @@ impl<'a> Supervisor<'a> {
                 self.nodes[index].restart_at = None;
                 self.event(Some(index), GraphEvent::KIND_RESTARTING, 0, 0);
                 if let Err(e) = self.start(index) {
-                    return Some(Outcome::Failed(e));
+                    return Some(Outcome::Failed(e.to_string()));
                 }
             }
         }
@@ -548,9 +546,8 @@ fn recorder_spec(
     namespace: &Namespace,
     path: &std::path::Path,
     live: Option<u16>,
-) -> Result<NodeSpec, String> {
-    let exe =
-        std::env::current_exe().map_err(|e| format!("cannot find the react executable: {e}"))?;
+) -> Result<NodeSpec, Error> {
+    let exe = std::env::current_exe().map_err(|source| Error::CurrentExe { source })?;
     let mut args = vec![
         "record".to_string(),
         "--namespace".into(),
@@ -617,16 +614,16 @@ fn expand_path(template: &str, graph: &Graph, namespace: &Namespace) -> PathBuf 
 
 /// Creates the recording's folder and file up front, so an unwritable path fails before any
 /// process starts.
-fn check_writable(path: &std::path::Path) -> Result<(), String> {
+fn check_writable(path: &std::path::Path) -> Result<(), Error> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| {
-            format!(
-                "recording path {}: cannot create its folder: {e}",
-                path.display()
-            )
+        std::fs::create_dir_all(parent).map_err(|source| Error::RecordingFolder {
+            path: path.to_path_buf(),
+            source,
         })?;
     }
-    std::fs::File::create(path)
-        .map_err(|e| format!("recording path {}: cannot write: {e}", path.display()))?;
+    std::fs::File::create(path).map_err(|source| Error::RecordingFile {
+        path: path.to_path_buf(),
+        source,
+    })?;
     Ok(())
 }

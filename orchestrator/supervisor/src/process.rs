@@ -10,6 +10,8 @@ use shared_types::namespace::{
 };
 use shared_types::{ClockMode, Namespace};
 
+use crate::Error;
+
 /// What every child of a run is told about the graph it belongs to.
 #[derive(Debug, Clone)]
 pub struct RunContext {
@@ -24,8 +26,8 @@ const CHECK_ARGS_TIMEOUT: Duration = Duration::from_secs(20);
 
 /// Has `node`'s own binary check its command line (`REACT_CHECK_ARGS`) without running:
 /// the parser's first error line when it refuses it.
-pub fn check_args(node: &crate::graph::NodeSpec) -> Result<(), String> {
-    let program = node.program.display();
+pub fn check_args(node: &crate::graph::NodeSpec) -> Result<(), Error> {
+    let program = || node.program.clone();
     let mut child = Command::new(&node.program)
         .args(&node.args)
         .envs(&node.env)
@@ -34,18 +36,25 @@ pub fn check_args(node: &crate::graph::NodeSpec) -> Result<(), String> {
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
-        .map_err(|e| format!("{program}: {e}"))?;
+        .map_err(|source| Error::ArgsCheck {
+            program: program(),
+            source,
+        })?;
     let deadline = Instant::now() + CHECK_ARGS_TIMEOUT;
     let status = loop {
-        match child.try_wait().map_err(|e| format!("{program}: {e}"))? {
+        let exited = child.try_wait().map_err(|source| Error::ArgsCheck {
+            program: program(),
+            source,
+        })?;
+        match exited {
             Some(status) => break status,
             None if Instant::now() > deadline => {
                 let _ = child.kill();
                 let _ = child.wait();
-                return Err(format!(
-                    "{program} did not exit within {} s: it does not check its arguments alone",
-                    CHECK_ARGS_TIMEOUT.as_secs()
-                ));
+                return Err(Error::ArgsCheckTimeout {
+                    program: program(),
+                    seconds: CHECK_ARGS_TIMEOUT.as_secs(),
+                });
             }
             None => std::thread::sleep(Duration::from_millis(10)),
         }
@@ -59,7 +68,10 @@ pub fn check_args(node: &crate::graph::NodeSpec) -> Result<(), String> {
         let _ = pipe.read_to_string(&mut stderr);
     }
     let first = stderr.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
-    Err(format!("{program} refuses its arguments: {}", first.trim()))
+    Err(Error::ArgsRefused {
+        program: program(),
+        first_line: first.trim().to_string(),
+    })
 }
 
 /// Starts `program` as node `node_id` of the run.

@@ -12,8 +12,11 @@
 //!
 //! The ROV, tether and metrics are sent at most every [`PERIOD_NS`] of mission time.
 
+mod error;
 pub mod live;
 mod scene;
+
+pub use error::Error;
 
 use foxglove::Encode;
 use foxglove::messages::{FrameTransform, Quaternion, SceneUpdate, Timestamp, Vector3};

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use foxglove::{Context, RawChannel, Schema, WebSocketServer, WebSocketServerHandle};
 
-use super::{VizMessage, channels};
+use super::{Error, VizMessage, channels};
 
 /// A running server and its channels; stopped on drop.
 pub struct LiveServer {
@@ -17,14 +17,14 @@ pub struct LiveServer {
 
 impl LiveServer {
     /// Listens on 127.0.0.1:`port` (0 picks a free one).
-    pub fn start(port: u16) -> Result<LiveServer, String> {
+    pub fn start(port: u16) -> Result<LiveServer, Error> {
         let context = Context::new();
         let server = WebSocketServer::new()
             .context(&context)
             .name("react")
             .bind("127.0.0.1", port)
             .start_blocking()
-            .map_err(|e| format!("--live {port}: {e}"))?;
+            .map_err(|source| Error::Serve { port, source })?;
         let mut live = Vec::new();
         for c in channels() {
             let channel = context
@@ -32,7 +32,10 @@ impl LiveServer {
                 .message_encoding(c.message_encoding.as_str())
                 .schema(Schema::new(c.schema_name, c.schema_encoding, c.schema))
                 .build_raw()
-                .map_err(|e| format!("--live: channel {}: {e}", c.topic))?;
+                .map_err(|source| Error::Channel {
+                    topic: c.topic,
+                    source,
+                })?;
             live.push((c.topic, channel));
         }
         tracing::info!(

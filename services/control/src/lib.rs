@@ -2,6 +2,9 @@
 //! service's node that answers each vehicle state with one. No IPC here; `react-control`
 //! wires the node to `rov/state`, `planner/reference` and `control/wrench`.
 
+mod error;
 pub mod mpc;
 pub mod node;
 pub mod pd;
+
+pub use error::Error;

@@ -16,6 +16,8 @@ use clarabel::solver::{
 use nalgebra::{Vector3, Vector4};
 use react_vehicle::{Params, VehicleState, step_unwrapped, wrap_angle};
 
+use crate::Error;
+
 const NX: usize = 8;
 const NU: usize = 4;
 
@@ -101,12 +103,12 @@ pub struct Mpc {
 }
 
 impl Mpc {
-    pub fn new(params: Params, config: MpcConfig) -> Result<Self, String> {
+    pub fn new(params: Params, config: MpcConfig) -> Result<Self, Error> {
         if config.horizon < 20 || config.dt.is_nan() || config.dt <= 0.0 {
-            return Err(format!(
-                "MPC horizon {} and step {} s are unusable",
-                config.horizon, config.dt
-            ));
+            return Err(Error::UnusableMpc {
+                horizon: config.horizon,
+                dt: config.dt,
+            });
         }
         Ok(Mpc {
             params,

@@ -14,6 +14,7 @@ use shared_types::checkpoint::Durable;
 use shared_types::service::{LastAnswer, require_positive};
 use shared_types::{ClockMode, PlainBytes, PlannerReference, RovState, Stamp, Wrench};
 
+use crate::Error;
 use crate::mpc::{Mpc, MpcConfig, Status, approach};
 use crate::pd::{self, Gains};
 
@@ -71,7 +72,7 @@ pub struct Saved {
 }
 
 impl ControlNode {
-    pub fn new(args: &Args, clock: ClockMode) -> Result<ControlNode, String> {
+    pub fn new(args: &Args, clock: ClockMode) -> Result<ControlNode, Error> {
         require_positive("--speed", args.speed)?;
         let params = Params::BLUEROV2;
         Ok(ControlNode {
@@ -170,6 +171,7 @@ impl ControlNode {
 
 impl Durable for ControlNode {
     type Saved = Saved;
+    type Error = Error;
 
     fn saved(&self) -> Saved {
         let (answered, wrench) = self.last.last().unwrap_or((0, Wrench::zeroed()));
@@ -182,11 +184,11 @@ impl Durable for ControlNode {
         }
     }
 
-    fn restore(&mut self, saved: Saved) -> Result<(), String> {
-        let wrench = Wrench::from_bytes(&saved.wrench).ok_or("not a wrench")?;
+    fn restore(&mut self, saved: Saved) -> Result<(), Error> {
+        let wrench = Wrench::from_bytes(&saved.wrench).ok_or(Error::NotAWrench)?;
         let finite = saved.warm_start.iter().flatten().all(|v| v.is_finite());
         if !finite || saved.warm_start.len() > self.mpc.config().horizon {
-            return Err("the warm start is not finite or longer than the horizon".into());
+            return Err(Error::BadWarmStart);
         }
         self.mpc.set_warm_start(saved.warm_start);
         self.mpc.failures = saved.failures;

@@ -7,6 +7,8 @@ use std::path::Path;
 
 use shared_types::Waypoint;
 
+use crate::Error;
+
 /// One trajectory sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
@@ -19,14 +21,17 @@ pub struct Sample {
 const KEYS: [&str; 6] = ["TIMESTAMP", "X", "Y", "Z", "PITCH", "YAW"];
 
 /// Parses a whole file; errors name the line.
-pub fn parse(text: &str) -> Result<Vec<Sample>, String> {
+pub fn parse(text: &str) -> Result<Vec<Sample>, Error> {
     let mut samples = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() {
             continue;
         }
-        let bad = |what: String| format!("line {}: {what}", k + 1);
+        let bad = |message: String| Error::Line {
+            line: k + 1,
+            message,
+        };
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != KEYS.len() {
             return Err(bad(format!(
@@ -73,16 +78,18 @@ pub fn parse(text: &str) -> Result<Vec<Sample>, String> {
         });
     }
     if samples.is_empty() {
-        return Err("the trajectory has no samples".into());
+        return Err(Error::NoSamples);
     }
     Ok(samples)
 }
 
 /// Reads a trajectory file and places it in the world (`p * scale + offset`).
-pub fn read(path: &Path, scale: f64, offset: [f64; 3]) -> Result<Vec<Sample>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut samples = parse(&text)
-        .map_err(|e| format!("{}:{}", path.display(), e.trim_start_matches("line ")))?;
+pub fn read(path: &Path, scale: f64, offset: [f64; 3]) -> Result<Vec<Sample>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut samples = parse(&text).map_err(|e| e.in_file(path.to_path_buf()))?;
     for s in &mut samples {
         s.position = [0, 1, 2].map(|a| s.position[a] * scale + offset[a]);
     }

@@ -3,6 +3,8 @@
 use nalgebra::Vector3;
 use shared_types::Waypoint;
 
+use crate::Error;
+
 /// Which way the helix turns, seen looking from the axis start towards its end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Turn {
@@ -35,26 +37,28 @@ pub struct Helix {
 }
 
 /// Builds the waypoints: evenly spaced in angle, each looking at the axis.
-pub fn waypoints(helix: &Helix) -> Result<Vec<Waypoint>, String> {
+pub fn waypoints(helix: &Helix) -> Result<Vec<Waypoint>, Error> {
     let start = Vector3::from(helix.axis_start);
     let axis = Vector3::from(helix.axis_end) - start;
     let length = axis.norm();
     if length < 1e-9 {
-        return Err("helix: the axis start and end coincide".into());
+        return Err(Error::HelixAxisCoincides);
     }
     if !(helix.radius > 0.0 && helix.radius.is_finite()) {
-        return Err(format!("helix: radius {} must be positive", helix.radius));
+        return Err(Error::HelixRadius {
+            radius: helix.radius,
+        });
     }
     if !(helix.turns > 0.0 && helix.turns.is_finite()) {
-        return Err(format!("helix: turns {} must be positive", helix.turns));
+        return Err(Error::HelixTurns { turns: helix.turns });
     }
     if helix.points_per_turn < 3 {
-        return Err("helix: at least 3 points per turn are needed".into());
+        return Err(Error::HelixPointsPerTurn);
     }
     let along = axis / length;
     let axis = match helix.pitch {
         Some(pitch) if pitch > 0.0 && pitch.is_finite() => along * pitch * helix.turns,
-        Some(pitch) => return Err(format!("helix: pitch {pitch} must be positive")),
+        Some(pitch) => return Err(Error::HelixPitch { pitch }),
         None => axis,
     };
     // A unit vector across the axis, preferring "up" (-z in NED) so the helix starts above.
@@ -162,13 +166,13 @@ mod tests {
     fn degenerate_inputs_are_refused() {
         let mut h = pipe_helix(Turn::Clockwise);
         h.axis_end = h.axis_start;
-        assert!(waypoints(&h).unwrap_err().contains("coincide"));
+        assert!(waypoints(&h).unwrap_err().to_string().contains("coincide"));
         let mut h = pipe_helix(Turn::Clockwise);
         h.radius = f64::NAN;
         assert!(waypoints(&h).is_err());
         let mut h = pipe_helix(Turn::Clockwise);
         h.pitch = Some(0.0);
-        assert!(waypoints(&h).unwrap_err().contains("pitch"));
+        assert!(waypoints(&h).unwrap_err().to_string().contains("pitch"));
     }
 
     #[test]

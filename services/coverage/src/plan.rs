@@ -5,8 +5,10 @@ use std::path::Path;
 
 use shared_types::Waypoint;
 
+use crate::Error;
+
 /// Parses plan rows; errors name the line.
-pub fn parse_csv(text: &str) -> Result<Vec<Waypoint>, String> {
+pub fn parse_csv(text: &str) -> Result<Vec<Waypoint>, Error> {
     let mut plan = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -19,17 +21,16 @@ pub fn parse_csv(text: &str) -> Result<Vec<Waypoint>, String> {
             if k == 0 && plan.is_empty() {
                 continue; // A header row.
             }
-            return Err(format!(
-                "line {}: expected finite numbers x,y,z,yaw[,pitch]",
-                k + 1
-            ));
+            return Err(Error::Line {
+                line: k + 1,
+                message: "expected finite numbers x,y,z,yaw[,pitch]".into(),
+            });
         };
         if !(4..=5).contains(&numbers.len()) {
-            return Err(format!(
-                "line {}: {} values, expected x,y,z,yaw[,pitch]",
-                k + 1,
-                numbers.len()
-            ));
+            return Err(Error::Line {
+                line: k + 1,
+                message: format!("{} values, expected x,y,z,yaw[,pitch]", numbers.len()),
+            });
         }
         plan.push(Waypoint {
             position: [numbers[0], numbers[1], numbers[2]],
@@ -38,23 +39,29 @@ pub fn parse_csv(text: &str) -> Result<Vec<Waypoint>, String> {
         });
     }
     if plan.is_empty() {
-        return Err("the plan has no waypoints".into());
+        return Err(Error::NoWaypoints);
     }
     Ok(plan)
 }
 
-pub fn read_csv(path: &Path) -> Result<Vec<Waypoint>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    parse_csv(&text).map_err(|e| format!("{}:{}", path.display(), e.trim_start_matches("line ")))
+pub fn read_csv(path: &Path) -> Result<Vec<Waypoint>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_csv(&text).map_err(|e| e.in_file(path.to_path_buf()))
 }
 
-pub fn write_csv(path: &Path, plan: &[Waypoint]) -> Result<(), String> {
+pub fn write_csv(path: &Path, plan: &[Waypoint]) -> Result<(), Error> {
     let mut text = String::from("x,y,z,yaw,pitch\n");
     for w in plan {
         let [x, y, z] = w.position;
         text += &format!("{x},{y},{z},{},{}\n", w.yaw, w.pitch);
     }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::write(path, text).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Length of the path through the waypoints, starting from `start` (m).

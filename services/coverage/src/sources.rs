@@ -9,6 +9,7 @@ use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
 use shared_types::Waypoint;
 use shared_types::service::parse_vec3;
 
+use crate::Error;
 use crate::fc_planner::{self, Decimation};
 use crate::helix::{self, Helix};
 use crate::plan;
@@ -74,14 +75,13 @@ pub struct SourcePlan {
     pub details: serde_json::Value,
 }
 
-pub fn plan(args: &PlanArgs) -> Result<SourcePlan, String> {
+pub fn plan(args: &PlanArgs) -> Result<SourcePlan, Error> {
     let started = Instant::now();
     let file = || {
-        args.file.clone().ok_or_else(|| {
-            let name = clap::ValueEnum::to_possible_value(&args.source)
+        args.file.clone().ok_or_else(|| Error::NeedsFile {
+            kind: clap::ValueEnum::to_possible_value(&args.source)
                 .map(|v| v.get_name().to_string())
-                .unwrap_or_default();
-            format!("--source {name} needs --file")
+                .unwrap_or_default(),
         })
     };
     let (waypoints, predicted_coverage, details, tour_length) = match args.source {
@@ -112,9 +112,9 @@ pub fn plan(args: &PlanArgs) -> Result<SourcePlan, String> {
                 scale: args.scale,
                 offset: args.offset,
             };
-            let source = MapSource::parse(&args.scene).map_err(|e| format!("--scene {e}"))?;
-            let map = obtain_from(&source, &args.scene, &options, None)
-                .map_err(|e| format!("--scene {e}"))?;
+            let scene_error = |source: react_sdf::Error| Error::Scene { source };
+            let source = MapSource::parse(&args.scene).map_err(scene_error)?;
+            let map = obtain_from(&source, &args.scene, &options, None).map_err(scene_error)?;
             let surface = coverage_surface(&source, &options, Some(&map), args.resolution)?;
             let field = map.grid.view();
             let plan = viewpoints::plan(&surface, &field, args.home, &args.viewpoints)?;
@@ -133,14 +133,13 @@ pub fn plan(args: &PlanArgs) -> Result<SourcePlan, String> {
         }
     };
     if waypoints.is_empty() {
-        return Err("the plan has no waypoints".into());
+        return Err(Error::NoWaypoints);
     }
     if waypoints.len() > shared_types::MAX_WAYPOINTS {
-        return Err(format!(
-            "{} waypoints exceed the capacity of {}",
-            waypoints.len(),
-            shared_types::MAX_WAYPOINTS
-        ));
+        return Err(Error::TooManyWaypoints {
+            count: waypoints.len(),
+            capacity: shared_types::MAX_WAYPOINTS,
+        });
     }
     Ok(SourcePlan {
         tour_length: tour_length.unwrap_or_else(|| plan::path_length(args.home, &waypoints)),

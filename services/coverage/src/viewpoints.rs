@@ -18,6 +18,8 @@ use react_sdf::mesh::TriangleMesh;
 use react_sdf::sdf::{SdfRef, line_of_sight};
 use shared_types::Waypoint;
 
+use crate::Error;
+
 /// The planner's options (also the `viewpoints` source's command line).
 #[derive(Debug, Clone, clap::Args)]
 pub struct ViewpointOptions {
@@ -41,16 +43,18 @@ pub struct ViewpointOptions {
 }
 
 impl ViewpointOptions {
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), Error> {
         shared_types::service::require_positive("--distance", self.distance)?;
         shared_types::service::require_positive("--clearance", self.clearance)?;
         if !(self.target > 0.0 && self.target <= 1.0) {
-            return Err(format!("--target {}: must be in (0, 1]", self.target));
+            return Err(Error::Target {
+                target: self.target,
+            });
         }
         if self.candidates == 0 {
-            return Err("--candidates must be at least 1".into());
+            return Err(Error::NoCandidates);
         }
-        self.camera.check()
+        Ok(self.camera.check()?)
     }
 }
 
@@ -74,20 +78,20 @@ pub fn plan(
     field: &SdfRef,
     home: [f64; 3],
     options: &ViewpointOptions,
-) -> Result<ViewpointPlan, String> {
+) -> Result<ViewpointPlan, Error> {
     options.check()?;
     let home = Vector3::from(home);
     if field.distance(home) < options.clearance {
-        return Err(format!(
-            "the deployment point {home:?} is {:.2} m from a surface, within the clearance {} m",
-            field.distance(home),
-            options.clearance
-        ));
+        return Err(Error::HomeTooClose {
+            home,
+            distance: field.distance(home),
+            clearance: options.clearance,
+        });
     }
     let model = CoverageModel::new(surface, options.camera, !options.no_occlusion)?;
     let candidates = reachable(field, home, candidates(surface, field, options), options);
     if candidates.is_empty() {
-        return Err("no candidate viewpoint keeps the clearance".into());
+        return Err(Error::NoClearCandidate);
     }
     let sets = visibility(&model, &candidates);
     let chosen = greedy_cover(&sets, model.triangle_count(), options.target);
@@ -263,12 +267,17 @@ fn leg(
     a: Vector3<f64>,
     b: Vector3<f64>,
     clearance: f64,
-) -> Result<Vec<Vector3<f64>>, String> {
+) -> Result<Vec<Vector3<f64>>, Error> {
     if line_of_sight(field, a, b, clearance, field.voxel_size() * 0.5) {
         return Ok(vec![a, b]);
     }
-    shortest_path(field, a, b, leg_clearance(field, clearance))
-        .map_err(|e| format!("no clear way from {a:?} to {b:?}: {e}"))
+    shortest_path(field, a, b, leg_clearance(field, clearance)).map_err(|source| {
+        Error::NoClearWay {
+            from: a,
+            to: b,
+            source,
+        }
+    })
 }
 
 /// Shortest paths are pulled taut onto their clearance surface, and their chords may dip up
@@ -288,14 +297,13 @@ fn tour(
     home: Vector3<f64>,
     stops: &[Vector3<f64>],
     clearance: f64,
-) -> Result<Vec<usize>, String> {
+) -> Result<Vec<usize>, Error> {
     let nodes: Vec<Vector3<f64>> = std::iter::once(home).chain(stops.iter().copied()).collect();
     let mut legs = crate::tour::Legs::new(&nodes, |a, b| {
         leg(field, a, b, clearance)
             .ok()
             .map(|p| polyline_length(&p))
     });
-    let order = crate::tour::tour(&mut legs)
-        .ok_or("some viewpoints cannot be reached with the clearance")?;
+    let order = crate::tour::tour(&mut legs).ok_or(Error::Unreachable)?;
     Ok(order.into_iter().map(|i| i - 1).collect())
 }

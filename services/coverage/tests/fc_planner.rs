@@ -89,6 +89,9 @@ fn malformed_lines_are_refused_by_number() {
     ];
     for (text, expected) in cases {
         let e = parse(&text).unwrap_err();
-        assert!(e.contains(expected), "{e} does not contain {expected}");
+        assert!(
+            e.to_string().contains(expected),
+            "{e} does not contain {expected}"
+        );
     }
 }

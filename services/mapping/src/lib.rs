@@ -2,4 +2,7 @@
 //! `react-sdf`, grown by the obstacle points that arrive. No IPC here; `react-mapping` wires
 //! it to `map/points` and `map/sdf`.
 
+mod error;
 pub mod node;
+
+pub use error::Error;

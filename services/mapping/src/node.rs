@@ -8,6 +8,8 @@ use react_sdf::map::{BuildOptions, MapSource, cache_path, obtain_from};
 use react_sdf::sdf::SdfGrid;
 use shared_types::{ObstaclePoints, SdfHeader, Stamp};
 
+use crate::Error;
+
 #[derive(clap::Parser, Debug)]
 #[command(
     version,
@@ -37,13 +39,19 @@ pub struct MappingNode {
 
 impl MappingNode {
     /// Builds the scene the arguments name, or reads it back from `--cache`.
-    pub fn build(args: &Args) -> Result<MappingNode, String> {
+    pub fn build(args: &Args) -> Result<MappingNode, Error> {
         let spec = MapSource::spec_of_scene(&args.scene);
-        let scene_error = |e: String| format!("--scene '{}': {e}", args.scene);
+        let scene_error = |source: react_sdf::Error| Error::Scene {
+            scene: args.scene.clone(),
+            source,
+        };
         let source = MapSource::parse(&spec).map_err(scene_error)?;
         let reuse = match &args.cache {
             Some(dir) => {
-                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+                std::fs::create_dir_all(dir).map_err(|source| Error::CacheDir {
+                    path: dir.clone(),
+                    source,
+                })?;
                 Some(cache_path(dir, &source, &args.options).map_err(scene_error)?)
             }
             None => None,

@@ -3,6 +3,7 @@
 //! paths of `react-paths` and the tether model of `react-tether-model`. No IPC here;
 //! `react-replanner` publishes what they decide.
 
+mod error;
 pub mod follow;
 pub mod node;
 pub mod planner;
@@ -10,3 +11,5 @@ pub mod recovery;
 pub mod refine;
 pub mod settings;
 pub mod stuck;
+
+pub use error::Error;

@@ -19,6 +19,7 @@ use shared_types::{
     TetherPath, WaypointList,
 };
 
+use crate::Error;
 use crate::planner::{Planner, PlannerConfig, PlannerState, Progress, Step};
 use crate::recovery::Recovery;
 use crate::settings::PlannerArgs;
@@ -62,7 +63,7 @@ pub struct ReplannerNode {
 
 impl ReplannerNode {
     /// A node for `args`, checked before the bus is touched.
-    pub fn new(Args { planner: args }: Args, seed: u64) -> Result<ReplannerNode, String> {
+    pub fn new(Args { planner: args }: Args, seed: u64) -> Result<ReplannerNode, Error> {
         Ok(ReplannerNode {
             config: args.config(seed)?,
             stuck_watch: StuckWatch::new(args.stuck_after),
@@ -94,11 +95,7 @@ impl ReplannerNode {
 
     /// Takes a coverage plan: a new one is followed from the state `persistence` saved for
     /// it, or afresh; the one being followed already changes nothing.
-    pub fn on_plan(
-        &mut self,
-        plan: &WaypointList,
-        persistence: &Persistence,
-    ) -> Result<(), String> {
+    pub fn on_plan(&mut self, plan: &WaypointList, persistence: &Persistence) -> Result<(), Error> {
         if self.planner.is_some() && plan.digest() == self.plan_digest {
             return Ok(());
         }
@@ -131,8 +128,11 @@ impl ReplannerNode {
     }
 
     /// A fresh start on the current plan has no track yet.
-    fn forget_track(&self) -> Result<(), String> {
-        self.track_log.as_ref().map_or(Ok(()), |log| log.clear())
+    fn forget_track(&self) -> Result<(), Error> {
+        if let Some(log) = &self.track_log {
+            log.clear()?;
+        }
+        Ok(())
     }
 
     /// Takes the newest state.
@@ -155,8 +155,8 @@ impl ReplannerNode {
         &mut self,
         field: &SdfRef,
         message: &TetherPath,
-        save: impl FnOnce(&Self) -> Result<(), String>,
-    ) -> Result<Option<Answer>, String> {
+        save: impl FnOnce(&Self) -> Result<(), shared_types::Error>,
+    ) -> Result<Option<Answer>, Error> {
         let Some(state) = self.latest_state else {
             return Ok(None);
         };
@@ -203,7 +203,7 @@ impl ReplannerNode {
     }
 
     /// Appends the track points gained since the last time to the track log.
-    fn log_track(&mut self) -> Result<(), String> {
+    fn log_track(&mut self) -> Result<(), Error> {
         let (Some(log), Some(planner)) = (&self.track_log, &self.planner) else {
             return Ok(());
         };
@@ -314,6 +314,7 @@ pub fn fill_recovery_path(path: &mut RecoveryPath, stamp: Stamp, recovery: &Reco
 
 impl Durable for ReplannerNode {
     type Saved = PlannerState;
+    type Error = Error;
 
     fn saved(&self) -> PlannerState {
         self.planner
@@ -322,8 +323,8 @@ impl Durable for ReplannerNode {
             .expect("a replanner saves its state only once it has a plan")
     }
 
-    fn restore(&mut self, mut saved: PlannerState) -> Result<(), String> {
-        let planner = self.planner.as_mut().ok_or("no plan to resume")?;
+    fn restore(&mut self, mut saved: PlannerState) -> Result<(), Error> {
+        let planner = self.planner.as_mut().ok_or(Error::NoPlanToResume)?;
         if saved.plan_digest != self.plan_digest {
             tracing::warn!("the saved state is of another plan: starting afresh");
             return self.forget_track();
@@ -331,9 +332,9 @@ impl Durable for ReplannerNode {
         if let Some(log) = &self.track_log {
             saved.track = log.load()?.into_iter().map(Vector3::from).collect();
         }
-        planner
-            .resume(saved)
-            .map_err(|e| format!("the saved state: {e}"))?;
+        planner.resume(saved).map_err(|source| Error::SavedState {
+            source: Box::new(source),
+        })?;
         tracing::info!(
             waypoint = planner.waypoint_index(),
             mode = planner.mode().name(),

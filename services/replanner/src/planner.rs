@@ -24,6 +24,7 @@ use react_tether_model::taut::TautTether;
 use serde::{Deserialize, Serialize};
 use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
+use crate::Error;
 use crate::follow::{carrot, first_unpassed};
 use crate::recovery::{PUSH_STEPS, Recovery, SoftLimit, search_towards};
 use crate::refine::RefineParams;
@@ -238,13 +239,12 @@ impl Planner {
     }
 
     /// Goes on from a saved `state`, after checking it fits this plan.
-    pub fn resume(&mut self, state: PlannerState) -> Result<(), String> {
+    pub fn resume(&mut self, state: PlannerState) -> Result<(), Error> {
         if state.waypoint_index > self.waypoints.len() {
-            return Err(format!(
-                "waypoint index {} beyond the plan's {} waypoints",
-                state.waypoint_index,
-                self.waypoints.len()
-            ));
+            return Err(Error::WaypointBeyondPlan {
+                index: state.waypoint_index,
+                count: self.waypoints.len(),
+            });
         }
         let followed = match &state.mode {
             Mode::Recovery { path, next, .. } | Mode::ReturnHome { path, next } => {
@@ -253,19 +253,19 @@ impl Planner {
             Mode::Normal | Mode::Done => None,
         };
         if state.track.iter().any(|p| !p.iter().all(|v| v.is_finite())) {
-            return Err("a non-finite point in the track".into());
+            return Err(Error::NonFiniteTrack);
         }
         if let Some((path, next)) = followed {
             if next > path.len() || path.iter().any(|p| !p.iter().all(|v| v.is_finite())) {
-                return Err(format!(
-                    "a followed path of {} points, at point {next}, or with a non-finite point",
-                    path.len()
-                ));
+                return Err(Error::BadFollowedPath {
+                    points: path.len(),
+                    next,
+                });
             }
             if matches!(state.mode, Mode::Recovery { .. })
                 && state.waypoint_index >= self.waypoints.len()
             {
-                return Err("a recovery towards no waypoint".into());
+                return Err(Error::RecoveryTowardsNoWaypoint);
             }
         }
         self.index = state.waypoint_index;

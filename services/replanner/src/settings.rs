@@ -4,6 +4,7 @@
 use react_tether_model::taut::TetherParams;
 use shared_types::service::require_positive;
 
+use crate::Error;
 use crate::planner::{BaselineHome, PlannerConfig, PlannerKind};
 use crate::recovery::SoftLimit;
 use crate::refine::RefineParams;
@@ -57,16 +58,15 @@ pub struct PlannerArgs {
 
 impl PlannerArgs {
     /// The planner's settings; `seed` seeds the refinement's perturbation.
-    pub fn config(&self, seed: u64) -> Result<PlannerConfig, String> {
+    pub fn config(&self, seed: u64) -> Result<PlannerConfig, Error> {
         require_positive("--lmax", self.lmax)?;
         require_positive("--clearance", self.clearance)?;
         require_positive("--tether-clearance", self.tether_clearance)?;
         require_positive("--tolerance", self.tolerance)?;
         if !(self.stuck_after.is_finite() && self.stuck_after >= 0.0) {
-            return Err(format!(
-                "--stuck-after {} must not be negative",
-                self.stuck_after
-            ));
+            return Err(Error::NegativeStuckAfter {
+                value: self.stuck_after,
+            });
         }
         Ok(PlannerConfig {
             kind: self.mode,

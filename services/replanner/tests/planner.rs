@@ -247,7 +247,10 @@ fn a_saved_state_that_does_not_fit_the_plan_is_refused() {
     let mut state = planner.state(0);
     state.waypoint_index = 17;
     let err = planner.resume(state.clone()).unwrap_err();
-    assert!(err.contains("beyond the plan's 16 waypoints"), "{err}");
+    assert!(
+        err.to_string().contains("beyond the plan's 16 waypoints"),
+        "{err}"
+    );
     state.waypoint_index = 3;
     state.mode = Mode::Recovery {
         path: vec![Vector3::new(0.0, f64::NAN, 1.0)],

@@ -2,4 +2,7 @@
 //! vehicle's states, its command line, and the state it keeps across restarts. No IPC here;
 //! `react-tether` wires it to `rov/state`, `map/sdf` and `tether/path`.
 
+mod error;
 pub mod node;
+
+pub use error::Error;

@@ -14,6 +14,8 @@ use shared_types::checkpoint::Durable;
 use shared_types::service::{parse_vec3, require_positive};
 use shared_types::{RovState, Stamp, TetherPath};
 
+use crate::Error;
+
 #[derive(clap::Parser, Debug)]
 #[command(version, about = "Publishes the taut-tether estimate on tether/path")]
 pub struct Args {
@@ -54,7 +56,7 @@ pub struct Saved {
 impl TetherNode {
     /// The node the arguments describe, checked before the bus is touched: a fresh tether at
     /// the anchor, or the one `--resume` names.
-    pub fn from_args(args: &Args) -> Result<TetherNode, String> {
+    pub fn from_args(args: &Args) -> Result<TetherNode, Error> {
         require_positive("--delta", args.delta)?;
         require_positive("--clearance", args.clearance)?;
         let params = TetherParams {
@@ -66,16 +68,14 @@ impl TetherNode {
             Some(file) => {
                 let nodes = react_tether_model::points::read_csv(file)?;
                 if (nodes[0] - anchor).norm() > 1e-3 {
-                    return Err(format!(
-                        "{}: the tether starts at {:?}, not at the anchor {:?}",
-                        file.display(),
-                        nodes[0],
-                        args.anchor
-                    ));
+                    return Err(Error::ResumeOffAnchor {
+                        path: file.clone(),
+                        start: nodes[0],
+                        anchor: args.anchor,
+                    });
                 }
-                TautTether::from_vertices(nodes, params).ok_or_else(|| {
-                    format!("{}: a tether needs at least two points", file.display())
-                })?
+                TautTether::from_vertices(nodes, params)
+                    .ok_or_else(|| Error::ResumeTooShort { path: file.clone() })?
             }
             None => TautTether::new(anchor, params),
         };
@@ -98,6 +98,7 @@ impl TetherNode {
 
 impl Durable for TetherNode {
     type Saved = Saved;
+    type Error = Error;
 
     fn saved(&self) -> Saved {
         Saved {
@@ -108,20 +109,20 @@ impl Durable for TetherNode {
         }
     }
 
-    fn restore(&mut self, saved: Saved) -> Result<(), String> {
+    fn restore(&mut self, saved: Saved) -> Result<(), Error> {
         if !saved
             .vertices
             .iter()
             .all(|v| v.iter().all(|c| c.is_finite()))
         {
-            return Err("a vertex is not finite".into());
+            return Err(Error::NonFiniteVertex);
         }
         if saved.vertices.first() != Some(&self.tether.anchor()) {
-            return Err("the saved tether does not start at --anchor".into());
+            return Err(Error::SavedOffAnchor);
         }
         let params = self.tether.params();
         self.tether = TautTether::from_vertices(saved.vertices, params)
-            .ok_or("a tether needs at least two vertices")?
+            .ok_or(Error::TooFewVertices)?
             .with_slips(saved.slips, saved.last_slip);
         self.seq = saved.seq;
         tracing::info!(

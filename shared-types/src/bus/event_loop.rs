@@ -62,8 +62,10 @@ fn spin_from_env() -> Option<Duration> {
         .map(Duration::from_micros)
 }
 
-/// What a callback may fail with; the loop ends and hands it back.
-pub type LoopError = Box<dyn std::error::Error>;
+/// What a callback may fail with; the loop ends and hands it back. Any error of the bus or
+/// of a node's own crate converts into it with `?`, and so does it into a service body's
+/// `anyhow::Result` (a boxed `dyn Error` would not: anyhow takes only sized errors).
+pub type LoopError = anyhow::Error;
 
 /// Why the loop called back.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

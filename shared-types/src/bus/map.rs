@@ -203,19 +203,18 @@ pub fn encode_map_message(header: &SdfHeader, values: &[f32]) -> Vec<u8> {
 
 /// The header and voxels of a `map/sdf` message from [`encode_map_message`]'s bytes; an
 /// error, naming the topic, when they are shorter than the header or do not fill its dims.
-pub fn decode_map_message(bytes: &[u8]) -> Result<(SdfHeader, Vec<f32>), String> {
+pub fn decode_map_message(bytes: &[u8]) -> Result<(SdfHeader, Vec<f32>), crate::Error> {
     let header_len = size_of::<SdfHeader>();
     let header = bytes
         .get(..header_len)
         .and_then(SdfHeader::from_bytes)
-        .ok_or("map/sdf: shorter than its header")?;
+        .ok_or(crate::Error::MapTooShort)?;
     let values = &bytes[header_len..];
     if values.len() != header.voxel_count() * 4 {
-        return Err(format!(
-            "map/sdf: {} voxel bytes for dims {:?}",
-            values.len(),
-            header.dims
-        ));
+        return Err(crate::Error::MapSize {
+            bytes: values.len(),
+            dims: header.dims,
+        });
     }
     let values = values
         .chunks_exact(4)

@@ -4,6 +4,7 @@
 use clap::Parser;
 use react_coverage::sources::{PlanArgs, plan};
 
+use crate::Error;
 use crate::stats::Percentiles;
 
 #[derive(Parser)]
@@ -22,7 +23,7 @@ struct SceneResult {
     tour_length: f64,
 }
 
-pub fn run(repeats: usize, json: bool) -> Result<(), String> {
+pub fn run(repeats: usize, json: bool) -> Result<(), Error> {
     let mut results = Vec::new();
     for scene in ["scene:pipe", "scene:pipe-rack"] {
         let args = Cli::parse_from(["plan", "--source", "viewpoints", "--scene", scene]).plan;

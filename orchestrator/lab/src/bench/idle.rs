@@ -4,6 +4,9 @@
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use super::BenchError;
+use crate::Error;
+
 /// A graph of five services and the recorder without a sim: nothing ever moves.
 const IDLE_GRAPH: &str = r#"
 [graph]
@@ -34,19 +37,19 @@ run = "react-control"
 path = "{tmp}/idle.mcap"
 "#;
 
-pub fn run(seconds: f64, json: bool) -> Result<(), String> {
+pub fn run(seconds: f64, json: bool) -> Result<(), Error> {
     if !(seconds.is_finite() && seconds >= 1.0) {
-        return Err(format!("--seconds {seconds}: at least 1 s"));
+        return Err(BenchError::WindowTooShort { seconds }.into());
     }
     let dir = std::env::temp_dir().join(format!("react-bench-idle-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&dir).map_err(Error::Os)?;
     let graph = dir.join("idle.toml");
     std::fs::write(
         &graph,
         IDLE_GRAPH.replace("{tmp}", &dir.display().to_string()),
     )
-    .map_err(|e| e.to_string())?;
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    .map_err(Error::Os)?;
+    let exe = std::env::current_exe().map_err(Error::Os)?;
     let run_id = format!("idle-{}", std::process::id());
     let mut react = Command::new(&exe)
         .args([
@@ -60,7 +63,7 @@ pub fn run(seconds: f64, json: bool) -> Result<(), String> {
         .stdin(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
-        .map_err(|e| e.to_string())?;
+        .map_err(Error::Os)?;
     let result = measure(react.id(), seconds);
     // SAFETY: plain kill(2) of our own child.
     unsafe { libc::kill(react.id() as i32, libc::SIGTERM) };
@@ -83,12 +86,12 @@ pub fn run(seconds: f64, json: bool) -> Result<(), String> {
 /// The CPU share (% of one core) that the `react run` process `react_pid` and its children
 /// use over `seconds`, once at least six are up and settled: the processes counted, the share
 /// and the window (s).
-fn measure(react_pid: u32, seconds: f64) -> Result<(usize, f64, f64), String> {
+fn measure(react_pid: u32, seconds: f64) -> Result<(usize, f64, f64), Error> {
     let deadline = Instant::now() + Duration::from_secs(20);
     let mut pids = Vec::new();
     while pids.len() < 6 {
         if Instant::now() > deadline {
-            return Err(format!("the idle graph did not come up: {pids:?}"));
+            return Err(BenchError::IdleGraphDown { pids }.into());
         }
         std::thread::sleep(Duration::from_millis(100));
         pids = children_of(react_pid);
@@ -96,13 +99,9 @@ fn measure(react_pid: u32, seconds: f64) -> Result<(usize, f64, f64), String> {
     // Let start-up work (SDF sampling, plan publishing) finish.
     std::thread::sleep(Duration::from_secs(2));
     pids.push(react_pid);
-    let ticks = |pids: &[u32]| -> Result<Vec<u64>, String> {
+    let ticks = |pids: &[u32]| -> Result<Vec<u64>, BenchError> {
         pids.iter()
-            .map(|&p| {
-                cpu_ticks(p).ok_or_else(|| {
-                    format!("process {p} of the idle graph exited: a node crashed, no figure")
-                })
-            })
+            .map(|&pid| cpu_ticks(pid).ok_or(BenchError::NodeExited { pid }))
             .collect()
     };
     let before = ticks(&pids)?;
@@ -114,14 +113,14 @@ fn measure(react_pid: u32, seconds: f64) -> Result<(usize, f64, f64), String> {
     // again from zero: fewer ticks than before is a restart, never a figure.
     let mut used = 0;
     for ((a, b), pid) in after.iter().zip(&before).zip(&pids) {
-        used += a.checked_sub(*b).ok_or_else(|| {
-            format!("process {pid} of the idle graph restarted during the window, no figure")
-        })?;
+        used += a
+            .checked_sub(*b)
+            .ok_or(BenchError::NodeRestarted { pid: *pid })?;
     }
     let ticks_per_s = unsafe { libc::sysconf(libc::_SC_CLK_TCK) } as f64;
     let percent = used as f64 / ticks_per_s / elapsed * 100.0;
     if !percent.is_finite() || percent > 100.0 * pids.len() as f64 {
-        return Err(format!("an impossible CPU share: {percent} % of one core"));
+        return Err(BenchError::ImpossibleCpuShare { percent }.into());
     }
     Ok((pids.len(), percent, elapsed))
 }

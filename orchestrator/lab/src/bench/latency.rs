@@ -10,6 +10,8 @@ use iceoryx2::prelude::*;
 use shared_types::topics::{Qos, Topic};
 use shared_types::{Bus, Flow, Namespace, RovState, Stamp, WakeReason};
 
+use super::BenchError;
+use crate::Error;
 use crate::stats::Percentiles;
 
 const PING: Topic<RovState> = Topic::new("bench/ping", Qos::STREAM);
@@ -31,12 +33,13 @@ pub enum Placement {
     SameCore,
 }
 
-pub fn run(samples: usize, json: bool) -> Result<(), String> {
+pub fn run(samples: usize, json: bool) -> Result<(), Error> {
     if samples < BLOCKS * 10 {
-        return Err(format!(
-            "--samples {samples}: at least {} are needed",
-            BLOCKS * 10
-        ));
+        return Err(BenchError::TooFewSamples {
+            samples,
+            needed: BLOCKS * 10,
+        }
+        .into());
     }
     // SAFETY: sysconf has no preconditions.
     let cpus = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) };
@@ -116,16 +119,13 @@ fn pin_to(cpu: Option<usize>) {
     }
 }
 
-fn measure(samples: usize, placement: Placement) -> Result<Measured, String> {
-    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+fn measure(samples: usize, placement: Placement) -> Result<Measured, Error> {
+    let exe = std::env::current_exe().map_err(Error::Os)?;
     let tag = match placement {
         Placement::CrossCore => "x",
         Placement::SameCore => "s",
     };
-    let ns = |kind: &str| {
-        Namespace::new(&format!("bench-{kind}{tag}{}", std::process::id()))
-            .map_err(|e| e.to_string())
-    };
+    let ns = |kind: &str| Namespace::new(&format!("bench-{kind}{tag}{}", std::process::id()));
     let (typed_ns, plain_ns, spin_ns) = (ns("t")?, ns("p")?, ns("s")?);
     // Peers inherit the affinity in force when they are spawned.
     pin_to(Some(if placement == Placement::CrossCore {
@@ -160,7 +160,7 @@ fn measure(samples: usize, placement: Placement) -> Result<Measured, String> {
             plain_us.extend(plain.round_trips(per_block)?);
             spin_us.extend(spinning.round_trips(per_block)?);
         }
-        Ok::<_, String>((typed_us, plain_us, spin_us))
+        Ok::<_, Error>((typed_us, plain_us, spin_us))
     })();
     for peer in &mut peers {
         let _ = peer.kill();
@@ -183,24 +183,34 @@ struct Measured {
     bus_spin: Percentiles,
 }
 
-fn spawn_peer(exe: &std::path::Path, ns: &Namespace, extra: &[&str]) -> Result<Child, String> {
+fn spawn_peer(exe: &std::path::Path, ns: &Namespace, extra: &[&str]) -> Result<Child, Error> {
     Command::new(exe)
         .args(["bench", "peer", "--namespace", ns.run_id()])
         .args(extra)
         .stdin(Stdio::null())
         .spawn()
-        .map_err(|e| format!("cannot start the bench peer: {e}"))
+        .map_err(|e| Error::from(BenchError::StartPeer(e)))
+}
+
+/// An iceoryx2 port error, as iceoryx2 prints it (`Debug`).
+fn ipc_debug(e: impl std::fmt::Debug) -> Error {
+    BenchError::Ipc(format!("{e:?}")).into()
+}
+
+/// An error of the event loop or of the plain ports, whose boxes are not `Send`.
+fn ipc_text(e: impl std::fmt::Display) -> Error {
+    BenchError::Ipc(e.to_string()).into()
 }
 
 /// Answers every ping with a pong carrying the same stamp.
-pub fn peer(namespace: &str, plain: bool, spin_us: u64) -> Result<(), String> {
-    let ns = Namespace::new(namespace).map_err(|e| e.to_string())?;
+pub fn peer(namespace: &str, plain: bool, spin_us: u64) -> Result<(), Error> {
+    let ns = Namespace::new(namespace)?;
     if plain {
-        return plain_peer(&ns).map_err(|e| e.to_string());
+        return plain_peer(&ns).map_err(ipc_text);
     }
-    let bus = Bus::open("bench-peer", &ns).map_err(|e| e.to_string())?;
-    let pings = bus.subscriber(&PING).map_err(|e| e.to_string())?;
-    let pongs = bus.publisher(&PONG).map_err(|e| e.to_string())?;
+    let bus = Bus::open("bench-peer", &ns)?;
+    let pings = bus.subscriber(&PING)?;
+    let pongs = bus.publisher(&PONG)?;
     bus.event_loop()
         .wake_on(&pings)
         .spin(Duration::from_micros(spin_us))
@@ -210,7 +220,7 @@ pub fn peer(namespace: &str, plain: bool, spin_us: u64) -> Result<(), String> {
             }
             Ok(Flow::Continue)
         })
-        .map_err(|e| e.to_string())?;
+        .map_err(ipc_text)?;
     Ok(())
 }
 
@@ -222,10 +232,10 @@ struct TypedPinger {
 }
 
 impl TypedPinger {
-    fn new(ns: &Namespace, spin: Option<Duration>) -> Result<Self, String> {
-        let bus = Bus::open("bench", ns).map_err(|e| e.to_string())?;
-        let pings = bus.publisher(&PING).map_err(|e| e.to_string())?;
-        let pongs = bus.subscriber(&PONG).map_err(|e| e.to_string())?;
+    fn new(ns: &Namespace, spin: Option<Duration>) -> Result<Self, Error> {
+        let bus = Bus::open("bench", ns)?;
+        let pings = bus.publisher(&PING)?;
+        let pongs = bus.subscriber(&PONG)?;
         Ok(TypedPinger {
             bus,
             spin,
@@ -235,7 +245,7 @@ impl TypedPinger {
     }
 
     /// `count` round trips; returns the one-way latencies (µs).
-    fn round_trips(&self, count: usize) -> Result<Vec<f64>, String> {
+    fn round_trips(&self, count: usize) -> Result<Vec<f64>, Error> {
         let mut out = Vec::with_capacity(count);
         let mut sent_at = Instant::now();
         let mut seq = 0u64;
@@ -273,9 +283,9 @@ impl TypedPinger {
                 }
                 Ok(Flow::Continue)
             })
-            .map_err(|e| e.to_string())?;
+            .map_err(ipc_text)?;
         if out.len() < count {
-            return Err("the bench peer stopped answering".into());
+            return Err(BenchError::PeerStopped.into());
         }
         Ok(out)
     }
@@ -355,10 +365,10 @@ struct PlainPinger {
 }
 
 impl PlainPinger {
-    fn new(ns: &Namespace) -> Result<Self, String> {
-        let node = plain_node(ns).map_err(|e| e.to_string())?;
+    fn new(ns: &Namespace) -> Result<Self, Error> {
+        let node = plain_node(ns).map_err(ipc_text)?;
         let (pings, notifier, pongs, listener) =
-            plain_ports(&node, ns, "ping", "pong").map_err(|e| e.to_string())?;
+            plain_ports(&node, ns, "ping", "pong").map_err(ipc_text)?;
         Ok(PlainPinger {
             _node: node,
             pings,
@@ -368,22 +378,22 @@ impl PlainPinger {
         })
     }
 
-    fn round_trips(&self, count: usize) -> Result<Vec<f64>, String> {
+    fn round_trips(&self, count: usize) -> Result<Vec<f64>, Error> {
         let waitset = WaitSetBuilder::new()
             .create::<ipc::Service>()
-            .map_err(|e| format!("{e:?}"))?;
+            .map_err(ipc_debug)?;
         let _guard = waitset
             .attach_notification(&self.listener)
-            .map_err(|e| format!("{e:?}"))?;
+            .map_err(ipc_debug)?;
         let mut out = Vec::with_capacity(count);
-        let ping = |seq: u64| -> Result<(), String> {
+        let ping = |seq: u64| -> Result<(), Error> {
             self.pings
                 .send_copy(RovState {
                     stamp: Stamp::new(seq, 0, 0),
                     ..RovState::zeroed()
                 })
-                .map_err(|e| format!("{e:?}"))?;
-            self.notifier.notify().map_err(|e| format!("{e:?}"))?;
+                .map_err(ipc_debug)?;
+            self.notifier.notify().map_err(ipc_debug)?;
             Ok(())
         };
         let give_up = Instant::now() + Duration::from_secs(60);
@@ -403,10 +413,10 @@ impl PlainPinger {
                         },
                         RESEND,
                     )
-                    .map_err(|e| format!("{e:?}"))?;
+                    .map_err(ipc_debug)?;
                 if !answered && sent_at.elapsed() >= RESEND {
                     if Instant::now() > give_up {
-                        return Err("the plain bench peer stopped answering".into());
+                        return Err(BenchError::PlainPeerStopped.into());
                     }
                     sent_at = Instant::now();
                     ping(seq)?;

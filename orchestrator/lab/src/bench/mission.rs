@@ -3,20 +3,24 @@
 
 use react_recording::mcap_read::{Loaded, RecordedMessage};
 
-use super::undisturbed;
+use super::{BenchError, undisturbed};
+use crate::Error;
 
 /// Runs the built-in pipe graph with a helix of `turns` turns (instead of two) and returns
 /// its recording.
-pub fn run_long_pipe_mission(turns: u32) -> Result<Loaded, String> {
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find react: {e}"))?;
+pub fn run_long_pipe_mission(turns: u32) -> Result<Loaded, Error> {
+    let exe = std::env::current_exe().map_err(Error::CurrentExe)?;
     let (_, text) = react_supervisor::graph::source_text(std::path::Path::new("pipe"))?;
     let long = text.replace(r#""--turns", "2""#, &format!(r#""--turns", "{turns}""#));
     if long == text {
-        return Err("the built-in pipe graph no longer has a two-turn helix to lengthen".into());
+        return Err(BenchError::NoHelixToLengthen.into());
     }
     let dir = std::env::temp_dir();
     let graph = dir.join(format!("react-bench-mission-{}.toml", std::process::id()));
-    std::fs::write(&graph, long).map_err(|e| format!("{}: {e}", graph.display()))?;
+    std::fs::write(&graph, long).map_err(|source| Error::Io {
+        path: graph.clone(),
+        source,
+    })?;
     let record = dir.join(format!("react-bench-mission-{}.mcap", std::process::id()));
     let out = std::process::Command::new(&exe)
         .arg("run")
@@ -24,14 +28,17 @@ pub fn run_long_pipe_mission(turns: u32) -> Result<Loaded, String> {
         .args(["--json", "--record"])
         .arg(&record)
         .output()
-        .map_err(|e| format!("react run: {e}"))?;
+        .map_err(|source| Error::Spawn {
+            command: "react run",
+            source,
+        })?;
     let _ = std::fs::remove_file(&graph);
     if !out.status.success() {
         let _ = std::fs::remove_file(&record);
-        return Err(format!(
-            "react run: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
+        return Err(BenchError::MissionFailed {
+            stderr: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        }
+        .into());
     }
     if let Err(e) = undisturbed(String::from_utf8_lossy(&out.stdout).trim()) {
         let _ = std::fs::remove_file(&record);
@@ -39,7 +46,7 @@ pub fn run_long_pipe_mission(turns: u32) -> Result<Loaded, String> {
     }
     let loaded = react_recording::mcap_read::load(&record);
     let _ = std::fs::remove_file(&record);
-    loaded
+    loaded.map_err(Error::from)
 }
 
 /// The recorded messages on `topic`, in order.

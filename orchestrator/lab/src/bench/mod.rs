@@ -1,158 +1,31 @@
 //! `react bench`: measurements that go into `docs/benchmarks.md`, each printed with the
 //! command that produced it. Timing lives here, never in tests.
 
-mod coverage;
-mod idle;
-mod latency;
+pub mod coverage;
+mod error;
+pub mod idle;
+pub mod latency;
 mod mission;
-mod path;
-mod recovery;
+pub mod path;
+pub mod recovery;
 mod replay_recovery;
-mod sdf;
-mod sim;
-mod soak;
-mod tether;
+pub mod sdf;
+pub mod sim;
+pub mod soak;
+pub mod tether;
 
-use std::process::ExitCode;
-
-#[derive(clap::Subcommand, Debug)]
-pub enum BenchCommand {
-    /// One-way latency of one hop between two processes: the typed bus against plain
-    /// iceoryx2, side by side in one run, both with blocking (WaitSet) wake-ups.
-    Bus {
-        /// Round trips per implementation.
-        #[arg(long, default_value_t = 20_000)]
-        samples: usize,
-        /// Print one JSON object instead of the table.
-        #[arg(long)]
-        json: bool,
-    },
-    /// CPU use of a whole graph that has nothing to do (heartbeats only).
-    Idle {
-        /// Measurement window (s).
-        #[arg(long, default_value_t = 10.0)]
-        seconds: f64,
-        #[arg(long)]
-        json: bool,
-    },
-    /// The taut-tether model: update time while wrapping to 10 m, and a 10 m path simulation;
-    /// with `--reversal`, a trajectory flown out and back.
-    Tether {
-        /// Fly a trajectory out and back instead (FC-Planner's by default).
-        #[arg(long)]
-        reversal: bool,
-        #[command(flatten)]
-        track: tether::ReversalArgs,
-        #[arg(long)]
-        json: bool,
-    },
-    /// Shortest paths with clearance around the pipe: time and length against the optima.
-    Path {
-        #[arg(long)]
-        json: bool,
-    },
-    /// The viewpoints coverage planner on the pipe and pipe-rack scenes.
-    Coverage {
-        /// Plans per scene.
-        #[arg(long, default_value_t = 3)]
-        repeats: usize,
-        #[arg(long)]
-        json: bool,
-    },
-    /// The replanner's latency over the recovery events of a long pipe mission.
-    Recovery {
-        /// Replay the recovery events of this recording instead of flying a new mission.
-        #[arg(long)]
-        from: Option<std::path::PathBuf>,
-        /// Times each recorded search is repeated in-process (its median is reported).
-        #[arg(long, default_value_t = 15)]
-        repeats: usize,
-        #[arg(long)]
-        json: bool,
-    },
-    /// MPC solve time, sim step time (with coverage and physical tether), mission speed.
-    Sim {
-        #[arg(long)]
-        json: bool,
-    },
-    /// SDF map builds (pipe mesh and scan, 5 and 2.5 cm) and the trilinear query time.
-    Sdf {
-        /// The scan to build from (FC-Planner's pipe, used at 0.1 scale).
-        #[arg(long, default_value = "../shared/data/fc-planner-pipe/pipe.pcd")]
-        scan: std::path::PathBuf,
-        /// Builds per case.
-        #[arg(long, default_value_t = 5)]
-        repeats: usize,
-        #[arg(long)]
-        json: bool,
-    },
-    /// Long real-time operation of the pipe graph: memory, file descriptors and /dev/shm
-    /// entries of every process, sampled, quarter by quarter.
-    Soak {
-        /// Length of the run (min).
-        #[arg(long, default_value_t = 30.0)]
-        minutes: f64,
-        /// Sampling period (s).
-        #[arg(long, default_value_t = 30.0)]
-        every: f64,
-        #[arg(long)]
-        json: bool,
-    },
-    /// The far side of `bench bus` (started by it).
-    #[command(hide = true)]
-    Peer {
-        #[arg(long)]
-        namespace: String,
-        #[arg(long)]
-        plain: bool,
-        #[arg(long, default_value_t = 0)]
-        spin_us: u64,
-    },
-}
-
-pub fn run(what: BenchCommand) -> Result<ExitCode, String> {
-    match what {
-        BenchCommand::Bus { samples, json } => latency::run(samples, json),
-        BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
-        BenchCommand::Tether {
-            reversal: true,
-            track,
-            json,
-        } => tether::reversal(&track, json),
-        BenchCommand::Tether { json, .. } => tether::run(json),
-        BenchCommand::Path { json } => path::run(json),
-        BenchCommand::Sim { json } => sim::run(json),
-        BenchCommand::Recovery {
-            from,
-            repeats,
-            json,
-        } => recovery::run(from.as_deref(), repeats, json),
-        BenchCommand::Coverage { repeats, json } => coverage::run(repeats.max(1), json),
-        BenchCommand::Sdf {
-            scan,
-            repeats,
-            json,
-        } => sdf::run(&scan, repeats.max(1), json),
-        BenchCommand::Soak {
-            minutes,
-            every,
-            json,
-        } => soak::run(minutes, every, json),
-        BenchCommand::Peer {
-            namespace,
-            plain,
-            spin_us,
-        } => latency::peer(&namespace, plain, spin_us),
-    }?;
-    Ok(ExitCode::SUCCESS)
-}
+use crate::Error;
+pub use error::BenchError;
 
 /// Checks the `react run --json` report of a benchmark's graph: a node that exited and was
 /// restarted during the run makes every figure of it meaningless, so it is an error, never
 /// a number.
-pub(crate) fn undisturbed(report: &str) -> Result<(), String> {
-    let report: serde_json::Value = serde_json::from_str(report)
-        .map_err(|e| format!("the benchmark's graph gave no report ({e}): {report}"))?;
+pub(crate) fn undisturbed(report: &str) -> Result<(), Error> {
+    let report: serde_json::Value =
+        serde_json::from_str(report).map_err(|source| BenchError::NoReport {
+            report: report.to_string(),
+            source,
+        })?;
     let restarted: Vec<String> = report["restarts"]
         .as_object()
         .into_iter()
@@ -163,10 +36,7 @@ pub(crate) fn undisturbed(report: &str) -> Result<(), String> {
     if restarted.is_empty() {
         Ok(())
     } else {
-        Err(format!(
-            "nodes of the benchmark's graph exited and were restarted: {}; no figure",
-            restarted.join(", ")
-        ))
+        Err(BenchError::Restarted { nodes: restarted }.into())
     }
 }
 
@@ -177,7 +47,9 @@ mod tests {
     #[test]
     fn a_graph_whose_node_restarted_gives_no_figure() {
         assert!(undisturbed(r#"{"restarts":{}}"#).is_ok());
-        let err = undisturbed(r#"{"restarts":{"coverage":3}}"#).unwrap_err();
+        let err = undisturbed(r#"{"restarts":{"coverage":3}}"#)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("coverage (3 times)"), "{err}");
         assert!(undisturbed("react: error").is_err());
     }

@@ -6,9 +6,10 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use react_paths::shortest::{path_length, shortest_path};
 
+use crate::Error;
 use crate::stats::Percentiles;
 
-pub fn run(json: bool) -> Result<(), String> {
+pub fn run(json: bool) -> Result<(), Error> {
     let grid = crate::map_args::load_map("scene:pipe", 0.05)?;
     let field = grid.view();
     let cases = [
@@ -31,7 +32,7 @@ pub fn run(json: bool) -> Result<(), String> {
         let mut length = 0.0;
         for _ in 0..21 {
             let started = Instant::now();
-            let path = shortest_path(&field, start, goal, 0.3).map_err(|e| e.to_string())?;
+            let path = shortest_path(&field, start, goal, 0.3)?;
             times_ms.push(started.elapsed().as_secs_f64() * 1e3);
             length = path_length(&path);
         }

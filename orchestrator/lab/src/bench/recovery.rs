@@ -3,16 +3,19 @@
 //! timed inside the live replanner (carried on `planner/reference`), and the same searches
 //! replayed from the recording in this process, each repeated, their medians taken.
 
+use shared_types::topics::PLANNER_REFERENCE;
 use std::path::Path;
 
 use shared_types::PlannerReference;
 
+use super::BenchError;
 use super::replay_recovery::replay;
 use super::sim::LONG_TURNS;
+use crate::Error;
 use crate::stats::Percentiles;
 use react_recording::recorded::decode;
 
-pub fn run(from: Option<&Path>, repeats: usize, json: bool) -> Result<(), String> {
+pub fn run(from: Option<&Path>, repeats: usize, json: bool) -> Result<(), Error> {
     let loaded = match from {
         Some(path) => react_recording::mcap_read::load(path)?,
         None => super::mission::run_long_pipe_mission(LONG_TURNS)?,
@@ -20,7 +23,7 @@ pub fn run(from: Option<&Path>, repeats: usize, json: bool) -> Result<(), String
     let mut live = Vec::new();
     let mut ordinary = Vec::new();
     let mut events = 0;
-    for r in super::mission::on(&loaded, "planner/reference")
+    for r in super::mission::on(&loaded, PLANNER_REFERENCE.name)
         .into_iter()
         .filter_map(decode::<PlannerReference>)
     {
@@ -33,7 +36,7 @@ pub fn run(from: Option<&Path>, repeats: usize, json: bool) -> Result<(), String
         }
     }
     if live.is_empty() || ordinary.is_empty() {
-        return Err("the mission had no recovery event to time".into());
+        return Err(BenchError::NoRecoveryEvent.into());
     }
     let replayed = replay(&loaded, repeats)?;
     let count = live.len();

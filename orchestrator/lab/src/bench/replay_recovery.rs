@@ -3,17 +3,20 @@
 //! in this process. Repeating each search and taking its median removes the scheduling noise
 //! of a live run, so this is the figure to compare implementations with.
 
+use shared_types::topics::{MISSION_WAYPOINTS, PLANNER_REFERENCE, TETHER_PATH};
 use std::collections::HashMap;
 use std::time::Instant;
 
 use nalgebra::Vector3;
 use react_replanner::recovery::search_towards;
-use react_replanner::settings::PlannerArgs;
 use react_tether_model::taut::{TautTether, TetherParams};
 use shared_types::{PlannerReference, TetherPath, WaypointList};
 
 use react_recording::mcap_read::{Loaded, RecordedMessage};
 use react_recording::recorded::decode;
+
+use super::BenchError;
+use crate::Error;
 
 /// One recovery event searched again.
 #[derive(Debug, Clone)]
@@ -25,25 +28,23 @@ pub struct ReplayedSearch {
 }
 
 /// Replays every recovery event of `loaded`, each search `repeats` times.
-pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, String> {
+pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, Error> {
     let grid = react_recording::recorded::map(loaded)?;
     let field = grid.view();
-    let args = planner_args(loaded)?;
+    let args = crate::recorded_run::planner_args(loaded)?;
     let seed = loaded
         .run
         .get("seed")
         .and_then(|s| s.parse().ok())
         .unwrap_or(0);
     let config = args.config(seed)?;
-    let refine = config
-        .refine
-        .ok_or("the recorded replanner ran with --no-refine")?;
+    let refine = config.refine.ok_or(BenchError::NoRefine)?;
     let plan: WaypointList = loaded
         .messages
         .iter()
-        .find(|m| m.topic == "mission/waypoints")
+        .find(|m| m.topic == MISSION_WAYPOINTS.name)
         .and_then(decode)
-        .ok_or("the recording has no mission/waypoints")?;
+        .ok_or(BenchError::NoMissionWaypoints)?;
     let tethers = tethers_by_cause(loaded);
 
     let mut replayed = Vec::new();
@@ -51,7 +52,7 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
     for reference in loaded
         .messages
         .iter()
-        .filter(|m| m.topic == "planner/reference")
+        .filter(|m| m.topic == PLANNER_REFERENCE.name)
         .filter_map(decode::<PlannerReference>)
     {
         if reference.recovery_events <= events {
@@ -63,11 +64,9 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
         let waypoint = plan
             .waypoints
             .get(reference.waypoint_index as usize)
-            .ok_or_else(|| {
-                format!(
-                    "recovery event {events}: no waypoint {}",
-                    reference.waypoint_index
-                )
+            .ok_or(BenchError::NoEventWaypoint {
+                event: events,
+                index: reference.waypoint_index,
             })?;
         let target = Vector3::from(waypoint.position);
         let clearance = config.clearance + config.tolerance;
@@ -81,7 +80,12 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, St
                 config.soft_limit,
                 Some(&refine),
             )
-            .map_err(|e| format!("recovery event {events}: {e}"))
+            .map_err(|source| {
+                Error::from(BenchError::EventSearch {
+                    event: events,
+                    source,
+                })
+            })
         })?;
         replayed.push(ReplayedSearch {
             ms,
@@ -97,7 +101,7 @@ fn tethers_by_cause(loaded: &Loaded) -> HashMap<u64, &RecordedMessage> {
     loaded
         .messages
         .iter()
-        .filter(|m| m.topic == "tether/path")
+        .filter(|m| m.topic == TETHER_PATH.name)
         .filter_map(|m| Some((react_recording::recorded::cause_seq(m)?, m)))
         .collect()
 }
@@ -109,26 +113,25 @@ fn event_tether(
     reference: &PlannerReference,
     events: u32,
     params: TetherParams,
-) -> Result<TautTether, String> {
+) -> Result<TautTether, Error> {
     let message = tethers
         .get(&reference.stamp.cause_seq)
         .and_then(|m| decode::<TetherPath>(m));
-    let message = message.as_ref().ok_or_else(|| {
-        format!(
-            "recovery event {events}: no tether/path answers rov/state seq {}",
-            reference.stamp.cause_seq
-        )
+    let message = message.as_ref().ok_or(BenchError::NoEventTether {
+        event: events,
+        cause_seq: reference.stamp.cause_seq,
     })?;
-    TautTether::from_message(message, params)
-        .ok_or_else(|| format!("recovery event {events}: an empty tether"))
+    let tether = TautTether::from_message(message, params)
+        .ok_or(BenchError::EmptyEventTether { event: events })?;
+    Ok(tether)
 }
 
 /// Runs `search` `repeats` times (at least once), stopping at its first error: the median
 /// time (ms) and the last result.
 fn median_of<T>(
     repeats: usize,
-    mut search: impl FnMut() -> Result<T, String>,
-) -> Result<(f64, T), String> {
+    mut search: impl FnMut() -> Result<T, Error>,
+) -> Result<(f64, T), Error> {
     let mut times = Vec::with_capacity(repeats);
     let mut last = None;
     for _ in 0..repeats.max(1) {
@@ -140,25 +143,4 @@ fn median_of<T>(
     let found = last.expect("at least one repeat");
     times.sort_by(f64::total_cmp);
     Ok((times[times.len() / 2], found))
-}
-
-#[derive(clap::Parser, Debug)]
-struct ReplannerCommandLine {
-    #[command(flatten)]
-    planner: PlannerArgs,
-}
-
-/// The recorded graph's `react-replanner` flags, parsed as the replanner parses them.
-fn planner_args(loaded: &Loaded) -> Result<PlannerArgs, String> {
-    let text = loaded
-        .run
-        .get("graph")
-        .ok_or("the recording does not carry its graph")?;
-    let args = react_supervisor::graph::node_args(text, "react-replanner")?
-        .ok_or("the recorded graph has no react-replanner node")?;
-    <ReplannerCommandLine as clap::Parser>::try_parse_from(
-        std::iter::once("react-replanner".to_string()).chain(args),
-    )
-    .map(|c| c.planner)
-    .map_err(|e| format!("the recorded replanner's flags: {}", e.to_string().trim()))
 }

@@ -10,6 +10,8 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use shared_types::rng::SplitMix64;
 
+use super::BenchError;
+use crate::Error;
 use crate::stats::Percentiles;
 
 struct Case {
@@ -29,8 +31,8 @@ struct BuildResult {
     peak_rss_mb: f64,
 }
 
-pub fn run(scan: &Path, repeats: usize, json: bool) -> Result<(), String> {
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find react: {e}"))?;
+pub fn run(scan: &Path, repeats: usize, json: bool) -> Result<(), Error> {
+    let exe = std::env::current_exe().map_err(Error::CurrentExe)?;
     let mut cases = Vec::new();
     for voxel in [0.05, 0.025] {
         cases.push(Case {
@@ -56,7 +58,10 @@ pub fn run(scan: &Path, repeats: usize, json: bool) -> Result<(), String> {
         );
     }
     let dir = std::env::temp_dir().join(format!("react-bench-sdf-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+        path: dir.clone(),
+        source,
+    })?;
     let mut results = Vec::new();
     for case in &cases {
         let mut times = Vec::new();
@@ -108,7 +113,7 @@ fn threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-fn build_once(exe: &Path, case: &Case, output: &PathBuf) -> Result<serde_json::Value, String> {
+fn build_once(exe: &Path, case: &Case, output: &PathBuf) -> Result<serde_json::Value, Error> {
     let out = Command::new(exe)
         .args([
             "sdf",
@@ -128,15 +133,18 @@ fn build_once(exe: &Path, case: &Case, output: &PathBuf) -> Result<serde_json::V
         .arg("-o")
         .arg(output)
         .output()
-        .map_err(|e| format!("react sdf build: {e}"))?;
+        .map_err(|source| Error::Spawn {
+            command: "react sdf build",
+            source,
+        })?;
     if !out.status.success() {
-        return Err(format!(
-            "react sdf build {}: {}",
-            case.input,
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
+        return Err(BenchError::SdfBuildFailed {
+            input: case.input.clone(),
+            stderr: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        }
+        .into());
     }
-    serde_json::from_slice(&out.stdout).map_err(|e| format!("react sdf build output: {e}"))
+    serde_json::from_slice(&out.stdout).map_err(|e| Error::from(BenchError::SdfBuildOutput(e)))
 }
 
 #[derive(serde::Serialize)]
@@ -147,7 +155,7 @@ struct QueryTimes {
 
 /// Per-query time over batches of random points in the pipe scene's 5 cm grid: each batch
 /// is timed as a whole, so the clock's own cost does not count.
-fn query_times() -> Result<QueryTimes, String> {
+fn query_times() -> Result<QueryTimes, Error> {
     let grid =
         react_sdf::map::obtain("scene:pipe", &react_sdf::map::BuildOptions::default(), None)?.grid;
     let view = grid.view();

@@ -2,6 +2,7 @@
 //! physical tether, and how much faster than real time the whole lockstep pipe mission runs
 //! with every process in the loop.
 
+use shared_types::topics::ROV_STATE;
 use std::time::Instant;
 
 use nalgebra::Vector3;
@@ -12,6 +13,8 @@ use react_sim::world::{PhysicalTether, World};
 use react_tether_model::taut::TetherParams;
 use react_vehicle::{Params, VehicleState};
 
+use super::BenchError;
+use crate::Error;
 use crate::stats::Percentiles;
 
 /// A closed loop around the pipe (MPC driving the world along the helix of the pipe
@@ -49,7 +52,7 @@ fn closed_loop(world: &mut World, ticks: usize) -> Timings {
     timings
 }
 
-pub fn run(json: bool) -> Result<(), String> {
+pub fn run(json: bool) -> Result<(), Error> {
     let ticks = 1500;
     let start = VehicleState::at_rest(helix_point(0).into(), 0.0);
     let options = BuildOptions {
@@ -126,13 +129,13 @@ pub fn run(json: bool) -> Result<(), String> {
 pub const LONG_TURNS: u32 = 28;
 
 /// Runs the long mission and times its loop.
-fn mission_speed() -> Result<serde_json::Value, String> {
+fn mission_speed() -> Result<serde_json::Value, Error> {
     let loaded = super::mission::run_long_pipe_mission(LONG_TURNS)?;
     // The mission loop itself: from the first vehicle state to the last (start-up, such as
     // the map builds before every node is ready, does not count).
-    let states = super::mission::on(&loaded, "rov/state");
+    let states = super::mission::on(&loaded, ROV_STATE.name);
     let (Some(first), Some(last)) = (states.first(), states.last()) else {
-        return Err("the mission recorded no rov/state".into());
+        return Err(BenchError::NoRovState.into());
     };
     let wall_s = (last.log_time - first.log_time) as f64 * 1e-9;
     let mission_s = (last.publish_time - first.publish_time) as f64 * 1e-9;

@@ -12,6 +12,9 @@ use std::time::{Duration, Instant};
 
 use shared_types::Namespace;
 
+use super::BenchError;
+use crate::Error;
+
 /// One look at the run.
 #[derive(Debug, Clone, Default)]
 struct Sample {
@@ -23,26 +26,29 @@ struct Sample {
     files: u64,
 }
 
-pub fn run(minutes: f64, every: f64, json: bool) -> Result<(), String> {
+pub fn run(minutes: f64, every: f64, json: bool) -> Result<(), Error> {
     if !(minutes.is_finite() && minutes > 0.0 && every.is_finite() && every > 0.0) {
-        return Err("--minutes and --every must be positive".into());
+        return Err(BenchError::SoakNotPositive.into());
     }
     let duration = Duration::from_secs_f64(minutes * 60.0);
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find react: {e}"))?;
+    let exe = std::env::current_exe().map_err(Error::CurrentExe)?;
     let (_, text) = react_supervisor::graph::source_text(Path::new("pipe"))?;
     let soak = text
         .replace(r#""--turns", "2""#, r#""--turns", "400""#)
         .replace(r#"clock = "lockstep""#, r#"clock = "realtime""#);
     if !soak.contains(r#""--turns", "400""#) || !soak.contains(r#"clock = "realtime""#) {
-        return Err("the built-in pipe graph changed shape: cannot make the soak graph".into());
+        return Err(BenchError::SoakGraphUnmade.into());
     }
     let dir = std::env::temp_dir();
     let id = std::process::id();
     let graph = dir.join(format!("react-soak-{id}.toml"));
     let record = dir.join(format!("react-soak-{id}.mcap"));
-    std::fs::write(&graph, soak).map_err(|e| format!("{}: {e}", graph.display()))?;
+    std::fs::write(&graph, soak).map_err(|source| Error::Io {
+        path: graph.clone(),
+        source,
+    })?;
     let run_id = format!("soak-{id}");
-    let namespace = Namespace::new(&run_id).map_err(|e| e.to_string())?;
+    let namespace = Namespace::new(&run_id)?;
     let mut child = std::process::Command::new(&exe)
         .arg("run")
         .arg(&graph)
@@ -52,27 +58,30 @@ pub fn run(minutes: f64, every: f64, json: bool) -> Result<(), String> {
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::null())
         .spawn()
-        .map_err(|e| format!("react run: {e}"))?;
+        .map_err(|source| Error::Spawn {
+            command: "react run",
+            source,
+        })?;
     let react_pid = child.id();
     let started = Instant::now();
     let progress = indicatif::ProgressBar::new(duration.as_secs());
     let mut samples = Vec::new();
     loop {
         std::thread::sleep(Duration::from_secs_f64(every));
-        if child.try_wait().map_err(|e| e.to_string())?.is_some() {
+        if child.try_wait().map_err(Error::Os)?.is_some() {
             break;
         }
         samples.push(sample(started.elapsed(), react_pid, &run_id, &namespace));
         progress.set_position(started.elapsed().as_secs().min(duration.as_secs()));
     }
     progress.finish_and_clear();
-    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    let out = child.wait_with_output().map_err(Error::Os)?;
     let _ = std::fs::remove_file(&graph);
     let recorded = std::fs::metadata(&record).map(|m| m.len()).unwrap_or(0);
     let _ = std::fs::remove_file(&record);
     let report = String::from_utf8_lossy(&out.stdout).trim().to_string();
     if !out.status.success() {
-        return Err(format!("react run failed: {report}"));
+        return Err(BenchError::SoakFailed { report }.into());
     }
     super::undisturbed(&report)?;
     let left = namespace.leftover_files().len();

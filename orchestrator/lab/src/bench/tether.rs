@@ -8,6 +8,8 @@ use nalgebra::Vector3;
 use react_sdf::sdf::SdfRef;
 use react_tether_model::taut::{TautTether, TetherParams};
 
+use super::BenchError;
+use crate::Error;
 use crate::stats::Percentiles;
 
 /// A helix around the built-in pipe's axis (x, at depth 1.5 m), `step` apart.
@@ -28,7 +30,7 @@ fn helix(radius: f64, length: f64, step: f64, from: f64) -> Vec<Vector3<f64>> {
         .collect()
 }
 
-pub fn run(json: bool) -> Result<(), String> {
+pub fn run(json: bool) -> Result<(), Error> {
     let grid = crate::map_args::load_map("scene:pipe", 0.05)?;
     let field = grid.view();
     let params = TetherParams {
@@ -52,10 +54,10 @@ pub fn run(json: bool) -> Result<(), String> {
         }
     }
     if tether.length() < 10.0 {
-        return Err(format!(
-            "the benchmark tether reached only {:.2} m",
-            tether.length()
-        ));
+        return Err(BenchError::TetherTooShort {
+            length: tether.length(),
+        }
+        .into());
     }
     // A 10 m candidate path onward from there, at δ spacing, simulated 30 times.
     let turns_so_far = travelled / (std::f64::consts::TAU * 0.8f64).hypot(0.6);
@@ -166,17 +168,17 @@ fn resampled(positions: &[Vector3<f64>], step: f64) -> Vec<Vector3<f64>> {
 
 /// Flies the trajectory out and back at every clearance: a taut tether retracing its track
 /// must not end longer than it went.
-pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
+pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), Error> {
     shared_types::service::require_positive("--step", args.step)?;
     for &c in &args.clearances {
         shared_types::service::require_positive("--clearances", c)?;
     }
     let samples = react_coverage::fc_planner::read(&args.trajectory, args.scale, [0.0; 3])?;
     if samples.len() < 2 {
-        return Err(format!(
-            "{}: fewer than two samples",
-            args.trajectory.display()
-        ));
+        return Err(BenchError::ShortTrajectory {
+            path: args.trajectory.clone(),
+        }
+        .into());
     }
     let positions: Vec<_> = samples.iter().map(|s| Vector3::from(s.position)).collect();
     let out = resampled(&positions, args.step);
@@ -212,8 +214,11 @@ pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), String> {
 }
 
 /// Writes the track to `DIR/reversal-track.csv`, creating `DIR`.
-fn write_track(dir: &Path, track: &[Vector3<f64>]) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+fn write_track(dir: &Path, track: &[Vector3<f64>]) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     // `{:?}` prints the shortest text that reads back as the same f64.
     let rows: String = std::iter::once("x,y,z\n".to_string())
         .chain(
@@ -223,7 +228,10 @@ fn write_track(dir: &Path, track: &[Vector3<f64>]) -> Result<(), String> {
         )
         .collect();
     let path = dir.join("reversal-track.csv");
-    std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::write(&path, rows).map_err(|source| Error::Io {
+        path: path.clone(),
+        source,
+    })
 }
 
 /// One clearance's flight along `track`, out through the `out_len` − 1 points after the anchor
@@ -235,7 +243,7 @@ fn out_and_back(
     out_len: usize,
     clearance: f64,
     trace: Option<&Path>,
-) -> Result<Reversal, String> {
+) -> Result<Reversal, Error> {
     let params = TetherParams {
         clearance,
         delta: 0.05,
@@ -268,7 +276,10 @@ fn out_and_back(
     }
     if let Some(dir) = trace {
         let path = dir.join(format!("reversal-{clearance}.csv"));
-        std::fs::write(&path, rows).map_err(|e| format!("{}: {e}", path.display()))?;
+        std::fs::write(&path, rows).map_err(|source| Error::Io {
+            path: path.clone(),
+            source,
+        })?;
     }
     let n = lengths.len();
     // Update k of the way back (0 at the turn) is at the point of update n − 1 − k out.

@@ -3,6 +3,8 @@
 use std::fmt::Write;
 use std::path::Path;
 
+use crate::Error;
+
 /// One experiment: a scene, a coverage plan, limits; flown once per planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Experiment {
@@ -98,14 +100,14 @@ fn args(list: &[&str]) -> Vec<String> {
 }
 
 /// The built-in experiment `name`.
-pub fn named(name: &str) -> Result<Experiment, String> {
+pub fn named(name: &str) -> Result<Experiment, Error> {
     match name {
         "pipe-sim" => Ok(pipe_sim()),
         "basin" => Ok(basin()),
-        other => Err(format!(
-            "no experiment '{other}' (built-in: {})",
-            NAMES.join(", ")
-        )),
+        other => Err(Error::UnknownExperiment {
+            name: other.to_string(),
+            known: &NAMES,
+        }),
     }
 }
 
@@ -224,7 +226,7 @@ mod tests {
 
     #[test]
     fn an_unknown_experiment_names_the_built_in_ones() {
-        let err = named("lake").unwrap_err();
+        let err = named("lake").unwrap_err().to_string();
         assert_eq!(err, "no experiment 'lake' (built-in: pipe-sim, basin)");
     }
 }

@@ -3,8 +3,12 @@
 
 use nalgebra::Vector3;
 use serde::Serialize;
+use shared_types::topics::{
+    MISSION_STATUS, PLANNER_REFERENCE, ROV_STATE, SIM_COVERAGE, SIM_TETHER_TRUTH, TETHER_PATH,
+};
 use shared_types::{Coverage, MissionStatus, PlannerReference, RovState, TetherPath};
 
+use crate::Error;
 use crate::stats::Percentiles;
 use react_recording::mcap_read::{Loaded, RecordedMessage};
 use react_recording::recorded::decode;
@@ -24,6 +28,8 @@ pub struct Metrics {
     pub max_tether_m: f64,
     /// Longest the sim's physical tether (`sim/tether_truth`) got, when it has one (m).
     pub max_physical_tether_m: Option<f64>,
+    /// The model's tether at the run's end (m): near the anchor distance once unwound.
+    pub final_tether_m: f64,
     pub l_max_m: f64,
     /// Wraps of the model's tether that left the free end or edge of an obstacle.
     pub tether_slips: u32,
@@ -92,11 +98,11 @@ pub struct Series {
 }
 
 /// The figures and series of the run recorded in `loaded`, flown by `planner` with `l_max`.
-pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Series), String> {
+pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Series), Error> {
     let on = |topic: &'static str| loaded.messages.iter().filter(move |m| m.topic == topic);
-    let references: Vec<PlannerReference> = on("planner/reference").filter_map(decode).collect();
+    let references: Vec<PlannerReference> = on(PLANNER_REFERENCE.name).filter_map(decode).collect();
     if references.is_empty() {
-        return Err("the recording has no planner/reference: the mission never started".into());
+        return Err(Error::MissionNeverStarted);
     }
     let seconds = |ns: u64| ns as f64 * 1e-9;
     let homing = |r: &&PlannerReference| {
@@ -114,15 +120,15 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         mut searches,
         events,
     } = PlannerTicks::of(&references);
-    let coverage: Vec<(f64, f64)> = on("sim/coverage")
+    let coverage: Vec<(f64, f64)> = on(SIM_COVERAGE.name)
         .filter_map(decode::<Coverage>)
         .map(|c| (seconds(c.stamp.mission_time_ns), c.fraction * 100.0))
         .collect();
-    let status: Vec<MissionStatus> = on("mission/status").filter_map(decode).collect();
+    let status: Vec<MissionStatus> = on(MISSION_STATUS.name).filter_map(decode).collect();
     let stuck = status
         .last()
         .is_some_and(|s| s.phase == MissionStatus::PHASE_FAILED);
-    let continuity = TetherContinuity::of(on("tether/path").filter_map(decode::<TetherPath>));
+    let continuity = TetherContinuity::of(on(TETHER_PATH.name).filter_map(decode::<TetherPath>));
     let metrics = Metrics {
         planner: planner.to_string(),
         inspection_s: inspection_end.unwrap_or(last),
@@ -133,7 +139,8 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
             .iter()
             .map(|r| r.tether_length)
             .fold(0.0, f64::max),
-        max_physical_tether_m: max_physical_tether(on("sim/tether_truth")),
+        max_physical_tether_m: max_physical_tether(on(SIM_TETHER_TRUTH.name)),
+        final_tether_m: references.last().map_or(0.0, |r| r.tether_length),
         l_max_m: l_max,
         tether_slips: continuity.slips,
         tether_jumps: continuity.jumps,
@@ -220,7 +227,7 @@ fn series_of(
 ) -> Series {
     let on = |topic: &'static str| loaded.messages.iter().filter(move |m| m.topic == topic);
     let inspection_end_ns = inspection_end.map(|t| (t * 1e9) as u64);
-    let tethers: Vec<TetherPath> = on("tether/path")
+    let tethers: Vec<TetherPath> = on(TETHER_PATH.name)
         .filter(|m| inspection_end_ns.is_none_or(|end| m.publish_time <= end))
         .filter_map(decode)
         .collect();
@@ -237,7 +244,7 @@ fn series_of(
             .iter()
             .map(|r| (mission_time(r), r.tether_length))
             .collect(),
-        trajectory: on("rov/state")
+        trajectory: on(ROV_STATE.name)
             .filter_map(decode::<RovState>)
             .map(|s| Vector3::from(s.position))
             .collect(),

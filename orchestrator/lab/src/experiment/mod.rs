@@ -20,43 +20,31 @@ use shared_types::Waypoint;
 
 use builtin::{Experiment, Planner};
 
-#[derive(clap::Args, Debug)]
-pub struct ExperimentArgs {
-    /// `pipe-sim` (the paper's simulation study) or `basin` (its real-world test).
-    name: String,
+use crate::Error;
+
+/// What a command line changes of a built-in experiment; `None` keeps the experiment's own.
+#[derive(Debug, Default)]
+pub struct Overrides {
     /// Where to write the results [default: recordings/NAME].
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Another scene: a built-in name or a .pcd/.ply/.obj/.stl file.
-    #[arg(long)]
-    scene: Option<String>,
-    /// Another coverage plan: `viewpoints`, `helix`, `fc-planner:FILE` or `csv:FILE`.
-    #[arg(long)]
-    plan: Option<String>,
+    pub out: Option<PathBuf>,
+    /// A built-in scene name or a .pcd/.ply/.obj/.stl file.
+    pub scene: Option<String>,
+    /// `viewpoints`, `helix`, `fc-planner:FILE` or `csv:FILE`.
+    pub plan: Option<String>,
     /// Scale of the scene file's and the trajectory file's coordinates.
-    #[arg(long)]
-    scale: Option<f64>,
-    /// Another deployment point `X,Y,Z` (m).
-    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3)]
-    home: Option<[f64; 3]>,
-    /// Another voxel edge for the maps (m): coarser builds faster.
-    #[arg(long)]
-    voxel: Option<f64>,
-    /// Fly only the plan's first N waypoints: a shortened mission.
-    #[arg(long)]
-    waypoints: Option<usize>,
-    /// Another tether length limit L_max (m).
-    #[arg(long)]
-    lmax: Option<f64>,
-    /// Another seed for both runs.
-    #[arg(long)]
-    seed: Option<u64>,
-    /// A flag for both graphs' replanner, e.g. `--replanner-arg=--look-ahead` (repeatable).
-    #[arg(long = "replanner-arg", allow_hyphen_values = true)]
-    replanner_args: Vec<String>,
-    /// Also print `metrics.json` on stdout.
-    #[arg(long)]
-    json: bool,
+    pub scale: Option<f64>,
+    /// The deployment point (m).
+    pub home: Option<[f64; 3]>,
+    /// The voxel edge of the maps (m).
+    pub voxel: Option<f64>,
+    /// Fly only the plan's first N waypoints.
+    pub waypoints: Option<usize>,
+    /// The tether length limit L_max (m).
+    pub lmax: Option<f64>,
+    /// The seed of both runs.
+    pub seed: Option<u64>,
+    /// Flags for both graphs' replanner.
+    pub replanner_args: Vec<String>,
 }
 
 #[derive(Parser, Debug)]
@@ -66,8 +54,8 @@ struct PlanCommandLine {
 }
 
 /// `experiment` with the command line's changes.
-fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
-    let mut e = builtin::named(&args.name)?;
+fn configured(name: &str, args: &Overrides) -> Result<Experiment, Error> {
+    let mut e = builtin::named(name)?;
     if let Some(scale) = args.scale {
         shared_types::service::require_positive("--scale", scale)?;
         e.scale = scale;
@@ -103,9 +91,9 @@ fn configured(args: &ExperimentArgs) -> Result<Experiment, String> {
             }
             Some(("csv", file)) => owned(&["--source", "csv", "--file", file]),
             _ => {
-                return Err(format!(
-                    "--plan '{spec}': expected viewpoints, helix, fc-planner:FILE or csv:FILE"
-                ));
+                return Err(Error::UnknownPlan {
+                    spec: spec.to_string(),
+                });
             }
         },
     };
@@ -121,21 +109,26 @@ fn owned(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
 }
 
-pub fn run(args: &ExperimentArgs) -> Result<(), String> {
-    let experiment = configured(args)?;
-    let out = args
+/// Flies the experiment `name` with `overrides`; `json` also prints `metrics.json`.
+pub fn run(name: &str, overrides: &Overrides, json: bool) -> Result<(), Error> {
+    let experiment = configured(name, overrides)?;
+    let out = overrides
         .out
         .clone()
         .unwrap_or_else(|| Path::new("recordings").join(&experiment.name));
-    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let out = out
-        .canonicalize()
-        .map_err(|e| format!("{}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).map_err(|source| Error::Io {
+        path: out.clone(),
+        source,
+    })?;
+    let out = out.canonicalize().map_err(|source| Error::Io {
+        path: out.clone(),
+        source,
+    })?;
 
     // One plan for both planners.
     let note = |text: &str| eprintln!("react experiment {}: {text}", experiment.name);
     note("planning the coverage");
-    let (waypoints, home) = make_plan(&experiment, args.waypoints)?;
+    let (waypoints, home) = make_plan(&experiment, overrides.waypoints)?;
     let plan_file = out.join("plan.csv");
     react_coverage::plan::write_csv(&plan_file, &waypoints)?;
     let plan_coverage = plan_coverage(&experiment, &waypoints)?;
@@ -151,14 +144,11 @@ pub fn run(args: &ExperimentArgs) -> Result<(), String> {
     let runs = &flown.runs;
     let report = report::markdown(&experiment, waypoints.len(), plan_coverage * 100.0, runs);
     write(&out.join("report.md"), report.as_bytes())?;
-    let json = metrics_json(&experiment, home, waypoints.len(), plan_coverage, runs)?;
-    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+    let metrics = metrics_json(&experiment, home, waypoints.len(), plan_coverage, runs)?;
+    let text = serde_json::to_string_pretty(&metrics)?;
     write(&out.join("metrics.json"), text.as_bytes())?;
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&json).map_err(|e| e.to_string())?
-        );
+    if json {
+        println!("{}", serde_json::to_string(&metrics)?);
     } else {
         print!("{report}");
         println!("\nwritten to {}", out.display());
@@ -180,7 +170,7 @@ fn fly_both(
     plan_file: &Path,
     home: [f64; 3],
     out: &Path,
-) -> Result<Flown, String> {
+) -> Result<Flown, Error> {
     let mut runs = Vec::new();
     let mut series = Vec::new();
     let mut obstacles = Vec::new();
@@ -188,8 +178,12 @@ fn fly_both(
         let record = out.join(format!("{}.mcap", planner.name()));
         fly(experiment, planner, plan_file, home, out, &record)?;
         let loaded = react_recording::mcap_read::load(&record)?;
-        let (m, s) = metrics::of_run(&loaded, planner.name(), experiment.l_max)
-            .map_err(|e| format!("{}: {e}", record.display()))?;
+        let (m, s) = metrics::of_run(&loaded, planner.name(), experiment.l_max).map_err(|e| {
+            Error::InRecording {
+                path: record.clone(),
+                source: Box::new(e),
+            }
+        })?;
         if obstacles.is_empty() {
             obstacles =
                 crate::charts::obstacle_points(&react_recording::recorded::map(&loaded)?, 30_000);
@@ -205,7 +199,7 @@ fn fly_both(
 }
 
 /// Draws coverage and tether length against time, and the top and side views, into `out`.
-fn draw_plots(experiment: &Experiment, out: &Path, flown: &Flown) -> Result<(), String> {
+fn draw_plots(experiment: &Experiment, out: &Path, flown: &Flown) -> Result<(), Error> {
     crate::charts::register_font()?;
     let named = |pick: fn(&metrics::Series) -> &[(f64, f64)]| -> Vec<(&str, &[(f64, f64)])> {
         flown
@@ -256,7 +250,7 @@ fn metrics_json(
     waypoints: usize,
     plan_coverage: f64,
     runs: &[metrics::Metrics],
-) -> Result<serde_json::Value, String> {
+) -> Result<serde_json::Value, Error> {
     Ok(serde_json::json!({
         "experiment": experiment.name,
         "scene": experiment.scene,
@@ -273,33 +267,38 @@ fn metrics_json(
         "runs": runs
             .iter()
             .map(|m| Ok((m.planner.clone(), serde_json::to_value(m)?)))
-            .collect::<Result<serde_json::Map<_, _>, serde_json::Error>>()
-            .map_err(|e| e.to_string())?,
+            .collect::<Result<serde_json::Map<_, _>, serde_json::Error>>()?,
         "paper": experiment.paper,
     }))
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    std::fs::write(path, bytes).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// The experiment's plan (its first `limit` waypoints) and the deployment point.
 fn make_plan(
     experiment: &Experiment,
     limit: Option<usize>,
-) -> Result<(Vec<Waypoint>, [f64; 3]), String> {
+) -> Result<(Vec<Waypoint>, [f64; 3]), Error> {
     let mut flags = vec!["plan".to_string()];
     flags.extend(experiment.plan.iter().cloned());
     if let Some(home) = experiment.home {
         flags.push(format!("--home={},{},{}", home[0], home[1], home[2]));
     }
     let args = PlanCommandLine::try_parse_from(&flags)
-        .map_err(|e| format!("the plan's flags {flags:?}: {}", e.to_string().trim()))?
+        .map_err(|source| Error::PlanFlags {
+            flags: flags.clone(),
+            source,
+        })?
         .args;
     let mut waypoints = plan(&args)?.waypoints;
     if let Some(limit) = limit {
         if limit == 0 {
-            return Err("--waypoints 0: the mission needs at least one".into());
+            return Err(Error::NoWaypoints);
         }
         waypoints.truncate(limit);
     }
@@ -309,7 +308,7 @@ fn make_plan(
 
 /// The share of the scene the sim's camera sees from the plan's waypoints alone: what both
 /// planners' flights must reach.
-fn plan_coverage(experiment: &Experiment, waypoints: &[Waypoint]) -> Result<f64, String> {
+fn plan_coverage(experiment: &Experiment, waypoints: &[Waypoint]) -> Result<f64, Error> {
     let spec = MapSource::spec_of_scene(&experiment.scene);
     let options = BuildOptions {
         voxel: experiment.voxel,
@@ -335,15 +334,18 @@ fn fly(
     home: [f64; 3],
     out: &Path,
     record: &Path,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let graph = out.join(format!("graph-{}.toml", planner.name()));
     write(
         &graph,
         builtin::graph(experiment, planner, plan, home).as_bytes(),
     )?;
     let log = out.join(format!("{}.log", planner.name()));
-    let log_file = std::fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find react: {e}"))?;
+    let log_file = std::fs::File::create(&log).map_err(|source| Error::Io {
+        path: log.clone(),
+        source,
+    })?;
+    let exe = std::env::current_exe().map_err(Error::CurrentExe)?;
     let mut child = Command::new(exe)
         .arg("run")
         .arg(&graph)
@@ -353,11 +355,11 @@ fn fly(
         .stdout(Stdio::piped())
         .stderr(log_file)
         .spawn()
-        .map_err(|e| format!("react run: {e}"))?;
+        .map_err(react_run)?;
     let spinner = indicatif::ProgressBar::new_spinner();
     let started = Instant::now();
     let status = loop {
-        if let Some(status) = child.try_wait().map_err(|e| format!("react run: {e}"))? {
+        if let Some(status) = child.try_wait().map_err(react_run)? {
             break status;
         }
         spinner.set_message(format!(
@@ -381,14 +383,14 @@ fn fly(
         .as_str()
         .is_some_and(|r| r.contains("reported the mission failed"));
     if !status.success() && !stuck {
-        return Err(format!(
-            "the {} run failed: {} (log: {})",
-            planner.name(),
-            outcome["outcome"]["failed"]
+        return Err(Error::RunFailed {
+            planner: planner.name(),
+            reason: outcome["outcome"]["failed"]
                 .as_str()
-                .unwrap_or("no outcome"),
-            log.display()
-        ));
+                .unwrap_or("no outcome")
+                .to_string(),
+            log,
+        });
     }
     eprintln!(
         "react experiment {}: {} flown in {:.1} s{}",
@@ -398,4 +400,12 @@ fn fly(
         if stuck { " (stuck)" } else { "" }
     );
     Ok(())
+}
+
+/// A `react run` that cannot be started or waited for.
+fn react_run(source: std::io::Error) -> Error {
+    Error::Spawn {
+        command: "react run",
+        source,
+    }
 }

@@ -11,6 +11,7 @@ use shared_types::bus::raw::{RawSubscriber, all_topics};
 use shared_types::topics::{GRAPH_RECORDER, ROV_STATE};
 use shared_types::{Bus, Flow, Namespace, PlainBytes, RecorderProgress, RovState, Stamp};
 
+use crate::Error;
 use crate::pattern::topic_matches;
 use writer::{RUN_METADATA, Recording, TopicStats};
 
@@ -29,7 +30,7 @@ pub struct RecordOptions<'a> {
 }
 
 /// Records until SIGINT/SIGTERM, then closes the file; prints the per-topic counts.
-pub fn record(options: &RecordOptions) -> Result<(), String> {
+pub fn record(options: &RecordOptions) -> Result<(), Error> {
     let mut recording = Recording::create(options.output)?;
     recording.write_metadata(RUN_METADATA, run_metadata(options))?;
     recording.add_viz_channels()?;
@@ -38,9 +39,9 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
         .live
         .map(react_viz::live::LiveServer::start)
         .transpose()?;
-    let bus = Bus::open_supervised("recorder", options.namespace).map_err(|e| e.to_string())?;
+    let bus = Bus::open_supervised("recorder", options.namespace)?;
     let subscribers = subscribe(&bus, &mut recording, options.topics)?;
-    let progress = bus.publisher(&GRAPH_RECORDER).map_err(|e| e.to_string())?;
+    let progress = bus.publisher(&GRAPH_RECORDER)?;
     let mut event_loop = bus.event_loop().tick_every(POLL).serve(&progress);
     for (_, subscriber) in &subscribers {
         event_loop = event_loop.wake_on(subscriber);
@@ -48,52 +49,48 @@ pub fn record(options: &RecordOptions) -> Result<(), String> {
     // The newest state recorded, announced so that a lockstep sim waits for the recorder.
     let mut state_seq = 0u64;
     let mut announced = None;
-    let mut drain_all = |recording: &mut Recording| -> Result<(), String> {
+    let mut drain_all = |recording: &mut Recording| -> Result<(), Error> {
         for (topic, subscriber) in &subscribers {
             let mut failure = None;
-            subscriber
-                .drain(&mut |origin, bytes| {
-                    if *topic == ROV_STATE.name
-                        && let Some(state) = RovState::from_bytes(bytes)
-                    {
-                        state_seq = state_seq.max(state.stamp.seq);
+            subscriber.drain(&mut |origin, bytes| {
+                if *topic == ROV_STATE.name
+                    && let Some(state) = RovState::from_bytes(bytes)
+                {
+                    state_seq = state_seq.max(state.stamp.seq);
+                }
+                if let Err(e) = recording.write(topic, origin, bytes) {
+                    failure.get_or_insert(e);
+                }
+                for message in visualiser.on_message(topic, bytes) {
+                    if let Some(live) = &live {
+                        live.log(&message);
                     }
-                    if let Err(e) = recording.write(topic, origin, bytes) {
+                    if let Err(e) = recording.write_viz(&message) {
                         failure.get_or_insert(e);
                     }
-                    for message in visualiser.on_message(topic, bytes) {
-                        if let Some(live) = &live {
-                            live.log(&message);
-                        }
-                        if let Err(e) = recording.write_viz(&message) {
-                            failure.get_or_insert(e);
-                        }
-                    }
-                })
-                .map_err(|e| e.to_string())?;
+                }
+            })?;
             if let Some(e) = failure {
                 return Err(e);
             }
         }
         if announced != Some(state_seq) {
             announced = Some(state_seq);
-            progress
-                .send(&RecorderProgress {
-                    stamp: Stamp::new(state_seq, 0, state_seq),
-                    state_seq,
-                })
-                .map_err(|e| e.to_string())?;
+            progress.send(&RecorderProgress {
+                stamp: Stamp::new(state_seq, 0, state_seq),
+                state_seq,
+            })?;
         }
         recording.flush_if_due()
     };
     drain_all(&mut recording)?;
-    bus.set_ready().map_err(|e| e.to_string())?;
+    bus.set_ready()?;
     event_loop
         .run(|_| {
             drain_all(&mut recording)?;
             Ok(Flow::Continue)
         })
-        .map_err(|e| e.to_string())?;
+        .map_err(Error::from_loop)?;
     // Whatever arrived between the last wake-up and the stop.
     drain_all(&mut recording)?;
     let stats = recording.finish()?;
@@ -110,7 +107,7 @@ fn subscribe(
     bus: &Bus,
     recording: &mut Recording,
     patterns: &[String],
-) -> Result<Vec<TopicSubscriber>, String> {
+) -> Result<Vec<TopicSubscriber>, Error> {
     let mut subscribers: Vec<TopicSubscriber> = Vec::new();
     for topic in all_topics() {
         // Its own progress is flow control, not data (and it would read its own bursts).
@@ -119,10 +116,12 @@ fn subscribe(
             continue;
         }
         recording.add_topic(topic.name, &(topic.layout)())?;
-        subscribers.push((topic.name, topic.subscribe(bus).map_err(|e| e.to_string())?));
+        subscribers.push((topic.name, topic.subscribe(bus)?));
     }
     if subscribers.is_empty() {
-        return Err(format!("no topic matches {patterns:?}"));
+        return Err(Error::NoTopic {
+            patterns: patterns.to_vec(),
+        });
     }
     Ok(subscribers)
 }

@@ -17,6 +17,8 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 use shared_types::TypeLayout;
 
+use crate::Error;
+
 pub use super::format::{
     MESSAGE_ENCODING, RECORDER_METADATA, RUN_METADATA, SCHEMA_ENCODING, without_trailing_zeros,
 };
@@ -46,16 +48,21 @@ pub struct Recording {
 }
 
 impl Recording {
-    pub fn create(path: &Path) -> Result<Recording, String> {
-        let file =
-            File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    pub fn create(path: &Path) -> Result<Recording, Error> {
+        let file = File::create(path).map_err(|source| Error::Create {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(4 << 20))
             .profile("react")
             .library(format!("react {}", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|source| Error::Start {
+                path: path.to_path_buf(),
+                source,
+            })?;
         Ok(Recording {
             writer,
             channels: HashMap::new(),
@@ -65,12 +72,11 @@ impl Recording {
         })
     }
 
-    pub fn add_topic(&mut self, topic: &'static str, layout: &TypeLayout) -> Result<(), String> {
-        let schema = serde_json::to_vec(layout).map_err(|e| e.to_string())?;
+    pub fn add_topic(&mut self, topic: &'static str, layout: &TypeLayout) -> Result<(), Error> {
+        let schema = serde_json::to_vec(layout)?;
         let schema_id = self
             .writer
-            .add_schema(&layout.type_name, SCHEMA_ENCODING, &schema)
-            .map_err(|e| e.to_string())?;
+            .add_schema(&layout.type_name, SCHEMA_ENCODING, &schema)?;
         let trim = layout.trailing.is_none();
         let metadata = BTreeMap::from([
             ("type_name".to_string(), layout.type_name.clone()),
@@ -79,8 +85,7 @@ impl Recording {
         ]);
         let id = self
             .writer
-            .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)
-            .map_err(|e| e.to_string())?;
+            .add_channel(schema_id, topic, MESSAGE_ENCODING, &metadata)?;
         self.channels.insert(topic, (id, trim));
         self.stats.insert(topic, TopicStats::default());
         Ok(())
@@ -90,54 +95,46 @@ impl Recording {
         &mut self,
         name: &str,
         fields: BTreeMap<String, String>,
-    ) -> Result<(), String> {
-        self.writer
-            .write_metadata(&mcap::records::Metadata {
-                name: name.to_string(),
-                metadata: fields,
-            })
-            .map_err(|e| e.to_string())
+    ) -> Result<(), Error> {
+        self.writer.write_metadata(&mcap::records::Metadata {
+            name: name.to_string(),
+            metadata: fields,
+        })?;
+        Ok(())
     }
 
     /// Adds the visualisation channels ([`react_viz`]), with their own schemas.
-    pub fn add_viz_channels(&mut self) -> Result<(), String> {
+    pub fn add_viz_channels(&mut self) -> Result<(), Error> {
         for channel in react_viz::channels() {
-            let schema_id = self
-                .writer
-                .add_schema(
-                    &channel.schema_name,
-                    &channel.schema_encoding,
-                    &channel.schema,
-                )
-                .map_err(|e| e.to_string())?;
-            let id = self
-                .writer
-                .add_channel(
-                    schema_id,
-                    channel.topic,
-                    &channel.message_encoding,
-                    &BTreeMap::new(),
-                )
-                .map_err(|e| e.to_string())?;
+            let schema_id = self.writer.add_schema(
+                &channel.schema_name,
+                &channel.schema_encoding,
+                &channel.schema,
+            )?;
+            let id = self.writer.add_channel(
+                schema_id,
+                channel.topic,
+                &channel.message_encoding,
+                &BTreeMap::new(),
+            )?;
             self.viz_channels.insert(channel.topic, id);
         }
         Ok(())
     }
 
     /// Writes one visualisation message, received now.
-    pub fn write_viz(&mut self, message: &react_viz::VizMessage) -> Result<(), String> {
+    pub fn write_viz(&mut self, message: &react_viz::VizMessage) -> Result<(), Error> {
         let channel_id = self.viz_channels[message.topic];
-        self.writer
-            .write_to_known_channel(
-                &mcap::records::MessageHeader {
-                    channel_id,
-                    sequence: 0,
-                    log_time: now_ns(),
-                    publish_time: message.mission_time_ns,
-                },
-                &message.bytes,
-            )
-            .map_err(|e| e.to_string())
+        self.writer.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id,
+                sequence: 0,
+                log_time: now_ns(),
+                publish_time: message.mission_time_ns,
+            },
+            &message.bytes,
+        )?;
+        Ok(())
     }
 
     /// Writes one message of `topic` from `publisher`, received now.
@@ -146,7 +143,7 @@ impl Recording {
         topic: &'static str,
         publisher: u128,
         bytes: &[u8],
-    ) -> Result<(), String> {
+    ) -> Result<(), Error> {
         let (channel_id, trim) = self.channels[topic];
         // Every message starts with the stamp: seq at byte 0, mission time at byte 8.
         let word = |at: usize| {
@@ -166,34 +163,33 @@ impl Recording {
             stats.dropped += seq - last - 1;
         }
         let log_time = now_ns();
-        self.writer
-            .write_to_known_channel(
-                &mcap::records::MessageHeader {
-                    channel_id,
-                    sequence: seq as u32,
-                    log_time,
-                    publish_time: mission_time,
-                },
-                if trim {
-                    without_trailing_zeros(bytes)
-                } else {
-                    bytes
-                },
-            )
-            .map_err(|e| e.to_string())
+        self.writer.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id,
+                sequence: seq as u32,
+                log_time,
+                publish_time: mission_time,
+            },
+            if trim {
+                without_trailing_zeros(bytes)
+            } else {
+                bytes
+            },
+        )?;
+        Ok(())
     }
 
     /// Closes the current chunk if it is older than the chunk period.
-    pub fn flush_if_due(&mut self) -> Result<(), String> {
+    pub fn flush_if_due(&mut self) -> Result<(), Error> {
         if self.last_chunk.elapsed() >= CHUNK_PERIOD {
-            self.writer.flush().map_err(|e| e.to_string())?;
+            self.writer.flush()?;
             self.last_chunk = Instant::now();
         }
         Ok(())
     }
 
     /// Writes the recorder's statistics and the summary, and closes the file.
-    pub fn finish(mut self) -> Result<BTreeMap<&'static str, TopicStats>, String> {
+    pub fn finish(mut self) -> Result<BTreeMap<&'static str, TopicStats>, Error> {
         let summary: BTreeMap<String, String> = self
             .stats
             .iter()
@@ -205,7 +201,7 @@ impl Recording {
             })
             .collect();
         self.write_metadata(RECORDER_METADATA, summary)?;
-        self.writer.finish().map_err(|e| e.to_string())?;
+        self.writer.finish()?;
         Ok(self.stats)
     }
 }

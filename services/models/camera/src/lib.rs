@@ -5,6 +5,10 @@
 //! camera, the centroid projects inside the field of view, and (with occlusion on) no other
 //! surface lies between the camera and the centroid (a ray cast against the scene's BVH).
 
+mod error;
+
+pub use error::Error;
+
 use nalgebra::Vector3;
 use parry3d::math::Vector;
 use parry3d::query::{Ray, RayCast};
@@ -36,7 +40,7 @@ impl Default for Camera {
     }
 }
 
-pub fn parse_aspect(text: &str) -> Result<f64, String> {
+pub fn parse_aspect(text: &str) -> Result<f64, Error> {
     let value = match text.split_once(':') {
         Some((w, h)) => match (w.trim().parse::<f64>(), h.trim().parse::<f64>()) {
             (Ok(w), Ok(h)) if h > 0.0 => w / h,
@@ -47,20 +51,19 @@ pub fn parse_aspect(text: &str) -> Result<f64, String> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(format!("'{text}' is not an aspect ratio like 4:3"))
+        Err(Error::NotAspect {
+            text: text.to_string(),
+        })
     }
 }
 
 impl Camera {
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), Error> {
         if !(self.hfov > 0.0 && self.hfov < 180.0) {
-            return Err(format!(
-                "--hfov {}: must be between 0 and 180 degrees",
-                self.hfov
-            ));
+            return Err(Error::Hfov { hfov: self.hfov });
         }
         if !(self.range > 0.0 && self.range.is_finite()) {
-            return Err(format!("--range {}: must be positive", self.range));
+            return Err(Error::Range { range: self.range });
         }
         Ok(())
     }
@@ -125,7 +128,7 @@ pub struct CoverageModel {
 
 impl CoverageModel {
     /// With `occlusion`, other surfaces hide what lies behind them (ray casts on a BVH).
-    pub fn new(mesh: &TriangleMesh, camera: Camera, occlusion: bool) -> Result<Self, String> {
+    pub fn new(mesh: &TriangleMesh, camera: Camera, occlusion: bool) -> Result<Self, Error> {
         camera.check()?;
         let mut centroids = Vec::with_capacity(mesh.triangles.len());
         let mut normals = Vec::with_capacity(mesh.triangles.len());
@@ -145,7 +148,7 @@ impl CoverageModel {
                 .collect();
             Some(
                 TriMesh::new(vertices, mesh.triangles.clone())
-                    .map_err(|e| format!("the scene mesh: {e}"))?,
+                    .map_err(|source| Error::SceneMesh { source })?,
             )
         } else {
             None
@@ -281,13 +284,12 @@ impl CoverageTally {
     }
 
     /// A tally of the triangles flagged in `seen` (as a checkpoint holds them).
-    pub fn from_seen(model: &CoverageModel, seen: Vec<bool>) -> Result<Self, String> {
+    pub fn from_seen(model: &CoverageModel, seen: Vec<bool>) -> Result<Self, Error> {
         if seen.len() != model.triangle_count() {
-            return Err(format!(
-                "{} triangles seen of a surface of {}",
-                seen.len(),
-                model.triangle_count()
-            ));
+            return Err(Error::SeenCount {
+                seen: seen.len(),
+                triangles: model.triangle_count(),
+            });
         }
         let count = seen.iter().filter(|&&s| s).count();
         let area = (0..seen.len())

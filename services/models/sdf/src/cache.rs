@@ -9,6 +9,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::Error;
 use crate::sdf::SdfGrid;
 
 const MAGIC: &[u8; 8] = b"REACTSDF";
@@ -40,19 +41,28 @@ impl SavedMap {
 }
 
 /// Writes `map` under `key`, atomically: a reader never sees half a file.
-pub fn save(path: &Path, key: u64, map: &SavedMap) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+pub fn save(path: &Path, key: u64, map: &SavedMap) -> Result<(), Error> {
+    // Every failure names the map, not the partial file beside it.
+    let fail = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let body =
-        bincode::serde::encode_to_vec(map, bincode::config::standard()).map_err(|e| fail(&e))?;
+        bincode::serde::encode_to_vec(map, bincode::config::standard()).map_err(|source| {
+            Error::MapEncode {
+                path: path.to_path_buf(),
+                source,
+            }
+        })?;
     let partial = path.with_extension("partial");
-    let mut file = std::fs::File::create(&partial).map_err(|e| fail(&e))?;
+    let mut file = std::fs::File::create(&partial).map_err(fail)?;
     file.write_all(MAGIC)
         .and_then(|_| file.write_all(&FORMAT_VERSION.to_le_bytes()))
         .and_then(|_| file.write_all(&key.to_le_bytes()))
         .and_then(|_| file.write_all(&body))
         .and_then(|_| file.sync_all())
-        .map_err(|e| fail(&e))?;
-    std::fs::rename(&partial, path).map_err(|e| fail(&e))
+        .map_err(fail)?;
+    std::fs::rename(&partial, path).map_err(fail)
 }
 
 /// The build key a saved map was written under, if `bytes` is a map file of this version.
@@ -73,44 +83,53 @@ pub fn is_map_file(path: &Path) -> bool {
 }
 
 /// Reads a saved map, checking its header and that its grid is consistent.
-pub fn load(path: &Path) -> Result<(u64, SavedMap), String> {
-    let fail = |e: String| format!("{}: {e}", path.display());
-    let bytes = std::fs::read(path).map_err(|e| fail(e.to_string()))?;
+pub fn load(path: &Path) -> Result<(u64, SavedMap), Error> {
+    let path_buf = || path.to_path_buf();
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path_buf(),
+        source,
+    })?;
     if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
-        return Err(fail("not a REACT map file (no REACTSDF header)".into()));
+        return Err(Error::NotAMap { path: path_buf() });
     }
     let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
     if version != FORMAT_VERSION {
-        return Err(fail(format!(
-            "map format version {version}, this build reads version {FORMAT_VERSION}: \
-             rebuild it with `react sdf build`"
-        )));
+        return Err(Error::MapVersion {
+            path: path_buf(),
+            version,
+        });
     }
     let key = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
     let (map, used): (SavedMap, usize) =
         bincode::serde::decode_from_slice(&bytes[HEADER_LEN..], bincode::config::standard())
-            .map_err(|e| fail(format!("corrupt map: {e}")))?;
+            .map_err(|source| Error::MapDecode {
+                path: path_buf(),
+                source,
+            })?;
     if HEADER_LEN + used != bytes.len() {
-        return Err(fail("corrupt map: trailing bytes after the grid".into()));
+        return Err(Error::MapTrailingBytes { path: path_buf() });
     }
     let voxels = map
         .dims
         .iter()
         .try_fold(1usize, |n, &d| n.checked_mul(d as usize));
     if voxels != Some(map.values.len()) || map.dims.iter().any(|&d| d < 2) {
-        return Err(fail(format!(
-            "corrupt map: dims {:?} do not match {} values",
-            map.dims,
-            map.values.len()
-        )));
+        return Err(Error::MapDims {
+            path: path_buf(),
+            dims: map.dims,
+            values: map.values.len(),
+        });
     }
     if !(map.voxel_size > 0.0 && map.voxel_size.is_finite())
         || map.origin.iter().any(|c| !c.is_finite())
     {
-        return Err(fail("corrupt map: bad voxel size or origin".into()));
+        return Err(Error::MapPlacement { path: path_buf() });
     }
-    if let Some(i) = map.values.iter().position(|v| v.is_nan()) {
-        return Err(fail(format!("corrupt map: voxel {i} is NaN")));
+    if let Some(voxel) = map.values.iter().position(|v| v.is_nan()) {
+        return Err(Error::MapNan {
+            path: path_buf(),
+            voxel,
+        });
     }
     Ok((key, map))
 }

@@ -6,9 +6,12 @@
 
 pub mod build;
 pub mod cache;
+mod error;
 pub mod load;
 pub mod map;
 pub mod mesh;
 pub mod scene;
 pub mod sdf;
 pub mod surface;
+
+pub use error::Error;

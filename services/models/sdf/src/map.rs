@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::Error;
 use crate::build::{BuildParams, Source, build};
 use crate::cache::{self, KeyHasher, SavedMap};
 use crate::load::{self, Input};
@@ -47,11 +48,13 @@ impl Default for BuildOptions {
 }
 
 impl BuildOptions {
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), Error> {
         shared_types::service::require_positive("--voxel", self.voxel)?;
         shared_types::service::require_positive("--scale", self.scale)?;
         if !(self.margin.is_finite() && self.margin >= 0.0) {
-            return Err(format!("--margin {} must not be negative", self.margin));
+            return Err(Error::NegativeMargin {
+                margin: self.margin,
+            });
         }
         Ok(())
     }
@@ -84,7 +87,7 @@ impl MapSource {
         }
     }
 
-    pub fn parse(spec: &str) -> Result<MapSource, String> {
+    pub fn parse(spec: &str) -> Result<MapSource, Error> {
         if let Some(name) = spec.strip_prefix("scene:") {
             Scene::builtin(name)?;
             return Ok(MapSource::Scene(name.to_string()));
@@ -94,13 +97,15 @@ impl MapSource {
             return Ok(MapSource::Saved(path));
         }
         if !path.exists() {
-            return Err(format!(
-                "{spec}: no such file (a map is scene:NAME, a .pcd/.ply/.obj/.stl scene or a \
-                 saved .sdf map)"
-            ));
+            return Err(Error::NoSuchMap {
+                spec: spec.to_string(),
+            });
         }
         load::Format::of(&path)?;
-        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = std::fs::read(&path).map_err(|source| Error::Io {
+            path: path.clone(),
+            source,
+        })?;
         Ok(MapSource::File { path, bytes })
     }
 }
@@ -158,7 +163,7 @@ impl Map {
 
 /// The key a build of `source` with `options` is saved under: the scene's content (a file's
 /// bytes, a built-in scene's name), the options and the builders' version.
-pub fn build_key(source: &MapSource, options: &BuildOptions) -> Result<u64, String> {
+pub fn build_key(source: &MapSource, options: &BuildOptions) -> Result<u64, Error> {
     let mut h = KeyHasher::default();
     h.bytes(&cache::FORMAT_VERSION.to_le_bytes());
     match source {
@@ -169,7 +174,7 @@ pub fn build_key(source: &MapSource, options: &BuildOptions) -> Result<u64, Stri
             h.bytes(b"file").bytes(bytes);
         }
         MapSource::Saved(path) => {
-            return Err(format!("{}: a saved map is not rebuilt", path.display()));
+            return Err(Error::SavedNotRebuilt { path: path.clone() });
         }
     }
     h.number(options.voxel)
@@ -187,7 +192,7 @@ pub enum SceneGeometry {
     Points(load::Cloud),
 }
 
-pub fn scene_geometry(source: &MapSource, options: &BuildOptions) -> Result<SceneGeometry, String> {
+pub fn scene_geometry(source: &MapSource, options: &BuildOptions) -> Result<SceneGeometry, Error> {
     match source {
         MapSource::Scene(name) => Ok(SceneGeometry::Meshes(Scene::builtin(name)?.parts)),
         MapSource::File { path, bytes } => {
@@ -196,16 +201,13 @@ pub fn scene_geometry(source: &MapSource, options: &BuildOptions) -> Result<Scen
                 Input::Cloud(c) => Ok(SceneGeometry::Points(c)),
             }
         }
-        MapSource::Saved(path) => Err(format!(
-            "{}: a saved map holds a grid, not the scene's geometry",
-            path.display()
-        )),
+        MapSource::Saved(path) => Err(Error::SavedHasNoGeometry { path: path.clone() }),
     }
 }
 
 /// The map for `spec`: read from a saved map, read back from `reuse` when that file was
 /// saved under the same build key, or built (and then saved to `reuse`, if given).
-pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Result<Map, String> {
+pub fn obtain(spec: &str, options: &BuildOptions, reuse: Option<&Path>) -> Result<Map, Error> {
     obtain_from(&MapSource::parse(spec)?, spec, options, reuse)
 }
 
@@ -215,7 +217,7 @@ pub fn obtain_from(
     spec: &str,
     options: &BuildOptions,
     reuse: Option<&Path>,
-) -> Result<Map, String> {
+) -> Result<Map, Error> {
     options.check()?;
     if let MapSource::Saved(path) = source {
         return Ok(Map::from_saved(cache::load(path)?.1));
@@ -259,13 +261,13 @@ pub fn cache_path(
     dir: &Path,
     source: &MapSource,
     options: &BuildOptions,
-) -> Result<PathBuf, String> {
+) -> Result<PathBuf, Error> {
     Ok(dir.join(format!("{:016x}.sdf", build_key(source, options)?)))
 }
 
 /// The scene's surface as triangles: a mesh scene's own, or one extracted from the map of a
 /// scanned scene.
-pub fn surface_mesh(spec: &str, options: &BuildOptions, map: &Map) -> Result<TriangleMesh, String> {
+pub fn surface_mesh(spec: &str, options: &BuildOptions, map: &Map) -> Result<TriangleMesh, Error> {
     match scene_geometry(&MapSource::parse(spec)?, options)? {
         SceneGeometry::Meshes(parts) => {
             let mut mesh = TriangleMesh::default();
@@ -286,7 +288,7 @@ pub fn coverage_surface(
     options: &BuildOptions,
     map: Option<&Map>,
     max_edge: f64,
-) -> Result<TriangleMesh, String> {
+) -> Result<TriangleMesh, Error> {
     match source {
         MapSource::Scene(name) => Ok(Scene::builtin(name)?.surface(max_edge)),
         _ => match scene_geometry(source, options)? {

@@ -1,5 +1,6 @@
 //! Triangle meshes and point clouds as the map builder takes them.
 
+use crate::Error;
 use crate::sdf::Bounds;
 
 /// An indexed triangle mesh (m). Closed meshes have their triangles wound counter-clockwise
@@ -12,22 +13,23 @@ pub struct TriangleMesh {
 
 impl TriangleMesh {
     /// A mesh whose indices all name a vertex and whose coordinates are all finite.
-    pub fn new(vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Result<Self, String> {
-        if let Some(i) = vertices
+    pub fn new(vertices: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Result<Self, Error> {
+        if let Some(vertex) = vertices
             .iter()
             .position(|v| v.iter().any(|c| !c.is_finite()))
         {
-            return Err(format!("vertex {i} has a coordinate that is not finite"));
+            return Err(Error::NonFiniteVertex { vertex });
         }
         let n = vertices.len();
         if let Some(t) = triangles
             .iter()
             .position(|t| t.iter().any(|&i| i as usize >= n))
         {
-            return Err(format!(
-                "triangle {t} names vertex {:?}, the mesh has {n} vertices",
-                triangles[t]
-            ));
+            return Err(Error::BadVertexIndex {
+                triangle: t,
+                corners: triangles[t],
+                vertices: n,
+            });
         }
         Ok(TriangleMesh {
             vertices,
@@ -144,7 +146,7 @@ fn bounds_of(points: &[[f64; 3]]) -> Option<Bounds> {
 
 /// Checks that `mesh` is watertight and consistently wound (every edge used once in each
 /// direction) with its normals pointing out; returns the enclosed volume (m³).
-pub fn closed_and_outward(mesh: &TriangleMesh) -> Result<f64, String> {
+pub fn closed_and_outward(mesh: &TriangleMesh) -> Result<f64, Error> {
     use std::collections::HashMap;
     let mut edges: HashMap<(u32, u32), i32> = HashMap::with_capacity(mesh.triangles.len() * 3);
     for t in &mesh.triangles {
@@ -155,10 +157,7 @@ pub fn closed_and_outward(mesh: &TriangleMesh) -> Result<f64, String> {
     }
     for (&(a, b), &count) in &edges {
         if count != 1 || edges.get(&(b, a)) != Some(&1) {
-            return Err(format!(
-                "the mesh is not closed: edge {a}-{b} is not shared by exactly two \
-                 consistently wound triangles"
-            ));
+            return Err(Error::NotClosed { from: a, to: b });
         }
     }
     // Divergence theorem: the signed volume of the tetrahedra to the origin.
@@ -169,9 +168,7 @@ pub fn closed_and_outward(mesh: &TriangleMesh) -> Result<f64, String> {
         })
         .sum();
     if volume <= 0.0 {
-        return Err(format!(
-            "the mesh's triangles face inwards (enclosed volume {volume:.3e} m³)"
-        ));
+        return Err(Error::FacesInwards { volume });
     }
     Ok(volume)
 }
@@ -209,9 +206,12 @@ impl TriangleMesh {
 }
 
 /// Writes `mesh` as a Wavefront OBJ file (vertices and triangles only).
-pub fn write_obj(path: &std::path::Path, mesh: &TriangleMesh) -> Result<(), String> {
+pub fn write_obj(path: &std::path::Path, mesh: &TriangleMesh) -> Result<(), Error> {
     use std::io::Write;
-    let fail = |e: std::io::Error| format!("{}: {e}", path.display());
+    let fail = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(fail)?);
     for v in &mesh.vertices {
         writeln!(out, "v {} {} {}", v[0], v[1], v[2]).map_err(fail)?;

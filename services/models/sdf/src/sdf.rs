@@ -3,6 +3,8 @@
 use nalgebra::Vector3;
 use shared_types::SdfHeader;
 
+use crate::Error;
+
 /// Axis-aligned box (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
@@ -68,7 +70,7 @@ impl SdfGrid {
     }
 
     /// The grid of a recorded `map/sdf` message (its header, then its voxels).
-    pub fn from_message_bytes(bytes: &[u8]) -> Result<SdfGrid, String> {
+    pub fn from_message_bytes(bytes: &[u8]) -> Result<SdfGrid, Error> {
         let (header, values) = shared_types::bus::decode_map_message(bytes)?;
         Ok(SdfGrid {
             origin: header.origin,
@@ -97,26 +99,21 @@ pub struct SdfRef<'a> {
 
 impl<'a> SdfRef<'a> {
     /// Wraps a received map, checking that the slice holds exactly the header's voxels.
-    pub fn new(header: &SdfHeader, values: &'a [f32]) -> Result<Self, String> {
+    pub fn new(header: &SdfHeader, values: &'a [f32]) -> Result<Self, Error> {
         if header.voxel_count() != values.len() {
-            return Err(format!(
-                "map/sdf: dims {:?} need {} voxels, the slice has {}",
-                header.dims,
-                header.voxel_count(),
-                values.len()
-            ));
+            return Err(Error::GridLength {
+                dims: header.dims,
+                need: header.voxel_count(),
+                have: values.len(),
+            });
         }
         if !(header.voxel_size > 0.0 && header.voxel_size.is_finite()) {
-            return Err(format!(
-                "map/sdf: voxel size {} is not positive",
-                header.voxel_size
-            ));
+            return Err(Error::GridVoxelSize {
+                voxel_size: header.voxel_size,
+            });
         }
         if header.dims.iter().any(|&d| d < 2) {
-            return Err(format!(
-                "map/sdf: dims {:?}: every axis needs at least 2 voxels",
-                header.dims
-            ));
+            return Err(Error::GridTooThin { dims: header.dims });
         }
         Ok(SdfRef::over(
             header.origin,

@@ -324,7 +324,9 @@ fn malformed_truncated_and_empty_files_are_refused_by_name() {
     ];
     for (name, bytes, expect) in cases {
         let path = temp_file(name, &bytes);
-        let e = load(&path, &Transform::IDENTITY).expect_err(name);
+        let e = load(&path, &Transform::IDENTITY)
+            .expect_err(name)
+            .to_string();
         assert!(e.starts_with(&path.display().to_string()), "{name}: {e}");
         assert!(e.contains(expect), "{name}: {e}");
         assert!(!e.contains('\n'), "{name}: {e}");
@@ -334,7 +336,10 @@ fn malformed_truncated_and_empty_files_are_refused_by_name() {
         &Transform::IDENTITY,
     )
     .unwrap_err();
-    assert!(missing.contains("/nonexistent/scan.pcd"), "{missing}");
+    assert!(
+        missing.to_string().contains("/nonexistent/scan.pcd"),
+        "{missing}"
+    );
 }
 
 #[test]

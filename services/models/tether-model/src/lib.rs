@@ -2,5 +2,8 @@
 //! here; `react-tether` publishes what it computes.
 
 pub mod continuity;
+mod error;
 pub mod points;
 pub mod taut;
+
+pub use error::Error;

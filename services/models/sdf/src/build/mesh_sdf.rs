@@ -6,6 +6,7 @@ use parry3d::math::Vector;
 use parry3d::query::PointQuery;
 use parry3d::shape::{TriMesh, TriMeshFlags};
 
+use crate::Error;
 use crate::mesh::{TriangleMesh, closed_and_outward};
 use crate::sdf::Bounds;
 
@@ -25,7 +26,7 @@ struct Part {
 impl MeshField {
     /// Prepares `parts` (their union is the scene). A part that is not closed and outward
     /// wound gets unsigned distances; the reason is returned beside the field.
-    pub fn new(parts: &[TriangleMesh]) -> Result<(MeshField, Vec<String>), String> {
+    pub fn new(parts: &[TriangleMesh]) -> Result<(MeshField, Vec<String>), Error> {
         let mut warnings = Vec::new();
         let mut prepared = Vec::with_capacity(parts.len());
         for (i, part) in parts.iter().enumerate() {
@@ -51,7 +52,7 @@ impl MeshField {
                 continue;
             };
             let mesh = TriMesh::with_flags(vertices, welded.triangles.clone(), flags)
-                .map_err(|e| format!("part {i}: {e}"))?;
+                .map_err(|source| Error::MeshPart { part: i, source })?;
             prepared.push(Part {
                 mesh,
                 bounds,
@@ -59,7 +60,7 @@ impl MeshField {
             });
         }
         if prepared.is_empty() {
-            return Err("the scene has no triangles".into());
+            return Err(Error::NoTriangles);
         }
         let signed = prepared.iter().all(|p| p.signed);
         Ok((

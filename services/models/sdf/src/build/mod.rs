@@ -10,6 +10,7 @@ use std::time::Instant;
 
 pub use mesh_sdf::MeshField;
 
+use crate::Error;
 use crate::load::Input;
 use crate::mesh::TriangleMesh;
 use crate::sdf::{Bounds, SdfGrid};
@@ -25,18 +26,16 @@ pub struct GridSpec {
 impl GridSpec {
     /// The grid covering `bounds` with voxels of `voxel` (m), at least two per axis; refused
     /// when it would hold more than [`MAX_VOXELS`] (a typo in a voxel size or a scale).
-    pub fn covering(bounds: &Bounds, voxel: f64) -> Result<GridSpec, String> {
+    pub fn covering(bounds: &Bounds, voxel: f64) -> Result<GridSpec, Error> {
         let counts =
             [0, 1, 2].map(|a| ((bounds.max[a] - bounds.min[a]) / voxel).ceil().max(1.0) + 1.0);
         let total: f64 = counts.iter().product();
         if !(voxel > 0.0 && total.is_finite() && total <= MAX_VOXELS as f64) {
-            return Err(format!(
-                "a grid of {voxel} m voxels over {:.1} x {:.1} x {:.1} m would hold {total:.3e} \
-                 voxels, more than {MAX_VOXELS}: use a coarser --voxel or a smaller --margin",
-                bounds.max[0] - bounds.min[0],
-                bounds.max[1] - bounds.min[1],
-                bounds.max[2] - bounds.min[2],
-            ));
+            return Err(Error::GridTooLarge {
+                voxel,
+                extent: [0, 1, 2].map(|a| bounds.max[a] - bounds.min[a]),
+                total,
+            });
         }
         Ok(GridSpec {
             origin: bounds.min,
@@ -105,13 +104,13 @@ impl<'a> From<&'a Input> for Source<'a> {
 }
 
 /// Builds the grid for `source` over its bounds grown by the margin.
-pub fn build(source: Source<'_>, params: BuildParams) -> Result<Built, String> {
+pub fn build(source: Source<'_>, params: BuildParams) -> Result<Built, Error> {
     let started = Instant::now();
     let bounds = match &source {
         Source::Meshes(parts) => union_bounds(parts.iter().filter_map(|m| m.bounds())),
         Source::Points(points) => union_bounds(points.iter().map(|&p| Bounds { min: p, max: p })),
     }
-    .ok_or("the scene is empty")?;
+    .ok_or(Error::EmptyScene)?;
     let spec = GridSpec::covering(&bounds.expanded(params.margin), params.voxel)?;
     let voxels = spec.voxel_count();
     let (values, signed, warnings) = match source {

@@ -4,13 +4,16 @@
 //! any other control byte is a back reference of length `(ctrl >> 5) + 2` (with an extension
 //! byte when the 3-bit length is 7) to `((ctrl & 0x1f) << 8) + next + 1` bytes behind.
 
-/// Decompresses `input` into exactly `expected_len` bytes.
-pub fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>, String> {
+use super::ParseError;
+
+/// Decompresses `input` into exactly `expected_len` bytes. The error has no line: the data
+/// is binary.
+pub fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>, ParseError> {
     // A header may promise any size: reserve no more than LZF could expand this input to
     // (a 2-byte back reference yields at most 264 bytes), and let the data prove the rest.
     let mut out = Vec::with_capacity(expected_len.min(input.len().saturating_mul(132)));
     let mut ip = 0;
-    let truncated = || "the compressed data ends inside a block".to_string();
+    let truncated = || ParseError::new("the compressed data ends inside a block");
     while ip < input.len() {
         let ctrl = input[ip] as usize;
         ip += 1;
@@ -33,9 +36,9 @@ pub fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>, String> 
             ip += 1;
             let back = ((ctrl & 0x1f) << 8) + low + 1;
             if back > out.len() {
-                return Err(format!(
+                return Err(ParseError::new(format!(
                     "a back reference reaches {back} bytes behind, before the start of the data"
-                ));
+                )));
             }
             if out.len() + len > expected_len {
                 return Err(overflow(expected_len));
@@ -48,16 +51,18 @@ pub fn decompress(input: &[u8], expected_len: usize) -> Result<Vec<u8>, String> 
         }
     }
     if out.len() != expected_len {
-        return Err(format!(
+        return Err(ParseError::new(format!(
             "the data decompresses to {} bytes, the header promises {expected_len}",
             out.len()
-        ));
+        )));
     }
     Ok(out)
 }
 
-fn overflow(expected_len: usize) -> String {
-    format!("the data decompresses to more than the {expected_len} bytes the header promises")
+fn overflow(expected_len: usize) -> ParseError {
+    ParseError::new(format!(
+        "the data decompresses to more than the {expected_len} bytes the header promises"
+    ))
 }
 
 #[cfg(test)]

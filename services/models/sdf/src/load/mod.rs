@@ -12,6 +12,7 @@ mod stl;
 use std::fmt;
 use std::path::Path;
 
+use crate::Error;
 pub use crate::mesh::Cloud;
 use crate::mesh::{Transform, TriangleMesh};
 
@@ -31,7 +32,8 @@ impl Input {
     }
 }
 
-/// A problem in a file's content, with the line it is on when the format has lines.
+/// A problem in a file's content, with the line it is on when the format has lines. The
+/// parsers know no file name: [`load`] wraps this in an [`Error::Parse`] naming the file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParseError {
     pub line: Option<usize>,
@@ -62,6 +64,8 @@ impl fmt::Display for ParseError {
         }
     }
 }
+
+impl std::error::Error for ParseError {}
 
 /// The header line starting at byte `at` (line `number`), trimmed, and where the next line
 /// starts; `None` at the end of the bytes. PCD and PLY headers are text lines before data
@@ -94,7 +98,7 @@ pub enum Format {
 }
 
 impl Format {
-    pub fn of(path: &Path) -> Result<Format, String> {
+    pub fn of(path: &Path) -> Result<Format, Error> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -104,10 +108,9 @@ impl Format {
             Some("ply") => Ok(Format::Ply),
             Some("obj") => Ok(Format::Obj),
             Some("stl") => Ok(Format::Stl),
-            _ => Err(format!(
-                "{}: unknown scene format (expected .pcd, .ply, .obj or .stl)",
-                path.display()
-            )),
+            _ => Err(Error::UnknownFormat {
+                path: path.to_path_buf(),
+            }),
         }
     }
 }
@@ -137,15 +140,21 @@ pub fn parse(format: Format, bytes: &[u8]) -> Result<Input, ParseError> {
 }
 
 /// Reads a scene file and places it in the world.
-pub fn load(path: &Path, transform: &Transform) -> Result<Input, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn load(path: &Path, transform: &Transform) -> Result<Input, Error> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     load_bytes(path, &bytes, transform)
 }
 
 /// As [`load`], for a file already read (`bytes` are `path`'s, named in errors).
-pub fn load_bytes(path: &Path, bytes: &[u8], transform: &Transform) -> Result<Input, String> {
+pub fn load_bytes(path: &Path, bytes: &[u8], transform: &Transform) -> Result<Input, Error> {
     let format = Format::of(path)?;
-    let mut input = parse(format, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut input = parse(format, bytes).map_err(|source| Error::Parse {
+        path: path.to_path_buf(),
+        source,
+    })?;
     input.transform(transform);
     Ok(input)
 }

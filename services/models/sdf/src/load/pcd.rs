@@ -144,7 +144,7 @@ fn parse_header(bytes: &[u8]) -> Result<(Header, &[u8]), ParseError> {
             "DATA" => {
                 let data = values.first().copied().unwrap_or_default().to_string();
                 let header = finish_header(fields, sizes, kinds, counts, points, width_height)
-                    .map_err(|m| ParseError::at(line_number, m))?;
+                    .map_err(|e| ParseError::at(line_number, e.message))?;
                 let header = Header {
                     data,
                     data_line: line_number,
@@ -195,6 +195,8 @@ fn field_kinds(values: &[&str], line_number: usize) -> Result<Vec<u8>, ParseErro
         .collect()
 }
 
+/// The header the entries before DATA declare. Its errors carry no line: the caller puts
+/// the DATA line's on them.
 fn finish_header(
     mut fields: Vec<Field>,
     sizes: Option<Vec<usize>>,
@@ -202,20 +204,22 @@ fn finish_header(
     counts: Option<Vec<usize>>,
     points: Option<usize>,
     (width, height): (Option<usize>, Option<usize>),
-) -> Result<Header, String> {
+) -> Result<Header, ParseError> {
     if fields.is_empty() {
-        return Err("the header declares no FIELDS".into());
+        return Err(ParseError::new("the header declares no FIELDS"));
     }
     let n = fields.len();
     let check = |what: &str, len: usize| {
         if len == n {
             Ok(())
         } else {
-            Err(format!("{what} lists {len} entries for {n} fields"))
+            Err(ParseError::new(format!(
+                "{what} lists {len} entries for {n} fields"
+            )))
         }
     };
-    let sizes = sizes.ok_or("the header has no SIZE")?;
-    let kinds = kinds.ok_or("the header has no TYPE")?;
+    let sizes = sizes.ok_or_else(|| ParseError::new("the header has no SIZE"))?;
+    let kinds = kinds.ok_or_else(|| ParseError::new("the header has no TYPE"))?;
     check("SIZE", sizes.len())?;
     check("TYPE", kinds.len())?;
     let counts = counts.unwrap_or_else(|| vec![1; n]);
@@ -229,21 +233,25 @@ fn finish_header(
             _ => matches!(field.size, 1 | 2 | 4 | 8),
         };
         if !valid || field.count == 0 || field.count > MAX_COUNT {
-            return Err(format!(
+            return Err(ParseError::new(format!(
                 "field '{}': TYPE {} with SIZE {} and COUNT {} is not supported",
                 field.name, field.kind as char, field.size, field.count
-            ));
+            )));
         }
     }
     let points = match (points, width, height) {
         (Some(p), _, _) => p,
         (None, Some(w), Some(h)) => w.saturating_mul(h),
-        _ => return Err("the header gives neither POINTS nor WIDTH and HEIGHT".into()),
+        _ => {
+            return Err(ParseError::new(
+                "the header gives neither POINTS nor WIDTH and HEIGHT",
+            ));
+        }
     };
     if points > MAX_POINTS {
-        return Err(format!(
+        return Err(ParseError::new(format!(
             "{points} points: more than the {MAX_POINTS} a scan may hold"
-        ));
+        )));
     }
     Ok(Header {
         fields,

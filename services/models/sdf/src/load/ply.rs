@@ -165,8 +165,9 @@ pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
                         let is_indices =
                             matches!(property.name.as_str(), "vertex_indices" | "vertex_index");
                         if is_face && is_indices {
-                            push_fan(&polygon, &mut triangles)
-                                .map_err(|m| ParseError::new(format!("{}: {m}", what())))?;
+                            push_fan(&polygon, &mut triangles).map_err(|e| {
+                                ParseError::new(format!("{}: {}", what(), e.message))
+                            })?;
                         }
                     }
                 }
@@ -177,7 +178,8 @@ pub fn parse(bytes: &[u8]) -> Result<Input, ParseError> {
         }
     }
     if has_faces {
-        let mesh = TriangleMesh::new(vertices, triangles).map_err(ParseError::new)?;
+        let mesh =
+            TriangleMesh::new(vertices, triangles).map_err(|e| ParseError::new(e.to_string()))?;
         Ok(Input::Mesh(mesh))
     } else {
         Ok(Input::Cloud(vertices.into_iter().collect()))
@@ -226,15 +228,19 @@ fn read_list(
     Ok(entries)
 }
 
-fn push_fan(polygon: &[f64], triangles: &mut Vec<[u32; 3]>) -> Result<(), String> {
+/// Splits a face into a fan of triangles. Its errors carry no line: the caller names the face.
+fn push_fan(polygon: &[f64], triangles: &mut Vec<[u32; 3]>) -> Result<(), ParseError> {
     if polygon.len() < 3 {
-        return Err(format!("a face of {} vertices", polygon.len()));
+        return Err(ParseError::new(format!(
+            "a face of {} vertices",
+            polygon.len()
+        )));
     }
-    let index = |v: f64| -> Result<u32, String> {
+    let index = |v: f64| -> Result<u32, ParseError> {
         if v >= 0.0 && v <= u32::MAX as f64 && v.fract() == 0.0 {
             Ok(v as u32)
         } else {
-            Err(format!("vertex index {v} is invalid"))
+            Err(ParseError::new(format!("vertex index {v} is invalid")))
         }
     };
     let first = index(polygon[0])?;

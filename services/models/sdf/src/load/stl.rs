@@ -12,5 +12,5 @@ pub fn parse(bytes: &[u8]) -> Result<TriangleMesh, ParseError> {
         .iter()
         .map(|f| f.vertices.map(|i| i as u32))
         .collect();
-    TriangleMesh::new(vertices, triangles).map_err(ParseError::new)
+    TriangleMesh::new(vertices, triangles).map_err(|e| ParseError::new(e.to_string()))
 }

@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 pub use analytic::{Cuboid, Pipe};
 use primitives::{cuboid, cylinder};
 
+use crate::Error;
 use crate::mesh::TriangleMesh;
 use crate::sdf::Bounds;
 
@@ -30,16 +31,15 @@ pub struct Scene {
 
 impl Scene {
     /// `pipe`, `pipe-rack` or `pipe-network`.
-    pub fn builtin(name: &str) -> Result<Scene, String> {
+    pub fn builtin(name: &str) -> Result<Scene, Error> {
         let parts = match name {
             "pipe" => vec![pipe(Pipe::BASIN)],
             "pipe-rack" => pipe_rack(),
             "pipe-network" => network::pipe_network(NETWORK_SEED, Vector3::new(-3.7, -3.35, 1.0)),
             other => {
-                return Err(format!(
-                    "unknown scene '{other}': the built-in scenes are {}",
-                    BUILTIN.join(", ")
-                ));
+                return Err(Error::UnknownScene {
+                    name: other.to_string(),
+                });
             }
         };
         Ok(Scene {
@@ -188,7 +188,7 @@ mod tests {
 
     #[test]
     fn unknown_scenes_are_named_in_the_error() {
-        let e = Scene::builtin("pipes").unwrap_err();
+        let e = Scene::builtin("pipes").unwrap_err().to_string();
         assert!(e.contains("'pipes'") && e.contains("pipe-rack"), "{e}");
     }
 }

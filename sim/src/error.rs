@@ -1,0 +1,49 @@
+//! The errors of the sim: its command line, the scene it is to build, and a saved world it
+//! cannot go on from. One variant per kind of failure, each displayed as the one-line
+//! message a user sees.
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A flag out of range.
+    #[error(transparent)]
+    Shared(#[from] shared_types::Error),
+    /// The camera's settings, a coverage model that cannot be built, saved coverage that
+    /// does not fit it.
+    #[error(transparent)]
+    Camera(#[from] react_camera::Error),
+    /// The `--scene` that does not name a map, or whose map cannot be built.
+    #[error("--scene '{scene}': {source}")]
+    Scene {
+        scene: String,
+        #[source]
+        source: react_sdf::Error,
+    },
+    #[error("--dt {dt} must be in (0, 1] s")]
+    BadDt { dt: f64 },
+    #[error("--mismatch {mismatch}: must be between -0.9 and 10")]
+    BadMismatch { mismatch: f64 },
+    #[error("--disturbance {disturbance} N must not be negative")]
+    NegativeDisturbance { disturbance: f64 },
+    #[error("--tether-length needs --scene (the tether wraps around it)")]
+    TetherNeedsScene,
+    #[error("not a state of a running sim")]
+    NotRunning,
+    #[error("the saved vehicle state is not finite")]
+    NonFiniteVehicle,
+    #[error("saved with another scene setting (--scene)")]
+    OtherScene,
+    #[error("the saved tether starts elsewhere than --anchor")]
+    TetherOffAnchor,
+    #[error("the saved tether has fewer than two vertices")]
+    TooFewTetherVertices,
+    #[error("saved with another --tether-length setting")]
+    OtherTetherLength,
+    #[error("saved with another --current/--disturbance setting")]
+    OtherDisturbance,
+    #[error("{digits} hex digits of coverage for {triangles} triangles")]
+    CoverageLength { digits: usize, triangles: usize },
+    #[error("'{digit}' in the coverage bits is not a hex digit")]
+    NotHex { digit: char },
+    #[error("coverage bits past the last triangle")]
+    CoveragePastEnd,
+}
