@@ -10,7 +10,8 @@ use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A checkpoint or point log that cannot be read, written, renamed or removed.
+    /// A file that cannot be read, written, renamed or removed: a checkpoint, a point log, a
+    /// scene or a saved map.
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
@@ -64,4 +65,29 @@ pub enum Error {
     /// A recorded `map/sdf` message whose voxels do not fill its header's dims.
     #[error("map/sdf: {bytes} voxel bytes for dims {dims:?}")]
     MapSize { bytes: usize, dims: [u32; 3] },
+}
+
+impl Error {
+    /// Names the file at `path` in an I/O error on it, for `map_err`.
+    pub fn io_at(path: &std::path::Path) -> impl Fn(std::io::Error) -> Error + Copy + '_ {
+        move |source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// Makes `?` pass errors of the crates below on unchanged, as the `Below` variant of a
+/// crate's error enum: `passed_on!(Error: react_sdf::Error, shared_types::Error)`. For
+/// crates whose own error adds nothing to those of the crates they call; the original error
+/// stays reachable by downcasting.
+#[macro_export]
+macro_rules! passed_on {
+    ($error:ident: $($below:ty),* $(,)?) => {
+        $(impl From<$below> for $error {
+            fn from(error: $below) -> Self {
+                $error::Below(Box::new(error))
+            }
+        })*
+    };
 }

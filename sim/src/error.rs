@@ -4,13 +4,10 @@
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A flag out of range.
+    /// A failure of a crate below, passed on as that crate reported it (a flag out of range,
+    /// the camera's settings, saved coverage that does not fit the camera's model).
     #[error(transparent)]
-    Shared(#[from] shared_types::Error),
-    /// The camera's settings, a coverage model that cannot be built, saved coverage that
-    /// does not fit it.
-    #[error(transparent)]
-    Camera(#[from] react_camera::Error),
+    Below(Box<dyn std::error::Error + Send + Sync>),
     /// The `--scene` that does not name a map, or whose map cannot be built.
     #[error("--scene '{scene}': {source}")]
     Scene {
@@ -47,3 +44,5 @@ pub enum Error {
     #[error("coverage bits past the last triangle")]
     CoveragePastEnd,
 }
+
+shared_types::passed_on!(Error: shared_types::Error, react_camera::Error);

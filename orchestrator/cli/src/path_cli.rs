@@ -116,14 +116,13 @@ pub fn recover(args: &RecoverArgs) -> anyhow::Result<()> {
             )
         })?;
     let started = Instant::now();
-    let recovery = react_replanner::recovery::search(
-        &field,
-        &tether,
-        Vector3::from(args.waypoint),
-        args.lmax,
-        args.clearance,
-        args.soft_limit,
-    )?;
+    let limits = react_replanner::recovery::Limits {
+        l_max: args.lmax,
+        clearance: args.clearance,
+        soft_limit: args.soft_limit,
+    };
+    let recovery =
+        react_replanner::recovery::search(&field, &tether, Vector3::from(args.waypoint), &limits)?;
     let time_ms = started.elapsed().as_secs_f64() * 1e3;
     if let Some(out) = &args.out {
         react_tether_model::points::write_csv(out, recovery.path.iter().map(|p| [p.x, p.y, p.z]))?;

@@ -121,18 +121,8 @@ pub enum Error {
     Below(Box<dyn std::error::Error + Send + Sync>),
 }
 
-/// `?` on an error of a crate below passes it on as [`Error::Below`].
-macro_rules! passed_on {
-    ($($error:ty),* $(,)?) => {
-        $(impl From<$error> for Error {
-            fn from(error: $error) -> Self {
-                Error::Below(Box::new(error))
-            }
-        })*
-    };
-}
-
-passed_on!(
+shared_types::passed_on!(
+    Error:
     shared_types::Error,
     shared_types::BusError,
     shared_types::namespace::InvalidRunId,

@@ -71,16 +71,16 @@ pub enum Error {
     UnknownTopic { path: PathBuf, topic: String },
     #[error("the recording has no map/sdf")]
     NoMap,
+    /// A failure of a crate below, passed on as that crate reported it (a recorded map that
+    /// does not hold together, the live server, the bus).
     #[error(transparent)]
-    Sdf(#[from] react_sdf::Error),
-    #[error(transparent)]
-    Viz(#[from] react_viz::Error),
-    #[error(transparent)]
-    Bus(#[from] shared_types::BusError),
+    Below(Box<dyn std::error::Error + Send + Sync>),
     /// Any other failure an event loop handed back (the bus's own, in the loop).
     #[error(transparent)]
     EventLoop(LoopError),
 }
+
+shared_types::passed_on!(Error: react_sdf::Error, react_viz::Error, shared_types::BusError);
 
 impl Error {
     /// The error an event loop ended with: this crate's own error, returned by a callback,

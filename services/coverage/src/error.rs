@@ -9,15 +9,10 @@ use react_paths::path_error::PathError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A flag out of range.
+    /// A failure of a crate below, passed on as that crate reported it (a flag out of range,
+    /// the camera's settings, the scene's coverage surface).
     #[error(transparent)]
-    Shared(#[from] shared_types::Error),
-    /// The camera's settings, or a coverage model that cannot be built.
-    #[error(transparent)]
-    Camera(#[from] react_camera::Error),
-    /// The scene's coverage surface.
-    #[error(transparent)]
-    Sdf(#[from] react_sdf::Error),
+    Below(Box<dyn std::error::Error + Send + Sync>),
     /// The `--scene` that does not name a map, or whose map cannot be had.
     #[error("--scene {source}")]
     Scene {
@@ -107,3 +102,5 @@ impl Error {
         }
     }
 }
+
+shared_types::passed_on!(Error: shared_types::Error, react_camera::Error, react_sdf::Error);

@@ -26,7 +26,7 @@ use shared_types::{MissionStatus, PlannerReference, Waypoint};
 
 use crate::Error;
 use crate::follow::{carrot, first_unpassed};
-use crate::recovery::{PUSH_STEPS, Recovery, SoftLimit, search_towards};
+use crate::recovery::{Limits, PUSH_STEPS, Recovery, SoftLimit, search_towards};
 use crate::refine::RefineParams;
 use react_paths::shortest::shortest_path;
 
@@ -405,16 +405,12 @@ impl Planner {
     ) -> Option<Recovery> {
         let (l_max, soft) = (self.config.l_max, self.config.soft_limit);
         let refine = self.config.refine.as_ref();
-        search_towards(
-            field,
-            tether,
-            target,
+        let limits = Limits {
             l_max,
-            self.path_clearance(),
-            soft,
-            refine,
-        )
-        .ok()
+            clearance: self.path_clearance(),
+            soft_limit: soft,
+        };
+        search_towards(field, tether, target, &limits, refine).ok()
     }
 
     fn target(

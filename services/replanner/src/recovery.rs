@@ -59,15 +59,29 @@ pub struct Recovery {
     pub evaluated: usize,
 }
 
+/// What a recovery must respect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// The tether length limit L_max (m).
+    pub l_max: f64,
+    /// The clearance the vehicle's paths keep (m).
+    pub clearance: f64,
+    /// Where to go when no pivot keeps the tether within L_max.
+    pub soft_limit: SoftLimit,
+}
+
 /// Runs the search for `tether` (its vehicle end is where the vehicle is) towards `waypoint`.
 pub fn search(
     field: &SdfRef,
     tether: &TautTether,
     waypoint: Vector3<f64>,
-    l_max: f64,
-    clearance: f64,
-    soft_limit: SoftLimit,
+    limits: &Limits,
 ) -> Result<Recovery, PathError> {
+    let Limits {
+        l_max,
+        clearance,
+        soft_limit,
+    } = *limits;
     let vertices = tether.vertices();
     let vehicle = tether.vehicle();
     let mut paths = PathsTo::new(field, waypoint, clearance)?;
@@ -268,21 +282,18 @@ pub fn search_towards(
     field: &SdfRef,
     tether: &TautTether,
     waypoint: Vector3<f64>,
-    l_max: f64,
-    clearance: f64,
-    soft_limit: SoftLimit,
+    limits: &Limits,
     refine: Option<&RefineParams>,
 ) -> Result<Recovery, PathError> {
+    let clearance = limits.clearance;
     let goal = if field.distance(waypoint) < clearance {
         push_out(field, waypoint, clearance, PUSH_STEPS)
     } else {
         waypoint
     };
     let mut found = match refine {
-        Some(params) => {
-            search_refined(field, tether, goal, l_max, clearance, soft_limit, params)?.0
-        }
-        None => search(field, tether, goal, l_max, clearance, soft_limit)?,
+        Some(params) => search_refined(field, tether, goal, limits, params)?.0,
+        None => search(field, tether, goal, limits)?,
     };
     if goal != waypoint {
         found.path.push(waypoint);
@@ -297,13 +308,11 @@ pub fn search_refined(
     field: &SdfRef,
     tether: &TautTether,
     waypoint: Vector3<f64>,
-    l_max: f64,
-    clearance: f64,
-    soft_limit: SoftLimit,
+    limits: &Limits,
     params: &RefineParams,
 ) -> Result<(Recovery, bool), PathError> {
-    let mut found = search(field, tether, waypoint, l_max, clearance, soft_limit)?;
-    let refined = refine(field, &found.path, clearance, params);
+    let mut found = search(field, tether, waypoint, limits)?;
+    let refined = refine(field, &found.path, limits.clearance, params);
     if refined.attempt.is_none() {
         return Ok((found, false));
     }
@@ -311,13 +320,13 @@ pub fn search_refined(
     let acceptable = if found.soft_limit {
         length <= found.predicted_length + 1e-9
     } else {
-        length <= l_max
+        length <= limits.l_max
     };
     // A refinement that turns more sharply than a clear path found (one that already follows
     // the tether's dense bends round a pipe) is no refinement.
     let sharper = crate::refine::max_curvature(&refined.path)
         > crate::refine::max_curvature(&found.path)
-        && crate::refine::is_clear(field, &found.path, clearance);
+        && crate::refine::is_clear(field, &found.path, limits.clearance);
     if !acceptable || sharper {
         return Ok((found, false));
     }
@@ -358,16 +367,23 @@ mod tests {
             .fold(f64::INFINITY, f64::min)
     }
 
-    #[test]
-    fn a_leg_between_two_sides_of_a_wall_goes_over_it_keeping_the_clearance() {
+    /// The leg at height `z` from x = −1 m to x = 1 m, across the [`wall`] at 0.45 m
+    /// clearance, and the least clearance along it.
+    fn leg_over_the_wall(z: f64) -> (Vec<Vector3<f64>>, f64) {
         let grid = wall();
         let field = grid.view();
         let lattice = Lattice::new(&field, 0.45);
-        let (from, to) = (Vector3::new(-1.0, 0.0, 1.0), Vector3::new(1.0, 0.0, 1.0));
+        let (from, to) = (Vector3::new(-1.0, 0.0, z), Vector3::new(1.0, 0.0, z));
         let way = leg(&lattice, from, to);
-        assert_eq!(way.last(), Some(&to));
-        assert!(way.len() >= 2, "straight through the wall: {way:?}");
         let lowest = lowest_clearance(&field, from, &way);
+        (way, lowest)
+    }
+
+    #[test]
+    fn a_leg_between_two_sides_of_a_wall_goes_over_it_keeping_the_clearance() {
+        let (way, lowest) = leg_over_the_wall(1.0);
+        assert_eq!(way.last(), Some(&Vector3::new(1.0, 0.0, 1.0)));
+        assert!(way.len() >= 2, "straight through the wall: {way:?}");
         assert!(
             lowest >= 0.45 - 0.05,
             "the way comes {lowest:.3} m from the wall"
@@ -377,16 +393,12 @@ mod tests {
 
     #[test]
     fn a_leg_that_only_grazes_the_clearance_stays_straight() {
-        let grid = wall();
-        let field = grid.view();
-        let lattice = Lattice::new(&field, 0.45);
         // Over the top at 0.42 m: within a voxel of the clearance.
-        let (from, to) = (Vector3::new(-1.0, 0.0, 2.42), Vector3::new(1.0, 0.0, 2.42));
-        assert_eq!(leg(&lattice, from, to), vec![to]);
+        let (way, _) = leg_over_the_wall(2.42);
+        assert_eq!(way, vec![Vector3::new(1.0, 0.0, 2.42)]);
         // At 0.3 m it would cut into the clearance: it climbs.
-        let (from, to) = (Vector3::new(-1.0, 0.0, 2.3), Vector3::new(1.0, 0.0, 2.3));
-        let way = leg(&lattice, from, to);
+        let (way, lowest) = leg_over_the_wall(2.3);
         assert!(way.len() >= 2, "{way:?}");
-        assert!(lowest_clearance(&field, from, &way) >= 0.45 - 0.05);
+        assert!(lowest >= 0.45 - 0.05);
     }
 }

@@ -1,12 +1,21 @@
 //! The disentanglement search on the basin pipe.
 
 use nalgebra::Vector3;
-use react_replanner::recovery::{SoftLimit, search};
+use react_replanner::recovery::{Limits, SoftLimit, search};
 use react_sdf::scene::Pipe;
 use react_sdf::sdf::SdfGrid;
 use react_tether_model::taut::{TautTether, TetherParams};
 
 const CLEARANCE: f64 = 0.2;
+
+/// The search's limits at the tests' clearance.
+fn limits(l_max: f64, soft_limit: SoftLimit) -> Limits {
+    Limits {
+        l_max,
+        clearance: CLEARANCE,
+        soft_limit,
+    }
+}
 
 fn pipe_grid() -> SdfGrid {
     let pipe = Pipe::BASIN;
@@ -59,15 +68,7 @@ fn a_wrapped_tether_is_unwound_by_retracing_to_a_pivot() {
     let l_max = 3.0;
     assert!(wrapped > l_max + 1.0, "wrapped tether {wrapped} m");
 
-    let recovery = search(
-        &field,
-        &tether,
-        waypoint,
-        l_max,
-        CLEARANCE,
-        SoftLimit::Direct,
-    )
-    .unwrap();
+    let recovery = search(&field, &tether, waypoint, &limits(l_max, SoftLimit::Direct)).unwrap();
     assert!(!recovery.soft_limit);
     let pivot = recovery.pivot.unwrap();
     assert!(
@@ -131,7 +132,7 @@ fn below_the_shortest_possible_tether_the_limit_becomes_soft() {
     let tether = wrapped_tether(&grid);
     let waypoint = Vector3::new(0.0, -1.5, 1.5);
     // The anchor is 1 m from the waypoint: no tether there can be shorter.
-    let recovery = search(&field, &tether, waypoint, 0.5, CLEARANCE, SoftLimit::Direct).unwrap();
+    let recovery = search(&field, &tether, waypoint, &limits(0.5, SoftLimit::Direct)).unwrap();
     assert!(recovery.soft_limit);
     assert_eq!(recovery.pivot, None);
     assert_eq!(recovery.path[0], tether.vehicle());
@@ -141,9 +142,7 @@ fn below_the_shortest_possible_tether_the_limit_becomes_soft() {
         &field,
         &tether,
         waypoint,
-        0.5,
-        CLEARANCE,
-        SoftLimit::LeastTether,
+        &limits(0.5, SoftLimit::LeastTether),
     )
     .unwrap();
     assert!(least.soft_limit);
@@ -181,9 +180,7 @@ fn a_waypoint_inside_the_pipe_is_refused() {
         &grid.view(),
         &tether,
         Vector3::new(0.0, 0.0, 1.5),
-        3.0,
-        CLEARANCE,
-        SoftLimit::Direct,
+        &limits(3.0, SoftLimit::Direct),
     )
     .unwrap_err();
     assert!(
@@ -204,27 +201,15 @@ fn the_refined_recovery_path_is_smooth_clear_and_still_unwinds() {
     let waypoint = Vector3::new(0.0, -1.5, 1.5);
     let (l_max, clearance) = (3.0, 0.45);
     let started = std::time::Instant::now();
-    let raw = search(
-        &field,
-        &tether,
-        waypoint,
+    let limits = Limits {
         l_max,
         clearance,
-        SoftLimit::Direct,
-    )
-    .unwrap();
+        soft_limit: SoftLimit::Direct,
+    };
+    let raw = search(&field, &tether, waypoint, &limits).unwrap();
     let searched = started.elapsed();
     let params = RefineParams::default();
-    let (refined, used) = search_refined(
-        &field,
-        &tether,
-        waypoint,
-        l_max,
-        clearance,
-        SoftLimit::Direct,
-        &params,
-    )
-    .unwrap();
+    let (refined, used) = search_refined(&field, &tether, waypoint, &limits, &params).unwrap();
     eprintln!(
         "search {searched:?}, search and refinement {:?}",
         started.elapsed() - searched

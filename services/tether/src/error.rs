@@ -8,12 +8,10 @@ use nalgebra::Vector3;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A flag out of range.
+    /// A failure of a crate below, passed on as that crate reported it (a flag out of range,
+    /// a `--resume` file that does not read as a tether).
     #[error(transparent)]
-    Shared(#[from] shared_types::Error),
-    /// The `--resume` file does not read as a tether.
-    #[error(transparent)]
-    TetherModel(#[from] react_tether_model::Error),
+    Below(Box<dyn std::error::Error + Send + Sync>),
     #[error("{}: the tether starts at {start:?}, not at the anchor {anchor:?}", path.display())]
     ResumeOffAnchor {
         path: PathBuf,
@@ -29,3 +27,5 @@ pub enum Error {
     #[error("a tether needs at least two vertices")]
     TooFewVertices,
 }
+
+shared_types::passed_on!(Error: shared_types::Error, react_tether_model::Error);

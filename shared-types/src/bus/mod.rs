@@ -178,26 +178,16 @@ pub(crate) fn open_event(
         .map_err(|e| BusError::new("event service", name.as_str(), e))
 }
 
-/// A notifier on the event service `name`; errors name `topic`, the topic it serves.
-pub(crate) fn event_notifier(
+/// A port of the event service `name`, made by `create` (a notifier or a listener, `what`);
+/// errors name `topic`, the topic the service serves.
+pub(crate) fn event_port<P, E: std::fmt::Debug>(
     node: &Node<ipc::Service>,
     name: &ServiceName,
     topic: &str,
-) -> Result<iceoryx2::port::notifier::Notifier<ipc::Service>, BusError> {
-    open_event(node, name)?
-        .notifier_builder()
-        .create()
-        .map_err(|e| BusError::new("notifier", topic, e))
-}
-
-/// A listener on the event service `name`; errors name `topic`, the topic it serves.
-pub(crate) fn event_listener(
-    node: &Node<ipc::Service>,
-    name: &ServiceName,
-    topic: &str,
-) -> Result<iceoryx2::port::listener::Listener<ipc::Service>, BusError> {
-    open_event(node, name)?
-        .listener_builder()
-        .create()
-        .map_err(|e| BusError::new("listener", topic, e))
+    what: &'static str,
+    create: impl FnOnce(
+        &iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+    ) -> Result<P, E>,
+) -> Result<P, BusError> {
+    create(&open_event(node, name)?).map_err(|e| BusError::new(what, topic, e))
 }

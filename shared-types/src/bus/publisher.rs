@@ -3,10 +3,7 @@ use std::mem::MaybeUninit;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
-use super::{
-    BusError, Message, connect_event_name, data_event_name, event_listener, event_notifier,
-    service_name,
-};
+use super::{BusError, Message, connect_event_name, data_event_name, event_port, service_name};
 use crate::namespace::Namespace;
 use crate::stamp::monotonic_ns;
 use crate::topics::{Qos, Topic};
@@ -35,12 +32,19 @@ pub(super) fn create<T: Message>(
         .map_err(|e| BusError::new("publisher", topic.name, e))?;
     let (notify, latched) = (topic.qos.notify, topic.qos.history > 0);
     let notifier = notify
-        .then(|| event_notifier(node, &data_event_name(namespace, topic.name)?, topic.name))
+        .then(|| {
+            let name = data_event_name(namespace, topic.name)?;
+            event_port(node, &name, topic.name, "notifier", |events| {
+                events.notifier_builder().create()
+            })
+        })
         .transpose()?;
     let connect_listener = latched
         .then(|| {
             let name = connect_event_name(namespace, topic.name)?;
-            event_listener(node, &name, topic.name)
+            event_port(node, &name, topic.name, "listener", |events| {
+                events.listener_builder().create()
+            })
         })
         .transpose()?;
     Ok(Publisher {

@@ -1,9 +1,7 @@
 use iceoryx2::prelude::*;
 
 use super::publisher::open_pubsub;
-use super::{
-    BusError, Message, connect_event_name, data_event_name, event_listener, event_notifier,
-};
+use super::{BusError, Message, connect_event_name, data_event_name, event_port};
 use crate::namespace::Namespace;
 use crate::service::Rejections;
 use crate::topics::Topic;
@@ -35,7 +33,9 @@ pub(super) fn create<T: Message>(
         .map_err(|e| BusError::new("subscriber", topic.name, e))?;
     let listener = if topic.qos.notify {
         let name = data_event_name(namespace, topic.name)?;
-        Some(event_listener(node, &name, topic.name)?)
+        Some(event_port(node, &name, topic.name, "listener", |events| {
+            events.listener_builder().create()
+        })?)
     } else {
         None
     };
@@ -56,7 +56,10 @@ pub(super) fn request_history(
     namespace: &Namespace,
     topic: &str,
 ) -> Result<(), BusError> {
-    let notifier = event_notifier(node, &connect_event_name(namespace, topic)?, topic)?;
+    let name = connect_event_name(namespace, topic)?;
+    let notifier = event_port(node, &name, topic, "notifier", |events| {
+        events.notifier_builder().create()
+    })?;
     notifier
         .notify()
         .map_err(|e| BusError::new("notify", topic, e))?;

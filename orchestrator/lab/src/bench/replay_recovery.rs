@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_replanner::recovery::search_towards;
+use react_replanner::recovery::{Limits, search_towards};
 use react_tether_model::taut::{TautTether, TetherParams};
 use shared_types::{PlannerReference, TetherPath, WaypointList};
 
@@ -71,16 +71,12 @@ pub fn replay(loaded: &Loaded, repeats: usize) -> Result<Vec<ReplayedSearch>, Er
         let target = Vector3::from(waypoint.position);
         let clearance = config.clearance + config.tolerance;
         let (ms, found) = median_of(repeats, || {
-            search_towards(
-                &field,
-                &tether,
-                target,
-                config.l_max,
+            let limits = Limits {
+                l_max: config.l_max,
                 clearance,
-                config.soft_limit,
-                Some(&refine),
-            )
-            .map_err(|source| {
+                soft_limit: config.soft_limit,
+            };
+            search_towards(&field, &tether, target, &limits, Some(&refine)).map_err(|source| {
                 Error::from(BenchError::EventSearch {
                     event: events,
                     source,

@@ -43,10 +43,7 @@ impl SavedMap {
 /// Writes `map` under `key`, atomically: a reader never sees half a file.
 pub fn save(path: &Path, key: u64, map: &SavedMap) -> Result<(), Error> {
     // Every failure names the map, not the partial file beside it.
-    let fail = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    let fail = shared_types::Error::io_at(path);
     let body =
         bincode::serde::encode_to_vec(map, bincode::config::standard()).map_err(|source| {
             Error::MapEncode {
@@ -62,7 +59,7 @@ pub fn save(path: &Path, key: u64, map: &SavedMap) -> Result<(), Error> {
         .and_then(|_| file.write_all(&body))
         .and_then(|_| file.sync_all())
         .map_err(fail)?;
-    std::fs::rename(&partial, path).map_err(fail)
+    Ok(std::fs::rename(&partial, path).map_err(fail)?)
 }
 
 /// The build key a saved map was written under, if `bytes` is a map file of this version.
@@ -85,10 +82,7 @@ pub fn is_map_file(path: &Path) -> bool {
 /// Reads a saved map, checking its header and that its grid is consistent.
 pub fn load(path: &Path) -> Result<(u64, SavedMap), Error> {
     let path_buf = || path.to_path_buf();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path_buf(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(shared_types::Error::io_at(path))?;
     if bytes.len() < HEADER_LEN || &bytes[..8] != MAGIC {
         return Err(Error::NotAMap { path: path_buf() });
     }

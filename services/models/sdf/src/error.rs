@@ -8,13 +8,6 @@ use crate::load::ParseError;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A file that cannot be read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
     /// A scene file whose content does not parse.
     #[error("{}: {source}", path.display())]
     Parse {

@@ -102,10 +102,7 @@ impl MapSource {
             });
         }
         load::Format::of(&path)?;
-        let bytes = std::fs::read(&path).map_err(|source| Error::Io {
-            path: path.clone(),
-            source,
-        })?;
+        let bytes = std::fs::read(&path).map_err(shared_types::Error::io_at(&path))?;
         Ok(MapSource::File { path, bytes })
     }
 }

@@ -208,10 +208,7 @@ impl TriangleMesh {
 /// Writes `mesh` as a Wavefront OBJ file (vertices and triangles only).
 pub fn write_obj(path: &std::path::Path, mesh: &TriangleMesh) -> Result<(), Error> {
     use std::io::Write;
-    let fail = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    let fail = shared_types::Error::io_at(path);
     let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(fail)?);
     for v in &mesh.vertices {
         writeln!(out, "v {} {} {}", v[0], v[1], v[2]).map_err(fail)?;
@@ -219,7 +216,7 @@ pub fn write_obj(path: &std::path::Path, mesh: &TriangleMesh) -> Result<(), Erro
     for t in &mesh.triangles {
         writeln!(out, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1).map_err(fail)?;
     }
-    out.flush().map_err(fail)
+    Ok(out.flush().map_err(fail)?)
 }
 
 impl TriangleMesh {

@@ -141,10 +141,7 @@ pub fn parse(format: Format, bytes: &[u8]) -> Result<Input, ParseError> {
 
 /// Reads a scene file and places it in the world.
 pub fn load(path: &Path, transform: &Transform) -> Result<Input, Error> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = std::fs::read(path).map_err(shared_types::Error::io_at(path))?;
     load_bytes(path, &bytes, transform)
 }
 
