@@ -201,16 +201,9 @@ impl World {
             }
             None => Vector3::zeros(),
         };
-        let mut next = dynamics::step_in_current(
-            &self.params,
-            &self.state,
-            &tau,
-            &external,
-            &current,
-            self.dt,
-        );
-        next.eta[3] = dynamics::wrap_angle(next.eta[3]);
-        self.state = next;
+        let around = dynamics::Surroundings { external, current };
+        self.state =
+            dynamics::step(&self.params, &self.state, &tau, &around, self.dt).yaw_wrapped();
         if let (Some(tether), Some(map)) = (&mut self.tether, &self.map) {
             tether.model.update(&map.view(), self.state.position());
         }

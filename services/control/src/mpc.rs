@@ -14,7 +14,7 @@ use clarabel::solver::{
     ZeroConeT,
 };
 use nalgebra::{Vector3, Vector4};
-use react_vehicle::{Params, VehicleState, step_unwrapped, wrap_angle};
+use react_vehicle::{Params, Surroundings, VehicleState, step, wrap_angle};
 
 use crate::Error;
 
@@ -354,7 +354,7 @@ impl Mpc {
         let h = self.config.dt / substeps as f64;
         let mut s = *x;
         for _ in 0..substeps {
-            s = step_unwrapped(&self.params, &s, u, &Vector3::zeros(), h);
+            s = step(&self.params, &s, u, &Surroundings::default(), h);
         }
         s
     }

@@ -54,7 +54,7 @@ pub fn command(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use react_vehicle::step;
+    use react_vehicle::{Surroundings, step};
 
     #[test]
     fn reaches_a_step_target_and_holds_it_within_limits() {
@@ -66,7 +66,7 @@ mod tests {
             for (v, limit) in tau.iter().zip(p.limits) {
                 assert!(v.abs() <= limit);
             }
-            s = step(&p, &s, &tau, &Vector3::zeros(), 0.05);
+            s = step(&p, &s, &tau, &Surroundings::default(), 0.05).yaw_wrapped();
         }
         assert!((s.position() - target).norm() < 0.05, "{:?}", s.position());
         assert!((s.eta[3] - 1.0).abs() < 0.05);

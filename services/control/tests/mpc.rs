@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 use react_control::mpc::{Mpc, MpcConfig, Reference, Status, approach};
-use react_vehicle::{Params, VehicleState, step, wrap_angle};
+use react_vehicle::{Params, Surroundings, VehicleState, step, wrap_angle};
 
 const DT: f64 = 0.05;
 const P: Params = Params::BLUEROV2;
@@ -27,7 +27,7 @@ fn closed_loop(
         assert_eq!(command.status, Status::Solved, "at t = {t}");
         assert!(within_limits(&command.force), "{:?}", command.force);
         each(t, &state, &command.force);
-        state = step(&P, &state, &command.force, &Vector3::zeros(), DT);
+        state = step(&P, &state, &command.force, &Surroundings::default(), DT).yaw_wrapped();
     }
     (state, mpc)
 }

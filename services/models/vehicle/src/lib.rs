@@ -94,28 +94,33 @@ impl VehicleState {
     pub fn position(&self) -> Vector3<f64> {
         self.eta.xyz()
     }
+
+    /// The state with its yaw wrapped to (-π, π].
+    pub fn yaw_wrapped(mut self) -> Self {
+        self.eta[3] = wrap_angle(self.eta[3]);
+        self
+    }
 }
 
-/// Time derivative of the state under body-frame command `tau` and a world-frame external
-/// force `external` (the tether, a current's drag).
+/// What acts on the vehicle besides its thrusters, held constant over a step. The default
+/// is still water and no other force.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Surroundings {
+    /// A world-frame force (N): the tether, a disturbance.
+    pub external: Vector3<f64>,
+    /// The water's velocity (world frame, m/s): damping acts on the velocity relative to the
+    /// water, so a vehicle left alone drifts with the current.
+    pub current: Vector3<f64>,
+}
+
+/// Time derivative of the state under body-frame command `tau` in `around`.
 pub fn derivative(
     p: &Params,
     s: &VehicleState,
     tau: &[f64; 4],
-    external: &Vector3<f64>,
+    around: &Surroundings,
 ) -> VehicleState {
-    derivative_in_current(p, s, tau, external, &Vector3::zeros())
-}
-
-/// As [`derivative`], in water moving at `current` (world frame, m/s): damping acts on the
-/// velocity relative to the water, so a vehicle left alone drifts with the current.
-pub fn derivative_in_current(
-    p: &Params,
-    s: &VehicleState,
-    tau: &[f64; 4],
-    external: &Vector3<f64>,
-    current: &Vector3<f64>,
-) -> VehicleState {
+    let Surroundings { external, current } = around;
     let [u, v, w, r] = [s.nu[0], s.nu[1], s.nu[2], s.nu[3]];
     let psi = s.eta[3];
     let (sin, cos) = psi.sin_cos();
@@ -168,45 +173,21 @@ pub fn derivative_in_current(
     }
 }
 
-/// One RK4 step of `dt` seconds with the command held constant; yaw wrapped to (-π, π].
+/// One RK4 step of `dt` seconds with the command and the surroundings held constant. Yaw is
+/// left continuous, which is what a predictive controller linearises (a wrapped yaw jumps by
+/// 2π); [`VehicleState::yaw_wrapped`] gives the state as the world reports it.
 pub fn step(
     p: &Params,
     s: &VehicleState,
     tau: &[f64; 4],
-    external: &Vector3<f64>,
-    dt: f64,
-) -> VehicleState {
-    let mut next = step_unwrapped(p, s, tau, external, dt);
-    next.eta[3] = wrap_angle(next.eta[3]);
-    next
-}
-
-/// As [`step`], with yaw left continuous: what a predictive controller linearises, since a
-/// wrapped yaw jumps by 2π.
-pub fn step_unwrapped(
-    p: &Params,
-    s: &VehicleState,
-    tau: &[f64; 4],
-    external: &Vector3<f64>,
-    dt: f64,
-) -> VehicleState {
-    step_in_current(p, s, tau, external, &Vector3::zeros(), dt)
-}
-
-/// As [`step_unwrapped`], in water moving at `current` (world frame, m/s).
-pub fn step_in_current(
-    p: &Params,
-    s: &VehicleState,
-    tau: &[f64; 4],
-    external: &Vector3<f64>,
-    current: &Vector3<f64>,
+    around: &Surroundings,
     dt: f64,
 ) -> VehicleState {
     let add = |a: &VehicleState, k: &VehicleState, h: f64| VehicleState {
         eta: a.eta + k.eta * h,
         nu: a.nu + k.nu * h,
     };
-    let f = |s: &VehicleState| derivative_in_current(p, s, tau, external, current);
+    let f = |s: &VehicleState| derivative(p, s, tau, around);
     let k1 = f(s);
     let k2 = f(&add(s, &k1, dt / 2.0));
     let k3 = f(&add(s, &k2, dt / 2.0));
@@ -238,7 +219,7 @@ mod tests {
     fn run(tau: [f64; 4], seconds: f64) -> VehicleState {
         let mut s = VehicleState::at_rest([0.0, 0.0, 2.0], 0.0);
         for _ in 0..(seconds / DT) as usize {
-            s = step(&P, &s, &tau, &Vector3::zeros(), DT);
+            s = step(&P, &s, &tau, &Surroundings::default(), DT).yaw_wrapped();
         }
         s
     }
@@ -296,7 +277,7 @@ mod tests {
         };
         let mut last = energy(&s);
         for _ in 0..2000 {
-            s = step(&neutral, &s, &[0.0; 4], &Vector3::zeros(), DT);
+            s = step(&neutral, &s, &[0.0; 4], &Surroundings::default(), DT).yaw_wrapped();
             let e = energy(&s);
             assert!(e <= last + 1e-12, "energy grew from {last} to {e}");
             last = e;
