@@ -56,7 +56,7 @@ impl Checkpoint {
         let text = match std::fs::read_to_string(&self.path) {
             Ok(text) => text,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(source) => return Err(io_error(&self.path, source)),
+            Err(source) => return Err(Error::io_at(&self.path)(source)),
         };
         serde_json::from_str(&text)
             .map(Some)
@@ -77,7 +77,7 @@ impl Checkpoint {
     /// crash mid-write leaves the previous state whole.
     pub fn save<T: Serialize>(&self, state: &T) -> Result<(), Error> {
         // Every failure names the checkpoint, not the partial file beside it.
-        let fail = |source| io_error(&self.path, source);
+        let fail = Error::io_at(&self.path);
         if let Some(dir) = self.path.parent() {
             std::fs::create_dir_all(dir).map_err(fail)?;
         }
@@ -189,7 +189,7 @@ impl PointLog {
             .append(true)
             .open(&self.path)
             .and_then(|mut file| file.write_all(text.as_bytes()))
-            .map_err(|source| io_error(&self.path, source))
+            .map_err(Error::io_at(&self.path))
     }
 
     /// The logged points; none when there is no log. A last line without its newline is a
@@ -199,7 +199,7 @@ impl PointLog {
         let text = match std::fs::read_to_string(&self.path) {
             Ok(text) => text,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-            Err(source) => return Err(io_error(&self.path, source)),
+            Err(source) => return Err(Error::io_at(&self.path)(source)),
         };
         let whole = &text[..text.rfind('\n').map_or(0, |end| end + 1)];
         whole
@@ -226,16 +226,9 @@ impl PointLog {
     /// Removes the log: a fresh start has no points.
     pub fn clear(&self) -> Result<(), Error> {
         match std::fs::remove_file(&self.path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(&self.path, e)),
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(Error::io_at(&self.path)(e)),
             _ => Ok(()),
         }
-    }
-}
-
-fn io_error(path: &Path, source: std::io::Error) -> Error {
-    Error::Io {
-        path: path.to_path_buf(),
-        source,
     }
 }
 

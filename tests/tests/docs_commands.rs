@@ -118,8 +118,9 @@ fn is_command(span: &str) -> bool {
 }
 
 /// The subcommand words of `react`: a span of nothing else names a verb in prose.
-const VERBS: [&str; 30] = [
+const VERBS: [&str; 31] = [
     "run",
+    "metrics",
     "record",
     "inspect",
     "echo",

@@ -112,8 +112,8 @@ fn main() -> ExitCode {
 }
 
 /// A verb that only succeeds or fails: success exits 0.
-fn done<E: Into<anyhow::Error>>(result: Result<(), E>) -> anyhow::Result<ExitCode> {
-    result.map(|()| ExitCode::SUCCESS).map_err(Into::into)
+fn done(result: anyhow::Result<()>) -> anyhow::Result<ExitCode> {
+    result.map(|()| ExitCode::SUCCESS)
 }
 
 /// The command line parsed: a graph to run is also loaded and every node's command line

@@ -7,11 +7,11 @@
 //! A hop is the time from one send to the next: the receiving service's wake-up and its work.
 //! Per tick the hops add up to the end-to-end latency exactly; so do their means.
 
-use shared_types::topics::{CONTROL_WRENCH, PLANNER_REFERENCE, ROV_STATE, TETHER_PATH};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
+use shared_types::topics::{CONTROL_WRENCH, PLANNER_REFERENCE, ROV_STATE, TETHER_PATH};
 use shared_types::{PlannerReference, Stamp};
 
 use crate::Error;

@@ -4,7 +4,6 @@
 use std::path::Path;
 
 use react_recording::mcap_read::{Loaded, load};
-use react_replanner::planner::PlannerKind;
 use react_replanner::settings::PlannerArgs;
 
 use crate::Error;
@@ -36,10 +35,7 @@ pub fn metrics(file: &Path) -> Result<Metrics, Error> {
     };
     let loaded = load(file)?;
     let planner = planner_args(&loaded).map_err(in_file)?;
-    let name = match planner.mode {
-        PlannerKind::React => "react",
-        PlannerKind::Baseline => "baseline",
-    };
-    let (metrics, _) = of_run(&loaded, name, planner.lmax).map_err(in_file)?;
+    let mode = clap::ValueEnum::to_possible_value(&planner.mode).expect("no mode is hidden");
+    let (metrics, _) = of_run(&loaded, mode.get_name(), planner.lmax).map_err(in_file)?;
     Ok(metrics)
 }

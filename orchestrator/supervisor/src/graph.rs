@@ -446,4 +446,19 @@ path = "out/{name}-{run}.mcap"
             assert!(err.contains(expected), "{err}");
         }
     }
+
+    #[test]
+    fn the_baseline_graph_is_the_pipe_graph_with_the_baseline_planner() {
+        let without_comments = |text: &str| {
+            text.lines()
+                .filter(|l| !l.trim_start().starts_with('#'))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        let pipe = without_comments(include_str!("../graphs/pipe.toml"))
+            .replace("name = \"pipe\"", "name = \"pipe-baseline\"")
+            .replace("\"--mode\", \"react\"", "\"--mode\", \"baseline\"");
+        let baseline = without_comments(include_str!("../graphs/pipe-baseline.toml"));
+        assert_eq!(pipe, baseline);
+    }
 }

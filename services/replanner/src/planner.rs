@@ -403,12 +403,11 @@ impl Planner {
         tether: &TautTether,
         target: Vector3<f64>,
     ) -> Option<Recovery> {
-        let (l_max, soft) = (self.config.l_max, self.config.soft_limit);
         let refine = self.config.refine.as_ref();
         let limits = Limits {
-            l_max,
+            l_max: self.config.l_max,
             clearance: self.path_clearance(),
-            soft_limit: soft,
+            soft_limit: self.config.soft_limit,
         };
         search_towards(field, tether, target, &limits, refine).ok()
     }

@@ -9,8 +9,7 @@ use super::{
     Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber, decode_map_message,
     encode_map_message,
 };
-pub use crate::layout::HasLayout;
-use crate::layout::{Scalar, TypeLayout};
+use crate::layout::{HasLayout, Scalar, TypeLayout};
 use crate::messages::*;
 use crate::topics::{self, Topic, TopicVisitor};
 

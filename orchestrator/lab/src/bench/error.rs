@@ -57,9 +57,8 @@ pub enum BenchError {
     /// The plain iceoryx2 bench peer stopped answering pings.
     #[error("the plain bench peer stopped answering")]
     PlainPeerStopped,
-    /// An iceoryx2 port or the bus's event loop failed. iceoryx2's port errors print through
-    /// `Debug`, and the event loop's and the plain ports' boxed errors are not `Send`, so
-    /// their text is what is kept.
+    /// A plain iceoryx2 port failed. iceoryx2's port errors print through `Debug`, and the
+    /// plain ports' boxed errors are not `Send`, so their text is what is kept.
     #[error("{0}")]
     Ipc(String),
 

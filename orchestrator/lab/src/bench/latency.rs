@@ -197,7 +197,7 @@ fn ipc_debug(e: impl std::fmt::Debug) -> Error {
     BenchError::Ipc(format!("{e:?}")).into()
 }
 
-/// An error of the event loop or of the plain ports, whose boxes are not `Send`.
+/// An error of the plain iceoryx2 ports, whose boxes are not `Send`.
 fn ipc_text(e: impl std::fmt::Display) -> Error {
     BenchError::Ipc(e.to_string()).into()
 }
@@ -220,7 +220,7 @@ pub fn peer(namespace: &str, plain: bool, spin_us: u64) -> Result<(), Error> {
             }
             Ok(Flow::Continue)
         })
-        .map_err(ipc_text)?;
+        .map_err(|e| Error::Below(e.into()))?;
     Ok(())
 }
 
@@ -283,7 +283,7 @@ impl TypedPinger {
                 }
                 Ok(Flow::Continue)
             })
-            .map_err(ipc_text)?;
+            .map_err(|e| Error::Below(e.into()))?;
         if out.len() < count {
             return Err(BenchError::PeerStopped.into());
         }

@@ -3,10 +3,10 @@
 //! timed inside the live replanner (carried on `planner/reference`), and the same searches
 //! replayed from the recording in this process, each repeated, their medians taken.
 
-use shared_types::topics::PLANNER_REFERENCE;
 use std::path::Path;
 
 use shared_types::PlannerReference;
+use shared_types::topics::PLANNER_REFERENCE;
 
 use super::BenchError;
 use super::replay_recovery::replay;

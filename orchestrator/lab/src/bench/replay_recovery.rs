@@ -3,13 +3,13 @@
 //! in this process. Repeating each search and taking its median removes the scheduling noise
 //! of a live run, so this is the figure to compare implementations with.
 
-use shared_types::topics::{MISSION_WAYPOINTS, PLANNER_REFERENCE, TETHER_PATH};
 use std::collections::HashMap;
 use std::time::Instant;
 
 use nalgebra::Vector3;
 use react_replanner::recovery::{Limits, search_towards};
 use react_tether_model::taut::{TautTether, TetherParams};
+use shared_types::topics::{MISSION_WAYPOINTS, PLANNER_REFERENCE, TETHER_PATH};
 use shared_types::{PlannerReference, TetherPath, WaypointList};
 
 use react_recording::mcap_read::{Loaded, RecordedMessage};

@@ -2,7 +2,6 @@
 //! physical tether, and how much faster than real time the whole lockstep pipe mission runs
 //! with every process in the loop.
 
-use shared_types::topics::ROV_STATE;
 use std::time::Instant;
 
 use nalgebra::Vector3;
@@ -12,6 +11,7 @@ use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain};
 use react_sim::world::{PhysicalTether, World};
 use react_tether_model::taut::TetherParams;
 use react_vehicle::{Params, VehicleState};
+use shared_types::topics::ROV_STATE;
 
 use super::BenchError;
 use crate::Error;

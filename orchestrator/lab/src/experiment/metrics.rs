@@ -140,7 +140,7 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
             .map(|r| r.tether_length)
             .fold(0.0, f64::max),
         max_physical_tether_m: max_physical_tether(on(SIM_TETHER_TRUTH.name)),
-        final_tether_m: references.last().map_or(0.0, |r| r.tether_length),
+        final_tether_m: references.last().expect("not empty").tether_length,
         l_max_m: l_max,
         tether_slips: continuity.slips,
         tether_jumps: continuity.jumps,
