@@ -1,0 +1,502 @@
+//! The cable and its time step.
+
+use nalgebra::Vector3;
+use react_sdf::sdf::DistanceField;
+
+use crate::Error;
+use crate::chain::{Chain, ChainSolver};
+use crate::contact::{Obstacles, Touch};
+use crate::params::{CableParams, WATER_DENSITY};
+
+/// The longest substep (s): short enough for contact and friction to see a node's slide
+/// over a 3 cm segment at the speeds of an ROV.
+pub const MAX_SUBSTEP: f64 = 0.005;
+
+/// The inertia a node gains per N/m of the geometric stiffness of its segments, times the
+/// substep squared (Andrews, Teichmann and Kry 2017): a taut chain of short links is stiff
+/// across itself too, which an explicit prediction cannot follow once a transverse wave
+/// crosses more than a link per substep; the row sums of that stiffness (twice the diagonal,
+/// an upper bound of its eigenvalues) added to the masses keep the substep stable at any
+/// tension. Equilibria do not change, as the same mass scales the forces and the projection.
+const GEOMETRIC: f64 = 2.0;
+
+/// Rounds of segment projection and contact per substep: contact changes the tension a wrap
+/// carries, and friction holds only what the tension presses into the surface, so the two
+/// are iterated (Gauss–Seidel between them) for a wrap to hold the capstan ratio.
+pub const CONTACT_ITERATIONS: usize = 3;
+
+/// How one end of the cable is held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum End {
+    /// Held at a point (the anchor, or the vehicle's attachment point), moved there in a
+    /// straight line over the step.
+    Held(Vector3<f64>),
+    /// Free, pulled by a force (N).
+    Pulled(Vector3<f64>),
+}
+
+/// What the cable moves through.
+pub struct Surroundings<'a, F: DistanceField> {
+    /// The scene, if the cable can touch it.
+    pub field: Option<&'a F>,
+    /// Depth of the seabed (m, NED), if any.
+    pub seabed: Option<f64>,
+    /// The water's velocity (m/s, NED).
+    pub current: Vector3<f64>,
+}
+
+/// The scene of open water: nothing to touch.
+#[derive(Debug, Clone, Copy)]
+pub struct NoScene;
+
+impl DistanceField for NoScene {
+    fn distance(&self, _: Vector3<f64>) -> f64 {
+        f64::INFINITY
+    }
+
+    fn resolution(&self) -> f64 {
+        1.0
+    }
+}
+
+impl Surroundings<'static, NoScene> {
+    /// Still water with no scene and no seabed.
+    pub fn open_water() -> Self {
+        Surroundings {
+            field: None,
+            seabed: None,
+            current: Vector3::zeros(),
+        }
+    }
+}
+
+impl<'a, F: DistanceField> Surroundings<'a, F> {
+    pub fn scene(field: &'a F) -> Self {
+        Surroundings {
+            field: Some(field),
+            seabed: None,
+            current: Vector3::zeros(),
+        }
+    }
+}
+
+/// A cable from its first node (the deployment point) to its last (the vehicle).
+#[derive(Debug, Clone)]
+pub struct Cable {
+    params: CableParams,
+    positions: Vec<Vector3<f64>>,
+    velocities: Vec<Vector3<f64>>,
+    /// Rest length of every segment.
+    rest: Vec<f64>,
+    /// Tension of every segment over the last step (N).
+    tension: Vec<f64>,
+    /// Tension of every segment in the last substep (N).
+    pull: Vec<f64>,
+    /// Each segment's Lagrange multiplier over the substep's iterations.
+    lambda: Vec<f64>,
+    /// What contact did to each node over the substep.
+    touches: Vec<Touch>,
+    /// Nodes touching the scene or the seabed at the end of the last step.
+    contacts: usize,
+    solver: ChainSolver,
+    start: Vec<Vector3<f64>>,
+    inverse_mass: Vec<f64>,
+    compliance: Vec<f64>,
+}
+
+impl Cable {
+    /// A cable of `length` from `anchor` to `end`: straight if it is no longer than the
+    /// span, else sagging (in the direction its weight pulls) by as much as its length needs.
+    pub fn new(
+        anchor: Vector3<f64>,
+        end: Vector3<f64>,
+        length: f64,
+        params: CableParams,
+    ) -> Result<Cable, Error> {
+        params.check()?;
+        check_point("anchor", anchor)?;
+        check_point("end", end)?;
+        if !(length.is_finite() && length > 0.0) {
+            return Err(Error::NotPositive {
+                name: "length",
+                value: length,
+            });
+        }
+        let segments = ((length / params.segment_length).ceil() as usize).max(2);
+        Self::with_segments(anchor, end, length, segments, params)
+    }
+
+    /// As [`Cable::new`] with a given number of segments.
+    pub fn with_segments(
+        anchor: Vector3<f64>,
+        end: Vector3<f64>,
+        length: f64,
+        segments: usize,
+        params: CableParams,
+    ) -> Result<Cable, Error> {
+        params.check()?;
+        if segments < 2 {
+            return Err(Error::TooFewSegments { segments });
+        }
+        let down = if params.weight_per_m < 0.0 {
+            -Vector3::z()
+        } else {
+            Vector3::z()
+        };
+        let nodes = sagging(anchor, end, length, segments, down);
+        Ok(Self::along(nodes, length, params))
+    }
+
+    /// A cable of `length` laid along the polyline `nodes` (its segments equal).
+    pub fn along(nodes: Vec<Vector3<f64>>, length: f64, params: CableParams) -> Cable {
+        let segments = nodes.len() - 1;
+        let n = nodes.len();
+        Cable {
+            params,
+            velocities: vec![Vector3::zeros(); n],
+            rest: vec![length / segments as f64; segments],
+            tension: vec![0.0; segments],
+            pull: vec![0.0; segments],
+            lambda: vec![0.0; segments],
+            touches: Vec::with_capacity(n),
+            contacts: 0,
+            solver: ChainSolver::default(),
+            start: nodes.clone(),
+            inverse_mass: vec![0.0; n],
+            compliance: vec![0.0; segments],
+            positions: nodes,
+        }
+    }
+
+    /// A cable laid along `polyline`, as long as it is, in segments of at most the
+    /// parameters' segment length.
+    pub fn laid_along(polyline: &[Vector3<f64>], params: CableParams) -> Result<Cable, Error> {
+        params.check()?;
+        if polyline.len() < 2 {
+            return Err(Error::TooFewSegments { segments: 0 });
+        }
+        for p in polyline {
+            check_point("node", *p)?;
+        }
+        let length: f64 = polyline.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        let segments = ((length / params.segment_length).ceil() as usize).max(2);
+        Ok(Self::along(
+            equally_spaced(polyline, segments),
+            length,
+            params,
+        ))
+    }
+
+    /// Advances the cable by `dt`, in substeps of at most [`MAX_SUBSTEP`].
+    pub fn step<F: DistanceField>(
+        &mut self,
+        dt: f64,
+        anchor: End,
+        end: End,
+        surroundings: &Surroundings<F>,
+    ) {
+        let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0) as usize;
+        let h = dt / substeps as f64;
+        let last = self.positions.len() - 1;
+        let from = [self.positions[0], self.positions[last]];
+        self.tension.iter_mut().for_each(|t| *t = 0.0);
+        let obstacles = Obstacles {
+            field: surroundings.field,
+            seabed: surroundings.seabed,
+            radius: self.params.contact_radius,
+            friction_static: self.params.friction_static,
+            friction_kinetic: self.params.friction_kinetic,
+        };
+        let damping = self.damping(h);
+        for s in 1..=substeps {
+            let along = s as f64 / substeps as f64;
+            self.prepare(h, anchor, end);
+            self.accelerate(h, anchor, end, surroundings.current);
+            self.start.clone_from(&self.positions);
+            for (p, v) in self.positions.iter_mut().zip(&self.velocities) {
+                *p += v * h;
+            }
+            for (i, held) in [(0, anchor), (last, end)] {
+                if let End::Held(target) = held {
+                    let origin = if i == 0 { from[0] } else { from[1] };
+                    self.positions[i] = origin + (target - origin) * along;
+                }
+            }
+            self.touches.clear();
+            self.touches
+                .extend(self.start.iter().map(|s| Touch::at(*s)));
+            self.lambda.iter_mut().for_each(|l| *l = 0.0);
+            for iteration in 0..CONTACT_ITERATIONS {
+                self.solver.project(
+                    &mut self.positions,
+                    &Chain {
+                        previous: &self.start,
+                        inverse_mass: &self.inverse_mass,
+                        rest: &self.rest,
+                        compliance: &self.compliance,
+                        damping: if iteration == 0 { damping } else { 0.0 },
+                    },
+                );
+                for (total, l) in self.lambda.iter_mut().zip(&self.solver.lambda) {
+                    *total += l;
+                }
+                let mut touching = 0;
+                for i in 0..=last {
+                    if self.inverse_mass[i] > 0.0
+                        && obstacles.resolve(&mut self.positions[i], &mut self.touches[i])
+                    {
+                        touching += 1;
+                    }
+                }
+                self.contacts = touching;
+                if touching == 0 {
+                    break;
+                }
+            }
+            for i in 0..=last {
+                self.velocities[i] = (self.positions[i] - self.start[i]) / h;
+            }
+            for ((t, pull), l) in self
+                .tension
+                .iter_mut()
+                .zip(&mut self.pull)
+                .zip(&self.lambda)
+            {
+                *pull = -l / (h * h);
+                *t += *pull / substeps as f64;
+            }
+        }
+    }
+
+    /// The masses and compliances of this step, and the held ends' inverse mass of zero.
+    fn prepare(&mut self, h: f64, anchor: End, end: End) {
+        let n = self.positions.len();
+        let per_m = self.params.moving_mass_per_m();
+        self.inverse_mass.resize(n, 0.0);
+        self.compliance.resize(n - 1, 0.0);
+        let geometric = |k: usize| GEOMETRIC * h * h * self.pull[k].abs() / self.rest[k];
+        for i in 0..n {
+            let before = if i > 0 { self.rest[i - 1] } else { 0.0 };
+            let after = if i + 1 < n { self.rest[i] } else { 0.0 };
+            let mut mass = per_m * 0.5 * (before + after);
+            if i > 0 {
+                mass += geometric(i - 1);
+            }
+            if i + 1 < n {
+                mass += geometric(i);
+            }
+            self.inverse_mass[i] = 1.0 / mass;
+        }
+        for (held, i) in [(anchor, 0), (end, n - 1)] {
+            if matches!(held, End::Held(_)) {
+                self.inverse_mass[i] = 0.0;
+            }
+        }
+        for (c, l) in self.compliance.iter_mut().zip(&self.rest) {
+            *c = l / (self.params.ea * h * h);
+        }
+    }
+
+    /// XPBD damping γ = αβ/h with β the critical damping of a nominal segment times the
+    /// damping ratio.
+    fn damping(&self, h: f64) -> f64 {
+        let l = self.params.segment_length;
+        self.params.damping_ratio
+            * 2.0
+            * l
+            * (self.params.moving_mass_per_m() / self.params.ea).sqrt()
+            / h
+    }
+
+    /// Weight, the ends' pulls and drag on every free node's velocity over a substep, drag
+    /// implicitly (it cannot reverse a velocity however long the substep).
+    fn accelerate(&mut self, h: f64, anchor: End, end: End, current: Vector3<f64>) {
+        let n = self.positions.len();
+        let p = &self.params;
+        for i in 0..n {
+            let w = self.inverse_mass[i];
+            if w == 0.0 {
+                continue;
+            }
+            let length = 0.5
+                * (if i > 0 { self.rest[i - 1] } else { 0.0 }
+                    + if i + 1 < n { self.rest[i] } else { 0.0 });
+            let mut force = Vector3::new(0.0, 0.0, p.weight_per_m * length);
+            for (held, at) in [(anchor, 0), (end, n - 1)] {
+                if let End::Pulled(pull) = held
+                    && i == at
+                {
+                    force += pull;
+                }
+            }
+            let v = self.velocities[i] + force * (w * h);
+            let tangent = (self.positions[(i + 1).min(n - 1)]
+                - self.positions[i.saturating_sub(1)])
+            .try_normalize(1e-12)
+            .unwrap_or_else(Vector3::zeros);
+            let relative = v - current;
+            let along = tangent * relative.dot(&tangent);
+            let across = relative - along;
+            let k_across =
+                0.5 * WATER_DENSITY * p.diameter * length * p.drag_normal * across.norm();
+            let k_along = 0.5
+                * WATER_DENSITY
+                * std::f64::consts::PI
+                * p.diameter
+                * length
+                * p.drag_tangential
+                * along.norm();
+            self.velocities[i] =
+                current + across / (1.0 + h * k_across * w) + along / (1.0 + h * k_along * w);
+        }
+    }
+
+    pub fn params(&self) -> &CableParams {
+        &self.params
+    }
+
+    /// The nodes, deployment point first.
+    pub fn nodes(&self) -> &[Vector3<f64>] {
+        &self.positions
+    }
+
+    pub fn velocities(&self) -> &[Vector3<f64>] {
+        &self.velocities
+    }
+
+    /// Tension of every segment over the last step (N), deployment point first.
+    pub fn tensions(&self) -> &[f64] {
+        &self.tension
+    }
+
+    /// The unstretched length (m).
+    pub fn deployed_length(&self) -> f64 {
+        self.rest.iter().sum()
+    }
+
+    /// The length along the nodes (m).
+    pub fn stretched_length(&self) -> f64 {
+        self.positions
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .sum()
+    }
+
+    /// Nodes touching the scene or the seabed.
+    pub fn contacts(&self) -> usize {
+        self.contacts
+    }
+
+    /// The force the cable applies at its last node (N): its last segment's tension, towards
+    /// the cable.
+    pub fn end_force(&self) -> Vector3<f64> {
+        let n = self.positions.len();
+        let toward = (self.positions[n - 2] - self.positions[n - 1])
+            .try_normalize(1e-12)
+            .unwrap_or_else(Vector3::zeros);
+        toward * self.tension[n - 2].max(0.0)
+    }
+
+    /// The tension at the deployment point (N).
+    pub fn anchor_tension(&self) -> f64 {
+        self.tension[0].max(0.0)
+    }
+
+    /// The tension at the last node (N).
+    pub fn end_tension(&self) -> f64 {
+        self.tension[self.tension.len() - 1].max(0.0)
+    }
+
+    /// The fastest node (m/s).
+    pub fn max_speed(&self) -> f64 {
+        self.velocities.iter().map(|v| v.norm()).fold(0.0, f64::max)
+    }
+
+    /// Scales every velocity (the settle's kinetic damping).
+    pub(crate) fn damp(&mut self, keep: f64) {
+        self.velocities.iter_mut().for_each(|v| *v *= keep);
+    }
+}
+
+fn check_point(which: &'static str, p: Vector3<f64>) -> Result<(), Error> {
+    if p.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NotAPoint {
+            which,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        })
+    }
+}
+
+/// `segments + 1` nodes from `a` to `b` whose polyline is `length` long: straight when the
+/// span is no shorter, else a parabola bowed along `down` (the depth found by bisection).
+fn sagging(
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    length: f64,
+    segments: usize,
+    down: Vector3<f64>,
+) -> Vec<Vector3<f64>> {
+    let span = b - a;
+    // Bow across the span: along `down` less its part along the span (or any normal to a
+    // span along `down`).
+    let across = match span.try_normalize(1e-9) {
+        None => down,
+        Some(axis) => (down - axis * down.dot(&axis))
+            .try_normalize(1e-9)
+            .unwrap_or_else(|| {
+                axis.cross(&Vector3::x())
+                    .try_normalize(1e-9)
+                    .unwrap_or(Vector3::y())
+            }),
+    };
+    let fine = 16 * segments;
+    let curve = |sag: f64| -> Vec<Vector3<f64>> {
+        (0..=fine)
+            .map(|i| {
+                let t = i as f64 / fine as f64;
+                a + span * t + across * (4.0 * sag * t * (1.0 - t))
+            })
+            .collect()
+    };
+    let polyline =
+        |nodes: &[Vector3<f64>]| -> f64 { nodes.windows(2).map(|w| (w[1] - w[0]).norm()).sum() };
+    let sag = if span.norm() >= length {
+        0.0
+    } else {
+        let (mut lo, mut hi) = (0.0, length);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if polyline(&curve(mid)) < length {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    equally_spaced(&curve(sag), segments)
+}
+
+/// `segments + 1` points at equal arc lengths along `polyline`.
+fn equally_spaced(polyline: &[Vector3<f64>], segments: usize) -> Vec<Vector3<f64>> {
+    let total: f64 = polyline.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    let mut nodes = Vec::with_capacity(segments + 1);
+    let (mut walked, mut piece) = (0.0, 0);
+    for i in 0..=segments {
+        let target = total * i as f64 / segments as f64;
+        while piece + 2 < polyline.len()
+            && walked + (polyline[piece + 1] - polyline[piece]).norm() < target
+        {
+            walked += (polyline[piece + 1] - polyline[piece]).norm();
+            piece += 1;
+        }
+        let d = polyline[piece + 1] - polyline[piece];
+        let t = ((target - walked) / d.norm().max(1e-12)).clamp(0.0, 1.0);
+        nodes.push(polyline[piece] + d * t);
+    }
+    nodes
+}

@@ -1,0 +1,92 @@
+//! Contact of one node with the scene and the seabed, and Coulomb friction there, both as
+//! position projections at the end of a substep.
+
+use nalgebra::Vector3;
+use react_sdf::sdf::DistanceField;
+
+/// What a node touches.
+pub struct Obstacles<'a, F: DistanceField> {
+    pub field: Option<&'a F>,
+    /// Depth of the seabed (m, NED: the cable stays at `z ≤ seabed`).
+    pub seabed: Option<f64>,
+    /// How far a node's centre keeps from every surface.
+    pub radius: f64,
+    pub friction_static: f64,
+    pub friction_kinetic: f64,
+}
+
+impl<F: DistanceField> Obstacles<'_, F> {
+    /// Pushes the node at `p` out of what it touches, then applies friction to its slide.
+    /// `touch` carries what the substep's earlier rounds did to this node, so that over a
+    /// substep friction stops at most μ times the whole normal impulse. Returns whether it
+    /// touched anything.
+    pub fn resolve(&self, p: &mut Vector3<f64>, touch: &mut Touch) -> bool {
+        let mut touched = false;
+        if let Some(field) = self.field {
+            let distance = field.distance(*p);
+            if distance < self.radius
+                && let Some(normal) = field.gradient(*p).try_normalize(1e-9)
+            {
+                let depth = self.radius - distance;
+                *p += normal * depth;
+                touch.pressed += depth;
+                self.rub(p, touch, normal);
+                touched = true;
+            }
+        }
+        if let Some(seabed) = self.seabed {
+            let floor = seabed - self.radius;
+            if p.z > floor {
+                touch.pressed += p.z - floor;
+                p.z = floor;
+                self.rub(p, touch, -Vector3::z());
+                touched = true;
+            }
+        }
+        touched
+    }
+
+    /// Coulomb friction on a node pushed out along `normal`: the depths it was pushed out by
+    /// are the normal impulse of the substep (times dt/m), so the slide friction may undo,
+    /// over all rounds of the substep, is μ times their sum.
+    fn rub(&self, p: &mut Vector3<f64>, touch: &mut Touch, normal: Vector3<f64>) {
+        if self.friction_static == 0.0 {
+            return;
+        }
+        let moved = *p - touch.start;
+        let slide = moved - normal * moved.dot(&normal);
+        let length = slide.norm();
+        if length == 0.0 {
+            return;
+        }
+        let holding = self.friction_static * touch.pressed - touch.rubbed;
+        let undone = if length < holding {
+            length
+        } else {
+            (self.friction_kinetic * touch.pressed - touch.rubbed).clamp(0.0, length)
+        };
+        *p -= slide * (undone / length);
+        touch.rubbed += undone;
+    }
+}
+
+/// What contact did to one node over a substep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Touch {
+    /// Where the node was when the substep began.
+    pub start: Vector3<f64>,
+    /// The sum of the depths it was pushed out by (m).
+    pub pressed: f64,
+    /// The sum of the slides friction undid (m).
+    pub rubbed: f64,
+}
+
+impl Touch {
+    pub fn at(start: Vector3<f64>) -> Self {
+        Touch {
+            start,
+            pressed: 0.0,
+            rubbed: 0.0,
+        }
+    }
+}

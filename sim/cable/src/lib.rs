@@ -1,0 +1,39 @@
+//! A physical tether: a cable of fixed length from the deployment point to the vehicle, with axial
+//! elasticity and damping, weight in water, hydrodynamic drag, contact with the scene (through
+//! its signed distance field) and the seabed, and Coulomb friction at every contact. It is
+//! the sim's ground truth for the tether, independent of the taut-tether model the planner
+//! uses; no IPC here.
+//!
+//! # The solver
+//!
+//! The cable is a chain of nodes joined by segments that resist stretching only. Each step is
+//! split into substeps of extended position-based dynamics (XPBD, Macklin et al. 2016):
+//! predict every node from its velocity and the forces on it, project the segments onto
+//! their lengths, project the nodes out of the scene with friction, and take the velocity
+//! from the change of position. The segment projection is not the usual Gauss–Seidel sweep,
+//! which needs hundreds of iterations on a stiff 300-node chain, but a direct solve: the
+//! linearised constraints of a chain form a tridiagonal system, solved exactly in O(n) by the
+//! Thomas algorithm ([`chain`]). A substep is thus stable at any stiffness and any step (an
+//! explicit lumped-mass integrator, MoorDyn's kind, would need ≈20 µs steps for EA = 2·10⁵ N
+//! on 3 cm segments), and costs a few hundred nanoseconds per node.
+//!
+//! Friction is positional (Macklin et al. 2014): a node's slide over the surface during a
+//! substep is undone while it is shorter than μₛ times the depth the contact pushed the node
+//! out by, and shortened by μₖ times that depth otherwise. The depth is the normal impulse
+//! over the substep, so this is Coulomb's law. Contact and the chain solve are iterated a few
+//! rounds per substep, so that the normal impulse reflects the wrap's tension. No wrap holds
+//! past the capstan ratio e^{μθ}; not every ratio below it holds yet (`tests/closed_form.rs`).
+//!
+//! Each node's mass carries the geometric stiffness of its segments (see `cable.rs`), which
+//! keeps a taut chain of short links stable at 5 ms substeps.
+
+pub mod cable;
+pub mod chain;
+pub mod contact;
+mod error;
+pub mod params;
+pub mod settle;
+
+pub use cable::{Cable, End, NoScene, Surroundings};
+pub use error::Error;
+pub use params::CableParams;

@@ -1,0 +1,121 @@
+//! The cable's physical parameters and how it is paid out.
+
+use crate::Error;
+
+/// Density of sea water (kg/m³).
+pub const WATER_DENSITY: f64 = 1025.0;
+
+/// The physical parameters of a cable.
+///
+/// The defaults are a BlueROV2-class tether (Blue Robotics' Fathom Slim): 7.6 mm across,
+/// about neutrally buoyant, with a Kevlar strength member.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableParams {
+    /// Outer diameter (m).
+    pub diameter: f64,
+    /// Mass per metre in air (kg/m); the water it carries along is added to it.
+    pub mass_per_m: f64,
+    /// Net weight in water per metre (N/m): positive sinks (+z, NED), negative floats.
+    pub weight_per_m: f64,
+    /// Axial stiffness EA (N).
+    pub ea: f64,
+    /// Internal damping as a fraction of each segment's critical damping (MoorDyn's
+    /// negative-BA convention).
+    pub damping_ratio: f64,
+    /// Drag coefficients across and along the cable (MoorDyn's `Cdn` and `Cdt`, on the
+    /// diameter and on the circumference).
+    pub drag_normal: f64,
+    pub drag_tangential: f64,
+    /// Static and kinetic Coulomb friction at contacts.
+    pub friction_static: f64,
+    pub friction_kinetic: f64,
+    /// How far a node's centre keeps from every surface (m): the cable's radius by default.
+    /// A larger value models a cable that must keep a margin, as the taut model's clearance.
+    pub contact_radius: f64,
+    /// The longest segment (m): a cable of length L has ⌈L / this⌉ segments.
+    pub segment_length: f64,
+}
+
+impl Default for CableParams {
+    fn default() -> Self {
+        let diameter = 0.0076;
+        CableParams {
+            diameter,
+            mass_per_m: 0.048,
+            weight_per_m: 0.01,
+            ea: 2.0e5,
+            damping_ratio: 0.8,
+            drag_normal: 1.2,
+            drag_tangential: 0.008,
+            friction_static: 0.3,
+            friction_kinetic: 0.25,
+            contact_radius: 0.5 * diameter,
+            segment_length: 1.0 / 30.0,
+        }
+    }
+}
+
+impl CableParams {
+    /// The same cable without friction.
+    pub fn frictionless(self) -> Self {
+        CableParams {
+            friction_static: 0.0,
+            friction_kinetic: 0.0,
+            ..self
+        }
+    }
+
+    /// Friction μ, kinetic taken as 0.8 of static as for polymer jackets on steel.
+    pub fn with_friction(self, mu: f64) -> Self {
+        CableParams {
+            friction_static: mu,
+            friction_kinetic: 0.8 * mu,
+            ..self
+        }
+    }
+
+    /// Mass per metre including the water the cable carries along (added mass Cₐ = 1).
+    pub fn moving_mass_per_m(&self) -> f64 {
+        self.mass_per_m + WATER_DENSITY * std::f64::consts::PI * self.diameter.powi(2) / 4.0
+    }
+
+    /// Refuses parameters a cable cannot have, naming the first that is wrong.
+    pub fn check(&self) -> Result<(), Error> {
+        let positive = [
+            ("diameter", self.diameter),
+            ("mass per metre", self.mass_per_m),
+            ("EA", self.ea),
+            ("contact radius", self.contact_radius),
+            ("segment length", self.segment_length),
+        ];
+        let non_negative = [
+            ("damping ratio", self.damping_ratio),
+            ("normal drag coefficient", self.drag_normal),
+            ("tangential drag coefficient", self.drag_tangential),
+            ("static friction", self.friction_static),
+            ("kinetic friction", self.friction_kinetic),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::NotPositive { name, value });
+            }
+        }
+        for (name, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::Negative { name, value });
+            }
+        }
+        if !self.weight_per_m.is_finite() {
+            return Err(Error::NotFinite {
+                name: "weight per metre",
+            });
+        }
+        if self.friction_kinetic > self.friction_static {
+            return Err(Error::KineticOverStatic {
+                kinetic: self.friction_kinetic,
+                stat: self.friction_static,
+            });
+        }
+        Ok(())
+    }
+}
