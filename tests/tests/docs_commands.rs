@@ -118,7 +118,7 @@ fn is_command(span: &str) -> bool {
 }
 
 /// The subcommand words of `react`: a span of nothing else names a verb in prose.
-const VERBS: [&str; 31] = [
+const VERBS: [&str; 33] = [
     "run",
     "metrics",
     "record",
@@ -137,6 +137,8 @@ const VERBS: [&str; 31] = [
     "query",
     "tether",
     "simulate",
+    "cable",
+    "settle",
     "clean",
     "bench",
     "bus",

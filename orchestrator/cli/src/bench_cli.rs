@@ -3,7 +3,7 @@
 
 use std::process::ExitCode;
 
-use react_lab::bench::{coverage, idle, latency, path, recovery, sdf, sim, soak, tether};
+use react_lab::bench::{cable, coverage, idle, latency, path, recovery, sdf, sim, soak, tether};
 
 #[derive(clap::Subcommand, Debug)]
 pub enum BenchCommand {
@@ -33,6 +33,15 @@ pub enum BenchCommand {
         reversal: bool,
         #[command(flatten)]
         track: tether::ReversalArgs,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The physical cable: a sim tick of a 300-segment cable rubbing on the basin pipe with
+    /// contact and friction, and a 300-segment static solve.
+    Cable {
+        /// Ticks of 50 ms.
+        #[arg(long, default_value_t = 200)]
+        ticks: usize,
         #[arg(long)]
         json: bool,
     },
@@ -111,6 +120,7 @@ pub fn run(what: BenchCommand) -> anyhow::Result<ExitCode> {
         } => tether::reversal(&track, json),
         BenchCommand::Tether { json, .. } => tether::run(json),
         BenchCommand::Path { json } => path::run(json),
+        BenchCommand::Cable { ticks, json } => cable::run(ticks, json),
         BenchCommand::Sim { json } => sim::run(json),
         BenchCommand::Recovery {
             from,

@@ -2,6 +2,7 @@
 //! module per verb owns its arguments; the work is done by the orchestrator's libraries.
 
 mod bench_cli;
+mod cable_cli;
 mod clean_cli;
 mod coverage_cli;
 mod experiment_cli;
@@ -70,6 +71,11 @@ enum Command {
         #[command(subcommand)]
         what: tether_cli::TetherCommand,
     },
+    /// The physical cable on its own: a cable with weight, drag, contact and friction.
+    Cable {
+        #[command(subcommand)]
+        what: cable_cli::CableCommand,
+    },
     /// Remove what runs that died left in /dev/shm and /tmp/iceoryx2.
     Clean(clean_cli::CleanArgs),
     /// Measure the bus: per-hop latency against plain iceoryx2, and idle CPU.
@@ -100,6 +106,7 @@ fn main() -> ExitCode {
         Command::Coverage { what } => done(coverage_cli::run(what)),
         Command::Sdf { what } => done(sdf_cli::run(what)),
         Command::Tether { what } => done(tether_cli::run(what)),
+        Command::Cable { what } => done(cable_cli::run(what)),
         Command::Clean(args) => clean_cli::run(args),
         Command::Bench { what } => bench_cli::run(what),
     };

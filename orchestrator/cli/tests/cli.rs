@@ -339,3 +339,85 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn cable_settle_reports_the_equilibrium_and_refuses_what_has_none() {
+    // Floating, held 2 N by a winch, from one side of the basin pipe to the other at its
+    // axis' depth: over the top, tangent, arc and tangent (6.042 m at the cable's radius).
+    let settled = json_report(&react(&[
+        "cable",
+        "settle",
+        "--anchor",
+        "0,-3,1.5",
+        "--end",
+        "0,3,1.5",
+        "--length",
+        "8",
+        "--map",
+        "scene:pipe",
+        "--weight",
+        "-0.05",
+        "--winch",
+        "20",
+        "--json",
+    ]));
+    for key in [
+        "converged",
+        "iterations",
+        "ms",
+        "nodes",
+        "tension_anchor_n",
+        "tension_end_n",
+        "contacts",
+        "stretched_length",
+    ] {
+        assert!(settled.get(key).is_some(), "no {key}: {settled}");
+    }
+    assert_eq!(settled["converged"], true, "{settled}");
+    let length = settled["stretched_length"].as_f64().unwrap();
+    assert!((length - 6.042).abs() < 0.02, "{length} m over the pipe");
+    assert!(settled["contacts"].as_u64().unwrap() > 0, "{settled}");
+    let nodes = settled["nodes"].as_array().unwrap();
+    let top = nodes
+        .iter()
+        .map(|p| p[2].as_f64().unwrap())
+        .fold(f64::MAX, f64::min);
+    assert!(
+        top < 1.5 - 0.35,
+        "the cable passes through the pipe: highest at z = {top}"
+    );
+
+    one_line_error(
+        &react(&[
+            "cable", "settle", "--anchor", "0,0,2", "--end", "18,0,2", "--length", "10",
+        ]),
+        "no equilibrium: the ends are 18.000 m apart",
+    );
+    one_line_error(
+        &react(&[
+            "cable",
+            "settle",
+            "--anchor",
+            "0,0,1.5",
+            "--end",
+            "0,3,1.5",
+            "--length",
+            "4",
+            "--map",
+            "scene:pipe",
+        ]),
+        "the anchor (0.000, 0.000, 1.500) is inside the scene",
+    );
+    one_line_error(
+        &react(&[
+            "cable", "settle", "--anchor", "0,0,2", "--end", "1,0,2", "--length", "-1",
+        ]),
+        "--length",
+    );
+    one_line_error(
+        &react(&[
+            "cable", "settle", "--anchor", "0,0,2", "--end", "1,0,2", "--length", "2", "--ea", "0",
+        ]),
+        "cable EA 0 must be positive",
+    );
+}

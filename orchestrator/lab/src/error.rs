@@ -133,4 +133,5 @@ shared_types::passed_on!(
     react_supervisor::Error,
     react_replanner::Error,
     react_paths::path_error::PathError,
+    react_cable::Error,
 );

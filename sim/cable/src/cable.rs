@@ -6,11 +6,11 @@ use react_sdf::sdf::DistanceField;
 use crate::Error;
 use crate::chain::{Chain, ChainSolver};
 use crate::contact::{Obstacles, Touch};
-use crate::params::{CableParams, WATER_DENSITY};
+use crate::params::{CableParams, Payout, WATER_DENSITY};
 
 /// The longest substep (s): short enough for contact and friction to see a node's slide
 /// over a 3 cm segment at the speeds of an ROV.
-pub const MAX_SUBSTEP: f64 = 0.005;
+pub const MAX_SUBSTEP: f64 = 0.01;
 
 /// The inertia a node gains per N/m of the geometric stiffness of its segments, times the
 /// substep squared (Andrews, Teichmann and Kry 2017): a taut chain of short links is stiff
@@ -24,6 +24,12 @@ const GEOMETRIC: f64 = 2.0;
 /// carries, and friction holds only what the tension presses into the surface, so the two
 /// are iterated (Gauss–Seidel between them) for a wrap to hold the capstan ratio.
 pub const CONTACT_ITERATIONS: usize = 3;
+
+/// The inertia of a winch's drum, as a mass on the cable's line (kg), and the drag of its
+/// bearings and gear (N·s/m): a small reel of the BlueROV2 class, which takes about 0.05 s to
+/// spin down.
+const DRUM_INERTIA: f64 = 1.0;
+const DRUM_DAMPING: f64 = 20.0;
 
 /// How one end of the cable is held.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,6 +90,9 @@ impl<'a, F: DistanceField> Surroundings<'a, F> {
 #[derive(Debug, Clone)]
 pub struct Cable {
     params: CableParams,
+    payout: Payout,
+    /// The winch's drum: how fast it pays out (m/s; negative reels in).
+    drum_speed: f64,
     positions: Vec<Vector3<f64>>,
     velocities: Vec<Vector3<f64>>,
     /// Rest length of every segment.
@@ -153,6 +162,8 @@ impl Cable {
         let n = nodes.len();
         Cable {
             params,
+            payout: Payout::Fixed,
+            drum_speed: 0.0,
             velocities: vec![Vector3::zeros(); n],
             rest: vec![length / segments as f64; segments],
             tension: vec![0.0; segments],
@@ -197,8 +208,7 @@ impl Cable {
     ) {
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0) as usize;
         let h = dt / substeps as f64;
-        let last = self.positions.len() - 1;
-        let from = [self.positions[0], self.positions[last]];
+        let from = [self.positions[0], self.positions[self.positions.len() - 1]];
         self.tension.iter_mut().for_each(|t| *t = 0.0);
         let obstacles = Obstacles {
             field: surroundings.field,
@@ -210,7 +220,9 @@ impl Cable {
         let damping = self.damping(h);
         for s in 1..=substeps {
             let along = s as f64 / substeps as f64;
+            let last = self.positions.len() - 1;
             self.prepare(h, anchor, end);
+            let (drum, first_rest) = self.turn_drum(h);
             self.accelerate(h, anchor, end, surroundings.current);
             self.start.clone_from(&self.positions);
             for (p, v) in self.positions.iter_mut().zip(&self.velocities) {
@@ -229,12 +241,13 @@ impl Cable {
             for iteration in 0..CONTACT_ITERATIONS {
                 self.solver.project(
                     &mut self.positions,
-                    &Chain {
+                    &mut Chain {
                         previous: &self.start,
                         inverse_mass: &self.inverse_mass,
-                        rest: &self.rest,
+                        rest: &mut self.rest,
                         compliance: &self.compliance,
                         damping: if iteration == 0 { damping } else { 0.0 },
+                        drum,
                     },
                 );
                 for (total, l) in self.lambda.iter_mut().zip(&self.solver.lambda) {
@@ -265,7 +278,82 @@ impl Cable {
                 *pull = -l / (h * h);
                 *t += *pull / substeps as f64;
             }
+            self.spool(h, first_rest);
         }
+    }
+
+    /// Starts a substep of the winch's drum: pulled in by its holding force, slowed by its
+    /// bearings, the first segment's length moved by its speed. Returns the drum's inverse
+    /// inertia for the chain solve (0 without a winch) and the first segment's length before.
+    fn turn_drum(&mut self, h: f64) -> (f64, f64) {
+        let first = self.rest[0];
+        let Payout::Winch {
+            holding_n, speed, ..
+        } = self.payout
+        else {
+            return (0.0, first);
+        };
+        let coasting = self.drum_speed / (1.0 + h * DRUM_DAMPING / DRUM_INERTIA);
+        self.drum_speed = (coasting - h * holding_n / DRUM_INERTIA).clamp(-speed, speed);
+        self.rest[0] += h * self.drum_speed;
+        (1.0 / DRUM_INERTIA, first)
+    }
+
+    /// Ends a substep of the winch: the drum's speed from how far it turned (within its
+    /// limit), braked at the shortest and longest deployment, and the first segment split or
+    /// merged with the next so that segments stay near their nominal length.
+    fn spool(&mut self, h: f64, first_before: f64) {
+        let Payout::Winch {
+            speed,
+            min_length,
+            max_length,
+            ..
+        } = self.payout
+        else {
+            return;
+        };
+        self.drum_speed = ((self.rest[0] - first_before) / h).clamp(-speed, speed);
+        self.rest[0] = first_before + h * self.drum_speed;
+        let deployed = self.deployed_length();
+        let over = deployed - max_length;
+        let under = min_length - deployed;
+        if over > 0.0 || under > 0.0 {
+            self.rest[0] -= over.max(0.0) - under.max(0.0);
+            self.drum_speed = 0.0;
+        }
+        let nominal = self.params.segment_length;
+        while self.rest[0] > 1.5 * nominal {
+            let ratio = (self.rest[0] - nominal) / self.rest[0];
+            let node = self.positions[0] + (self.positions[1] - self.positions[0]) * ratio;
+            let velocity = self.velocities[0] + (self.velocities[1] - self.velocities[0]) * ratio;
+            self.positions.insert(1, node);
+            self.velocities.insert(1, velocity);
+            self.rest.insert(0, self.rest[0] - nominal);
+            self.rest[1] = nominal;
+            for per_segment in [&mut self.tension, &mut self.pull, &mut self.lambda] {
+                per_segment.insert(0, per_segment[0]);
+            }
+        }
+        while self.rest[0] < 0.5 * nominal && self.rest.len() > 2 {
+            self.positions.remove(1);
+            self.velocities.remove(1);
+            let first = self.rest.remove(0);
+            self.rest[0] += first;
+            for per_segment in [&mut self.tension, &mut self.pull, &mut self.lambda] {
+                per_segment.remove(0);
+            }
+        }
+    }
+
+    /// Pays the cable out by `payout` from now on.
+    pub fn with_payout(mut self, payout: Payout) -> Self {
+        self.payout = payout;
+        self
+    }
+
+    /// The winch's drum speed (m/s; negative reels in).
+    pub fn drum_speed(&self) -> f64 {
+        self.drum_speed
     }
 
     /// The masses and compliances of this step, and the held ends' inverse mass of zero.
@@ -369,7 +457,13 @@ impl Cable {
         &self.tension
     }
 
-    /// The unstretched length (m).
+    /// Makes the cable `length` long unstretched, every segment alike, where it lies.
+    pub fn set_length(&mut self, length: f64) {
+        let each = length / self.rest.len() as f64;
+        self.rest.iter_mut().for_each(|l| *l = each);
+    }
+
+    /// The unstretched length deployed (m): what a pilot reads off the reel.
     pub fn deployed_length(&self) -> f64 {
         self.rest.iter().sum()
     }
@@ -415,6 +509,7 @@ impl Cable {
     /// Scales every velocity (the settle's kinetic damping).
     pub(crate) fn damp(&mut self, keep: f64) {
         self.velocities.iter_mut().for_each(|v| *v *= keep);
+        self.drum_speed *= keep;
     }
 }
 

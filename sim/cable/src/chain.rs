@@ -22,7 +22,7 @@ pub struct ChainSolver {
 /// Passes of [`ChainSolver::project`] at most per substep.
 pub const MAX_PASSES: usize = 4;
 /// A pass is repeated while a segment is further than this from its length (m).
-pub const RESIDUAL: f64 = 1e-9;
+pub const RESIDUAL: f64 = 1e-7;
 
 /// The inputs of one projection besides the positions.
 pub struct Chain<'a> {
@@ -30,12 +30,17 @@ pub struct Chain<'a> {
     pub previous: &'a [Vector3<f64>],
     /// Inverse mass of every node (0 for a held one).
     pub inverse_mass: &'a [f64],
-    /// Rest length of every segment.
-    pub rest: &'a [f64],
+    /// Rest length of every segment. The first changes too when it is paid out by a winch
+    /// ([`Chain::drum`]).
+    pub rest: &'a mut [f64],
     /// XPBD compliance over the substep squared, α/dt² = rest/(EA·dt²), per segment.
     pub compliance: &'a [f64],
     /// XPBD damping γ = α·β/dt, the same for every segment.
     pub damping: f64,
+    /// Inverse inertia of the first segment's rest length (1/kg): a winch's drum, which the
+    /// first segment's tension turns (0: the length is fixed). Solving it with the chain
+    /// keeps a stiff cable going taut on a reeling drum stable.
+    pub drum: f64,
 }
 
 impl ChainSolver {
@@ -49,7 +54,7 @@ impl ChainSolver {
     /// relieves. Links that go slack instead (a constraint only while stretched) switch
     /// between taut and slack from one substep to the next and pump energy into a zig-zag
     /// that never comes to rest.
-    pub fn project(&mut self, positions: &mut [Vector3<f64>], chain: &Chain) {
+    pub fn project(&mut self, positions: &mut [Vector3<f64>], chain: &mut Chain) {
         let segments = positions.len() - 1;
         self.resize(segments);
         self.lambda.iter_mut().for_each(|l| *l = 0.0);
@@ -63,7 +68,7 @@ impl ChainSolver {
 
     /// One Newton step of every taut segment at once (damping only in the first, as XPBD's
     /// damping term is of the motion over the substep); returns the largest residual left.
-    fn pass(&mut self, positions: &mut [Vector3<f64>], chain: &Chain, first: bool) -> f64 {
+    fn pass(&mut self, positions: &mut [Vector3<f64>], chain: &mut Chain, first: bool) -> f64 {
         let segments = positions.len() - 1;
         let w = chain.inverse_mass;
         let gamma = if first { chain.damping } else { 0.0 };
@@ -84,6 +89,9 @@ impl ChainSolver {
             self.diagonal[k] = (1.0 + gamma) * (w[k] + w[k + 1]) + chain.compliance[k];
             self.rhs[k] = -stretch - chain.compliance[k] * self.lambda[k] - gamma * n.dot(&moved);
         }
+        if self.direction[0] != Vector3::zeros() {
+            self.diagonal[0] += (1.0 + gamma) * chain.drum;
+        }
         for k in 0..segments.saturating_sub(1) {
             // Zero beside a segment of no length (its direction is zero).
             self.upper[k] =
@@ -103,6 +111,8 @@ impl ChainSolver {
             }
             *p += correction * w[i];
         }
+        // The drum turns by what the first segment's constraint asks of its length.
+        chain.rest[0] -= chain.drum * self.delta_lambda[0];
         for (l, dl) in self.lambda.iter_mut().zip(&self.delta_lambda) {
             *l += dl;
         }
@@ -162,17 +172,18 @@ mod tests {
             .collect();
         let previous = p.clone();
         let w = [0.0, 1.0, 1.0, 1.0, 2.0];
-        let rest = [1.0; 4];
+        let mut rest = [1.0; 4];
         let compliance = [0.0; 4];
         let mut solver = ChainSolver::default();
         solver.project(
             &mut p,
-            &Chain {
+            &mut Chain {
                 previous: &previous,
                 inverse_mass: &w,
-                rest: &rest,
+                rest: &mut rest,
                 compliance: &compliance,
                 damping: 0.0,
+                drum: 0.0,
             },
         );
         for k in 0..4 {

@@ -47,26 +47,27 @@ impl<F: DistanceField> Obstacles<'_, F> {
     }
 
     /// Coulomb friction on a node pushed out along `normal`: the depths it was pushed out by
-    /// are the normal impulse of the substep (times dt/m), so the slide friction may undo,
-    /// over all rounds of the substep, is μ times their sum.
+    /// are the normal impulse of the substep (times dt/m), and the friction impulse over all
+    /// rounds of the substep, as a vector, is at most μ times their sum. Bounding the sum of
+    /// each round's correction instead would spend the bound on rounds that pull the node
+    /// back and forth, and let a wrap slip below the capstan ratio.
     fn rub(&self, p: &mut Vector3<f64>, touch: &mut Touch, normal: Vector3<f64>) {
         if self.friction_static == 0.0 {
             return;
         }
         let moved = *p - touch.start;
         let slide = moved - normal * moved.dot(&normal);
-        let length = slide.norm();
-        if length == 0.0 {
-            return;
-        }
-        let holding = self.friction_static * touch.pressed - touch.rubbed;
-        let undone = if length < holding {
-            length
+        // The slide the node would have made over the substep without friction.
+        let free = slide - touch.friction;
+        let free = free - normal * free.dot(&normal);
+        let length = free.norm();
+        let total = if length <= self.friction_static * touch.pressed {
+            -free
         } else {
-            (self.friction_kinetic * touch.pressed - touch.rubbed).clamp(0.0, length)
+            -free * (self.friction_kinetic * touch.pressed / length)
         };
-        *p -= slide * (undone / length);
-        touch.rubbed += undone;
+        *p += total - touch.friction;
+        touch.friction = total;
     }
 }
 
@@ -77,8 +78,8 @@ pub struct Touch {
     pub start: Vector3<f64>,
     /// The sum of the depths it was pushed out by (m).
     pub pressed: f64,
-    /// The sum of the slides friction undid (m).
-    pub rubbed: f64,
+    /// The displacement friction has applied over the substep (m).
+    pub friction: Vector3<f64>,
 }
 
 impl Touch {
@@ -86,7 +87,7 @@ impl Touch {
         Touch {
             start,
             pressed: 0.0,
-            rubbed: 0.0,
+            friction: Vector3::zeros(),
         }
     }
 }

@@ -1,4 +1,5 @@
-//! A physical tether: a cable of fixed length from the deployment point to the vehicle, with axial
+//! A physical tether: a cable from the deployment point (a fixed length, or paid out by a
+//! winch) to the vehicle, with axial
 //! elasticity and damping, weight in water, hydrodynamic drag, contact with the scene (through
 //! its signed distance field) and the seabed, and Coulomb friction at every contact. It is
 //! the sim's ground truth for the tether, independent of the taut-tether model the planner
@@ -25,7 +26,7 @@
 //! past the capstan ratio e^{μθ}; not every ratio below it holds yet (`tests/closed_form.rs`).
 //!
 //! Each node's mass carries the geometric stiffness of its segments (see `cable.rs`), which
-//! keeps a taut chain of short links stable at 5 ms substeps.
+//! keeps a taut chain of short links stable at 10 ms substeps.
 
 pub mod cable;
 pub mod chain;
@@ -36,4 +37,4 @@ pub mod settle;
 
 pub use cable::{Cable, End, NoScene, Surroundings};
 pub use error::Error;
-pub use params::CableParams;
+pub use params::{CableParams, Payout};

@@ -119,3 +119,31 @@ impl CableParams {
         Ok(())
     }
 }
+
+/// How the cable is paid out from the deployment point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Payout {
+    /// A fixed length, as a cable tied off at the anchor.
+    Fixed,
+    /// A tether management system: a winch at the anchor whose drum is pulled in with
+    /// `holding_n` and turned out by the cable's tension, at most `speed` m/s either way,
+    /// keeping between `min_length` and `max_length` deployed.
+    Winch {
+        holding_n: f64,
+        speed: f64,
+        min_length: f64,
+        max_length: f64,
+    },
+}
+
+impl Payout {
+    /// A winch holding 2 N that moves at up to 1 m/s, up to `max_length`.
+    pub fn winch(max_length: f64) -> Self {
+        Payout::Winch {
+            holding_n: 2.0,
+            speed: 1.0,
+            min_length: 0.1,
+            max_length,
+        }
+    }
+}

@@ -73,7 +73,9 @@ pub fn settle<F: DistanceField>(
     }
     for step in 1..=options.max_steps {
         cable.step(options.dt, End::Held(anchor), End::Held(end), surroundings);
-        if cable.max_speed() < options.speed_tolerance {
+        if cable.max_speed() < options.speed_tolerance
+            && cable.drum_speed().abs() < options.speed_tolerance
+        {
             return Ok(Settled {
                 converged: true,
                 steps: step,

@@ -8,9 +8,10 @@ use std::time::Instant;
 
 use nalgebra::Vector3;
 use react_cable::settle::{SettleOptions, settle};
-use react_cable::{Cable, CableParams, End, Surroundings};
+use react_cable::{Cable, CableParams, End, Payout, Surroundings};
 use react_sdf::scene::Pipe;
 use react_sdf::sdf::{Bounds, SdfGrid};
+use react_tether_model::taut::{TautTether, TetherParams};
 
 /// The catenary parameter a of a cable of length `length` over the level span `span`:
 /// length = 2a·sinh(span/2a), by bisection.
@@ -116,8 +117,9 @@ fn the_mission_stepper_comes_to_rest_on_the_catenary() {
 }
 
 /// A heavy cable longer than its span lies partly on the seabed; without friction the
-/// grounded part carries the horizontal tension of the hanging parts and no more, and with
-/// friction it holds still.
+/// grounded part carries the horizontal tension of the hanging parts and no more, w·a for the
+/// catenary from the touchdown point (a from the hanging parts' height h and the slack:
+/// √(h² + 2ah) − a·acosh(1 + h/a) = (L − S)/2), and with friction it holds still.
 #[test]
 fn a_cable_on_a_frictionless_seabed_carries_the_horizontal_tension() {
     let (anchor, end) = (Vector3::new(0.0, 0.0, 2.0), Vector3::new(9.5, 0.0, 2.0));
@@ -156,12 +158,28 @@ fn a_cable_on_a_frictionless_seabed_carries_the_horizontal_tension() {
         if mu > 0.0 {
             continue;
         }
+        let h = floor - anchor.z;
+        let slack = 0.5 * (10.0 - (end - anchor).norm());
+        let (mut lo, mut hi) = (1e-3_f64, 1e3_f64);
+        for _ in 0..200 {
+            let a = (lo * hi).sqrt();
+            if (h * h + 2.0 * a * h).sqrt() - a * (1.0 + h / a).acosh() > slack {
+                lo = a;
+            } else {
+                hi = a;
+            }
+        }
+        let horizontal = params.weight_per_m * lo;
         let first = nodes[1] - nodes[0];
-        let horizontal = cable.anchor_tension() * first.x.abs() / first.norm();
+        let at_anchor = cable.anchor_tension() * first.x.abs() / first.norm();
+        assert!(
+            (at_anchor - horizontal).abs() < 0.02 * horizontal,
+            "the anchor's horizontal pull is {at_anchor} N, the catenary's {horizontal} N"
+        );
         for &k in &grounded {
             let t = cable.tensions()[k];
             assert!(
-                (t - horizontal).abs() < 0.01 * horizontal,
+                (t - horizontal).abs() < 0.02 * horizontal,
                 "segment {k} on the seabed carries {t} N, the horizontal tension is {horizontal} N"
             );
         }
@@ -253,8 +271,8 @@ fn slide_of_wrap(theta: f64, mu: f64, low: f64, high: f64) -> f64 {
 
 /// Friction holds a quarter wrap whose ends pull 10 % apart, which slides without it, and no
 /// wrap past the capstan ratio e^{μθ}: Coulomb's bound. It does not yet hold every ratio up
-/// to e^{μθ}: from rest, a quarter wrap slips from 0.9–0.95 e^{μθ}, and a half wrap at
-/// μ = 0.2 already at 1.1 (e^{μθ} = 1.87).
+/// to e^{μθ}: from rest, a quarter wrap slips from 0.9–0.95 e^{μθ}, and a half wrap from
+/// 0.6 e^{μθ}.
 #[test]
 fn friction_holds_a_wrap_below_the_capstan_ratio_and_none_past_it() {
     let frictionless = slide_of_wrap(PI, 0.0, 10.0, 11.0);
@@ -280,5 +298,147 @@ fn friction_holds_a_wrap_below_the_capstan_ratio_and_none_past_it() {
                 "θ {theta} μ {mu}: at 1.05 e^μθ the wrap held ({past} m)"
             );
         }
+    }
+}
+
+/// Tangent from the anchor, once round the circle of radius `rho` less the two tangent
+/// angles, tangent to the vehicle (anchor and vehicle on the same ray, `anchor` and
+/// `vehicle` m from the axis).
+fn looped_length(rho: f64, anchor: f64, vehicle: f64) -> f64 {
+    let arc = 2.0 * PI - (rho / anchor).acos() - (rho / vehicle).acos();
+    (anchor * anchor - rho * rho).sqrt() + rho * arc + (vehicle * vehicle - rho * rho).sqrt()
+}
+
+/// A point in the plane x = 0 round the basin pipe's axis: `r` from it, `angle` from −y
+/// towards +z.
+fn round_axis(r: f64, angle: f64) -> Vector3<f64> {
+    Vector3::from(Pipe::BASIN.center) + Vector3::new(0.0, -angle.cos(), angle.sin()) * r
+}
+
+/// A frictionless cable wound once round the basin pipe and pulled taut settles onto tangent,
+/// arc and tangent at the pipe's radius plus its own, within 1 %, and onto the taut-tether
+/// model's length for the same loop: the model's "taut" judged by a cable that shares no
+/// code with it. The anchor at (0, −3, 1.5), the vehicle at 1.2 m from the axis on the same
+/// ray, clearances from 5 to 30 cm.
+#[test]
+fn a_frictionless_cable_wound_round_the_pipe_settles_onto_the_taut_tether() {
+    let map = basin_pipe_map();
+    let field = map.view();
+    let (anchor_r, vehicle_r) = (3.0, 1.2);
+    let (anchor, vehicle) = (round_axis(anchor_r, 0.0), round_axis(vehicle_r, 0.0));
+    for clearance in [0.05, 0.1, 0.2, 0.3] {
+        let rho = Pipe::BASIN.radius + clearance;
+        let expected = looped_length(rho, anchor_r, vehicle_r);
+        // Laid 2 cm out from where it will rest, then drawn in by a rest length 0.2 % short.
+        let laid = rho + 0.02;
+        let (from, to) = (
+            (laid / anchor_r).acos(),
+            2.0 * PI - (laid / vehicle_r).acos(),
+        );
+        let mut polyline = vec![anchor];
+        polyline.extend((0..=400).map(|i| round_axis(laid, from + (to - from) * i as f64 / 400.0)));
+        polyline.push(vehicle);
+        let params = CableParams {
+            weight_per_m: 0.0,
+            contact_radius: clearance,
+            ..CableParams::default().frictionless()
+        };
+        let mut cable = Cable::laid_along(&polyline, params).unwrap();
+        cable.set_length(0.998 * expected);
+        let settled = settle(
+            &mut cable,
+            anchor,
+            vehicle,
+            &Surroundings::scene(&field),
+            &SettleOptions::default(),
+        )
+        .unwrap();
+        let length = cable.stretched_length();
+
+        let mut model = TautTether::new(
+            anchor,
+            TetherParams {
+                clearance,
+                delta: 0.05,
+            },
+        );
+        let steps = ((anchor_r - vehicle_r) / 0.02).ceil() as usize;
+        for k in 1..=steps {
+            model.update(
+                &field,
+                round_axis(
+                    anchor_r + (vehicle_r - anchor_r) * k as f64 / steps as f64,
+                    0.0,
+                ),
+            );
+        }
+        let round = (2.0 * PI * vehicle_r / 0.02).ceil() as usize;
+        for k in 1..=round {
+            model.update(
+                &field,
+                round_axis(vehicle_r, 2.0 * PI * k as f64 / round as f64),
+            );
+        }
+        model.settle(&field, 500);
+        println!(
+            "clearance {clearance}: cable {length:.4} m ({} steps, {} contacts, {:.0} N), closed form {expected:.4} m, taut model {:.4} m",
+            settled.steps,
+            cable.contacts(),
+            cable.anchor_tension(),
+            model.length()
+        );
+        assert!(settled.converged, "clearance {clearance}: {settled:?}");
+        assert!(
+            (length - expected).abs() < 0.01 * expected,
+            "clearance {clearance}: the cable is {length} m, tangent-arc-tangent {expected} m"
+        );
+        assert!(
+            (length - model.length()).abs() < 0.01 * length,
+            "clearance {clearance}: the cable is {length} m, the taut model {} m",
+            model.length()
+        );
+    }
+}
+
+/// The winch reels in slack until the tension at the anchor is what it holds: the cable then
+/// runs straight, deployed as long as the span to within the stretch; moved further off, it
+/// pays out and holds the same tension.
+#[test]
+fn the_winch_reels_in_slack_and_pays_out_at_its_holding_tension() {
+    let params = CableParams {
+        weight_per_m: 0.0,
+        ..CableParams::default()
+    };
+    let anchor = Vector3::new(0.0, 0.0, 2.0);
+    let payout = Payout::winch(20.0);
+    let Payout::Winch { holding_n, .. } = payout else {
+        unreachable!()
+    };
+    let surroundings = Surroundings::open_water();
+    let mut end = Vector3::new(6.0, 0.0, 2.0);
+    let mut cable = Cable::new(anchor, end, 8.0, params)
+        .unwrap()
+        .with_payout(payout);
+    for (target, ticks) in [(6.0, 600), (9.0, 600)] {
+        for _ in 0..ticks {
+            end.x += (target - end.x).clamp(-0.025, 0.025);
+            cable.step(0.05, End::Held(anchor), End::Held(end), &surroundings);
+        }
+        println!(
+            "span {target}: deployed {:.4} m, tension {:.3} N, {} nodes",
+            cable.deployed_length(),
+            cable.anchor_tension(),
+            cable.nodes().len()
+        );
+        assert!(
+            (cable.deployed_length() - target).abs() < 0.01,
+            "span {target}: deployed {} m",
+            cable.deployed_length()
+        );
+        assert!(
+            (cable.anchor_tension() - holding_n).abs() < 0.05 * holding_n,
+            "span {target}: {} N at the anchor, the winch holds {holding_n} N",
+            cable.anchor_tension()
+        );
     }
 }

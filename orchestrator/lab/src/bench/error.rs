@@ -45,6 +45,13 @@ pub enum BenchError {
     #[error("an impossible CPU share: {percent} % of one core")]
     ImpossibleCpuShare { percent: f64 },
 
+    /// A cable figure that cannot be right, or a static solve that did not come to rest.
+    #[error("bench cable: {what}; no figure")]
+    CableImpossible { what: String },
+    /// `--ticks` of `bench cable` below one.
+    #[error("--ticks must be at least 1")]
+    NoTicks,
+
     /// `--samples` of `bench bus` too few to fill its blocks.
     #[error("--samples {samples}: at least {needed} are needed")]
     TooFewSamples { samples: usize, needed: usize },
