@@ -303,6 +303,7 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
         "0.1,0.3",
         "--trace",
         dir.join("trace").to_str().unwrap(),
+        "--cable",
         "--json",
     ]);
     let report = json_report(&out);
@@ -317,6 +318,7 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
     assert_eq!(rows("reversal-track.csv"), updates);
     assert_eq!(rows("reversal-0.1.csv"), updates);
     assert_eq!(rows("reversal-0.3.csv"), updates);
+    assert_eq!(rows("reversal-cable-0.1.csv"), updates);
     for run in runs {
         let value = |key: &str| run[key].as_f64().unwrap();
         // Two turns at 1.2 m round a 0.35 m pipe: well over 6 m of tether at the turn.
@@ -324,6 +326,15 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
         assert!(value("home_m") <= value("straight_home_m") + 0.05, "{run}");
         assert!(value("max_growth_m") < 0.1, "{run}");
         assert_eq!((value("slips"), value("jumps")), (0.0, 0.0), "{run}");
+        // The physical cable, flown along the same track, agrees: as long at the turn, and
+        // straight at home (its winch keeps at least 0.1 m out).
+        let cable = |key: &str| run["cable"][key].as_f64().unwrap();
+        assert!(
+            (cable("at_turn_m") - value("at_turn_m")).abs() < 0.02 * value("at_turn_m"),
+            "{run}"
+        );
+        assert!(cable("home_m") <= value("straight_home_m").max(0.1) + 0.05, "{run}");
+        assert!(cable("max_growth_m") < 0.1, "{run}");
     }
     one_line_error(
         &react(&[

@@ -122,3 +122,51 @@ fn settle_catenary() -> Result<(f64, usize), Error> {
     }
     Ok((ms, settled.steps))
 }
+
+/// The physical cable flown along a track, as the taut model is by `react bench tether
+/// --reversal`: frictionless and weightless, keeping `clearance` from every surface, paid out
+/// from a winch at the anchor that holds `holding_n`, the vehicle moving from point to point
+/// at `speed`.
+pub struct CableFlight {
+    /// The deployed length after every point of the track (m).
+    pub lengths: Vec<f64>,
+    pub ms: f64,
+}
+
+pub fn fly_track(
+    field: &react_sdf::sdf::SdfRef<'_>,
+    anchor: Vector3<f64>,
+    track: &[Vector3<f64>],
+    clearance: f64,
+    speed: f64,
+    holding_n: f64,
+) -> Result<CableFlight, Error> {
+    let params = CableParams {
+        weight_per_m: 0.0,
+        contact_radius: clearance,
+        ..CableParams::default().frictionless()
+    };
+    let start = track[0];
+    let span = (start - anchor).norm().max(0.1);
+    let mut cable =
+        Cable::new(anchor, start, span, params)?.with_payout(react_cable::Payout::Winch {
+            holding_n,
+            speed: 1.0,
+            min_length: 0.1,
+            max_length: 200.0,
+        });
+    let surroundings = Surroundings::scene(field);
+    let mut lengths = Vec::with_capacity(track.len());
+    let started = Instant::now();
+    let mut at = start;
+    for &p in track {
+        let dt = ((p - at).norm() / speed).max(1e-3);
+        cable.step(dt, End::Held(anchor), End::Held(p), &surroundings);
+        lengths.push(cable.deployed_length());
+        at = p;
+    }
+    Ok(CableFlight {
+        lengths,
+        ms: started.elapsed().as_secs_f64() * 1e3,
+    })
+}

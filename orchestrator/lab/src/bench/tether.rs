@@ -132,6 +132,31 @@ pub struct ReversalArgs {
     /// (`update,length,slips,slipping,bend_offset`).
     #[arg(long, value_name = "DIR")]
     pub trace: Option<std::path::PathBuf>,
+    /// Also fly the physical cable (`react-cable`) along the same track at each clearance:
+    /// frictionless and weightless, keeping the clearance, paid out by a winch (with
+    /// `--trace`, its deployed length after every update goes to
+    /// `DIR/reversal-cable-<clearance>.csv`).
+    #[arg(long)]
+    pub cable: bool,
+    /// The vehicle's speed along the track when the cable is flown (m/s): slow enough for the
+    /// cable's drag to leave it taut.
+    #[arg(long, default_value_t = 0.1)]
+    pub cable_speed: f64,
+    /// The tension the cable's winch holds (N).
+    #[arg(long, default_value_t = 2.0)]
+    pub cable_holding: f64,
+}
+
+/// The physical cable's out-and-back beside the model's.
+#[derive(Debug, serde::Serialize)]
+struct CableReversal {
+    at_turn_m: f64,
+    home_m: f64,
+    max_growth_m: f64,
+    /// The largest |model − cable| over the flight, and its median (m).
+    max_model_error_m: f64,
+    median_model_error_m: f64,
+    ms: f64,
 }
 
 /// One clearance's out-and-back.
@@ -151,6 +176,8 @@ struct Reversal {
     jumps: u32,
     max_bend_offset_m: f64,
     updates_ms: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cable: Option<CableReversal>,
 }
 
 /// Points `step` apart along the polyline through `positions`.
@@ -202,7 +229,18 @@ pub fn reversal(args: &ReversalArgs, json: bool) -> Result<(), Error> {
     let trace = args.trace.as_deref();
     let mut results = Vec::new();
     for &clearance in &args.clearances {
-        let flown = out_and_back(&field, anchor, &track, out.len(), clearance, trace)?;
+        let (mut flown, lengths) =
+            out_and_back(&field, anchor, &track, out.len(), clearance, trace)?;
+        if args.cable {
+            flown.cable = Some(cable_beside(
+                &field,
+                args,
+                (anchor, &track),
+                out.len(),
+                clearance,
+                &lengths,
+            )?);
+        }
         results.push(flown);
     }
     if json {
@@ -243,7 +281,7 @@ fn out_and_back(
     out_len: usize,
     clearance: f64,
     trace: Option<&Path>,
-) -> Result<Reversal, Error> {
+) -> Result<(Reversal, Vec<f64>), Error> {
     let params = TetherParams {
         clearance,
         delta: 0.05,
@@ -284,21 +322,85 @@ fn out_and_back(
     let n = lengths.len();
     // Update k of the way back (0 at the turn) is at the point of update n − 1 − k out.
     let turn = out_len - 2;
-    let max_growth_m = (0..=turn)
+    let max_growth_m = growth_over_way_out(&lengths, turn);
+    Ok((
+        Reversal {
+            clearance_m: clearance,
+            updates: n,
+            at_turn_m: lengths[turn],
+            home_m: tether.length(),
+            straight_home_m: (tether.vehicle() - anchor).norm(),
+            max_growth_m,
+            slips_out,
+            slips: tether.slips(),
+            jumps: continuity.jumps,
+            max_bend_offset_m: max_bend_offset,
+            updates_ms: elapsed * 1e3,
+            cable: None,
+        },
+        lengths,
+    ))
+}
+
+/// The most the way back at a point exceeds the way out at the same point (m): `lengths` has
+/// one entry per update, the turn at `turn`.
+fn growth_over_way_out(lengths: &[f64], turn: usize) -> f64 {
+    let n = lengths.len();
+    (0..=turn)
         .map(|k| lengths[n - 1 - k] - lengths[k])
-        .fold(f64::NEG_INFINITY, f64::max);
-    Ok(Reversal {
-        clearance_m: clearance,
-        updates: n,
-        at_turn_m: lengths[turn],
-        home_m: tether.length(),
-        straight_home_m: (tether.vehicle() - anchor).norm(),
-        max_growth_m,
-        slips_out,
-        slips: tether.slips(),
-        jumps: continuity.jumps,
-        max_bend_offset_m: max_bend_offset,
-        updates_ms: elapsed * 1e3,
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Flies the physical cable along the same track and compares it with the model's lengths.
+fn cable_beside(
+    field: &SdfRef<'_>,
+    args: &ReversalArgs,
+    (anchor, track): (Vector3<f64>, &[Vector3<f64>]),
+    out_len: usize,
+    clearance: f64,
+    model: &[f64],
+) -> Result<CableReversal, Error> {
+    shared_types::service::require_positive("--cable-speed", args.cable_speed)?;
+    shared_types::service::require_positive("--cable-holding", args.cable_holding)?;
+    let flight = super::cable::fly_track(
+        field,
+        anchor,
+        track,
+        clearance,
+        args.cable_speed,
+        args.cable_holding,
+    )?;
+    if let Some(dir) = &args.trace {
+        let rows: String = std::iter::once("update,deployed\n".to_string())
+            .chain(
+                flight
+                    .lengths
+                    .iter()
+                    .enumerate()
+                    .map(|(k, l)| format!("{},{l}\n", k + 1)),
+            )
+            .collect();
+        let path = dir.join(format!("reversal-cable-{clearance}.csv"));
+        std::fs::write(&path, rows).map_err(|source| Error::Io {
+            path: path.clone(),
+            source,
+        })?;
+    }
+    let turn = out_len - 2;
+    let mut errors: Vec<f64> = flight
+        .lengths
+        .iter()
+        .zip(model)
+        .map(|(c, m)| (c - m).abs())
+        .collect();
+    let spread = Percentiles::of(&mut errors);
+    Ok(CableReversal {
+        at_turn_m: flight.lengths[turn],
+        home_m: *flight.lengths.last().expect("a track"),
+        max_growth_m: growth_over_way_out(&flight.lengths, turn),
+        max_model_error_m: spread.max,
+        median_model_error_m: spread.p50,
+        ms: flight.ms,
     })
 }
 
@@ -328,6 +430,17 @@ fn print_reversals(args: &ReversalArgs, out: &[Vector3<f64>], results: &[Reversa
             r.max_bend_offset_m,
             r.updates_ms
         );
+        if let Some(c) = &r.cable {
+            println!(
+                "  cable:  {:>7.2} m {:>6.2} m         {:>8.2} m   model error p50 {:.2} m, max {:.2} m ({:.0} ms)",
+                c.at_turn_m,
+                c.home_m,
+                c.max_growth_m,
+                c.median_model_error_m,
+                c.max_model_error_m,
+                c.ms
+            );
+        }
     }
 }
 
