@@ -21,6 +21,10 @@ pub enum Error {
     BadMismatch { mismatch: f64 },
     #[error("--disturbance {disturbance} N must not be negative")]
     NegativeDisturbance { disturbance: f64 },
+    #[error("--friction {friction} must not be negative")]
+    BadFriction { friction: f64 },
+    #[error("saved with another --cable setting")]
+    OtherCable,
     #[error("--tether-length needs --scene (the tether wraps around it)")]
     TetherNeedsScene,
     #[error("not a state of a running sim")]
@@ -45,4 +49,4 @@ pub enum Error {
     CoveragePastEnd,
 }
 
-shared_types::passed_on!(Error: shared_types::Error, react_camera::Error);
+shared_types::passed_on!(Error: shared_types::Error, react_camera::Error, react_cable::Error);

@@ -26,7 +26,7 @@ use shared_types::{
 
 use crate::Error;
 use crate::snapshot::WorldSnapshot;
-use crate::world::{Disturbance, PhysicalTether, World};
+use crate::world::{CableTether, Disturbance, PhysicalTether, World};
 
 /// How long lockstep waits for the wrench of a tick before sending the state again.
 pub const RESEND_AFTER: Duration = Duration::from_millis(500);
@@ -64,6 +64,21 @@ pub struct Args {
     /// vehicle back. Unset, the tether exerts no force (as in the paper's simulation).
     #[arg(long)]
     pub tether_length: Option<f64>,
+    /// The tether is the physical cable (`react-cable`): weight, drag, contact and friction,
+    /// `--tether-length` long, its pull on the vehicle from its last segment. Without it the
+    /// tether is the taut model with a spring at `--tether-length` (a stand-in for a cable).
+    #[arg(long, requires = "tether_length")]
+    pub cable: bool,
+    /// Pay the cable out from a winch at the anchor holding 2 N, up to `--tether-length`,
+    /// instead of all of it from the start.
+    #[arg(long, requires = "cable")]
+    pub winch: bool,
+    /// The cable's static friction at contacts (kinetic is 0.8 of it).
+    #[arg(long, default_value_t = 0.3)]
+    pub friction: f64,
+    /// The cable's net weight in water (N/m; positive sinks).
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    pub cable_weight: f64,
     /// Tether deployment point (m, NED); the start position if not given.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
     pub anchor: Option<[f64; 3]>,
@@ -276,10 +291,28 @@ impl Sim {
         }
     }
 
-    /// The physical tether's true path after the last step, if there is one.
+    /// The physical tether's true path after the last step, if there is one: the cable's
+    /// nodes (every k-th when there are more than a message holds) and its length along them,
+    /// or the stand-in's taut path.
     pub fn fill_truth(&self, path: &mut TetherPath) {
-        if let Some(tether) = &self.world.tether {
-            path.stamp = Stamp::new(self.tick, self.message().stamp.mission_time_ns, self.tick);
+        let stamp = Stamp::new(self.tick, self.message().stamp.mission_time_ns, self.tick);
+        if let Some(cable) = &self.world.cable {
+            path.stamp = stamp;
+            let nodes = cable.cable.nodes();
+            let every = nodes.len().div_ceil(shared_types::MAX_TETHER_NODES - 1);
+            let mut count = 0;
+            for p in nodes.iter().step_by(every).chain(nodes.last()) {
+                path.nodes[count] = [p.x as f32, p.y as f32, p.z as f32];
+                count += 1;
+                if count == shared_types::MAX_TETHER_NODES {
+                    break;
+                }
+            }
+            path.node_count = count as u32;
+            path.contact_count = 0;
+            path.length = cable.cable.stretched_length();
+        } else if let Some(tether) = &self.world.tether {
+            path.stamp = stamp;
             tether.model.fill(path);
         }
     }
@@ -359,12 +392,39 @@ pub fn world(args: &Args) -> Result<World, Error> {
     if let Some(length) = args.tether_length {
         shared_types::service::require_positive("--tether-length", length)?;
         let anchor = Vector3::from(args.anchor.unwrap_or(args.start));
-        let params = TetherParams {
-            clearance: 0.2,
-            delta: 0.05,
-        };
-        world.tether = Some(PhysicalTether::new(anchor, length, params));
+        if args.cable {
+            world.cable = Some(cable_tether(args, anchor, length)?);
+        } else {
+            let params = TetherParams {
+                clearance: 0.2,
+                delta: 0.05,
+            };
+            world.tether = Some(PhysicalTether::new(anchor, length, params));
+        }
     }
     world.map = Some(map.grid);
     Ok(world)
+}
+
+/// The physical cable from `anchor` to the start: all `length` of it, or from a winch that
+/// pays out up to it.
+fn cable_tether(args: &Args, anchor: Vector3<f64>, length: f64) -> Result<CableTether, Error> {
+    if !(args.friction.is_finite() && args.friction >= 0.0) {
+        return Err(Error::BadFriction {
+            friction: args.friction,
+        });
+    }
+    let params = react_cable::CableParams {
+        weight_per_m: args.cable_weight,
+        ..react_cable::CableParams::default().with_friction(args.friction)
+    };
+    let start = Vector3::from(args.start);
+    let span = (start - anchor).norm();
+    let cable = if args.winch {
+        react_cable::Cable::new(anchor, start, span.max(0.1), params)?
+            .with_payout(react_cable::Payout::winch(length))
+    } else {
+        react_cable::Cable::new(anchor, start, length, params)?
+    };
+    Ok(CableTether { cable, anchor })
 }

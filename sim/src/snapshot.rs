@@ -22,6 +22,9 @@ pub struct WorldSnapshot {
     pub seen: Option<String>,
     /// The physical tether's vertices, anchor first.
     pub tether: Option<Vec<Vector3<f64>>>,
+    /// The physical cable, when the sim has one.
+    #[serde(default)]
+    pub cable: Option<react_cable::CableState>,
     pub disturbance_rng: Option<u64>,
 }
 
@@ -37,6 +40,7 @@ impl WorldSnapshot {
                 .as_ref()
                 .map(|(_, tally)| pack_bits(tally.seen())),
             tether: world.tether.as_ref().map(|t| t.model.vertices().to_vec()),
+            cable: world.cable.as_ref().map(|c| c.cable.state()),
             disturbance_rng: world.disturbance.as_ref().map(|d| d.rng_state()),
         }
     }
@@ -70,6 +74,16 @@ impl WorldSnapshot {
             }
             (None, None) => {}
             _ => return Err(Error::OtherTetherLength),
+        }
+        match (&mut world.cable, &self.cable) {
+            (Some(cable), Some(state)) => {
+                if state.positions.first() != Some(&cable.anchor) {
+                    return Err(Error::TetherOffAnchor);
+                }
+                cable.cable.restore(state.clone())?;
+            }
+            (None, None) => {}
+            _ => return Err(Error::OtherCable),
         }
         match (&mut world.disturbance, self.disturbance_rng) {
             (Some(disturbance), Some(state)) => disturbance.set_rng_state(state),
@@ -152,16 +166,17 @@ mod tests {
         world
     }
 
-    #[test]
-    fn a_restored_world_steps_exactly_as_the_original_goes_on() {
-        let mut original = world();
+    /// Steps a world `make` builds, saves it through JSON (as the checkpoint file holds it),
+    /// restores the save into a second world `make` builds, and steps both alike: every
+    /// step's report and state must be the same. Returns both, and the snapshot.
+    fn restored_alike(make: fn() -> World) -> (World, World, WorldSnapshot) {
+        let mut original = make();
         for _ in 0..40 {
             original.step([20.0, 5.0, -3.0, 1.0], 0.0);
         }
-        // Through JSON, as the checkpoint file holds it.
         let text = serde_json::to_string(&WorldSnapshot::of(&original)).unwrap();
         let snapshot: WorldSnapshot = serde_json::from_str(&text).unwrap();
-        let mut restored = world();
+        let mut restored = make();
         snapshot.restore(&mut restored).unwrap();
         for _ in 0..40 {
             let a = original.step([10.0, -5.0, 2.0, 0.0], 0.0);
@@ -169,6 +184,43 @@ mod tests {
             assert_eq!(a, b);
             assert_eq!(original.state, restored.state);
         }
+        (original, restored, snapshot)
+    }
+
+    #[test]
+    fn a_restored_world_steps_exactly_as_the_original_goes_on() {
+        restored_alike(world);
+    }
+
+    /// A world whose tether is the physical cable, 3 m of it from the origin, paid out by a
+    /// winch.
+    fn cabled() -> World {
+        let mut world = world();
+        let anchor = Vector3::zeros();
+        let cable = react_cable::Cable::new(
+            anchor,
+            world.state.position(),
+            1.0,
+            react_cable::CableParams::default(),
+        )
+        .unwrap()
+        .with_payout(react_cable::Payout::winch(3.0));
+        world.cable = Some(crate::world::CableTether { cable, anchor });
+        world
+    }
+
+    #[test]
+    fn a_restored_world_with_the_cable_steps_exactly_as_the_original_goes_on() {
+        let (original, restored, snapshot) = restored_alike(cabled);
+        let (a, b) = (
+            &original.cable.unwrap().cable,
+            &restored.cable.unwrap().cable,
+        );
+        assert_eq!(a.nodes(), b.nodes());
+        assert_eq!(a.deployed_length(), b.deployed_length());
+        // A world without the cable refuses it, and the other way round.
+        assert!(snapshot.restore(&mut world()).is_err());
+        assert!(WorldSnapshot::of(&world()).restore(&mut cabled()).is_err());
     }
 
     #[test]

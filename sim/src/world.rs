@@ -1,6 +1,6 @@
-//! The simulated world one step at a time: the vehicle's dynamics, the physical tether that
-//! holds it back once taut at its length, contact with the scene, and what the camera has
-//! seen. The `react-sim` process only wires topics to this.
+//! The simulated world one step at a time: the vehicle's dynamics, the tether that holds it
+//! back (the physical cable, or the taut model with a spring at its length), contact with the
+//! scene, and what the camera has seen. The `react-sim` process only wires topics to this.
 
 use nalgebra::Vector3;
 use react_sdf::sdf::SdfGrid;
@@ -50,6 +50,50 @@ impl PhysicalTether {
         // Damp only motion that pays out more cable; the cable cannot push.
         let paying_out = (-velocity.dot(&direction)).max(0.0);
         direction * (self.stiffness * excess + self.damping * paying_out)
+    }
+}
+
+/// The physical cable as the sim's tether: `react-cable` stepped with the vehicle, from the
+/// anchor to where it is attached, its pull on the vehicle there. Independent of the taut
+/// model the planner uses.
+pub struct CableTether {
+    pub cable: react_cable::Cable,
+    pub anchor: Vector3<f64>,
+}
+
+impl CableTether {
+    /// The cable's end tension above which the vehicle's state says the tether is taut (N):
+    /// a winch holds 2 N, so a pull well past it is the cable holding the vehicle back.
+    pub const TAUT_N: f64 = 10.0;
+    /// The longest step of the vehicle and the cable together (s).
+    pub const SUBSTEP: f64 = 0.01;
+
+    /// The world-frame force on the vehicle: the pull of the cable's last segment.
+    pub fn force(&self) -> Vector3<f64> {
+        self.cable.end_force()
+    }
+
+    /// Steps the cable over `dt` with its end held where the vehicle now is.
+    pub fn step(
+        &mut self,
+        dt: f64,
+        vehicle: Vector3<f64>,
+        map: Option<&SdfGrid>,
+        current: Vector3<f64>,
+    ) {
+        use react_cable::{End, Surroundings};
+        let view = map.map(SdfGrid::view);
+        let surroundings = Surroundings {
+            field: view.as_ref(),
+            seabed: None,
+            current,
+        };
+        self.cable.step(
+            dt,
+            End::Held(self.anchor),
+            End::Held(vehicle),
+            &surroundings,
+        );
     }
 }
 
@@ -129,7 +173,10 @@ pub struct World {
     pub state: VehicleState,
     pub dt: f64,
     pub map: Option<SdfGrid>,
+    /// The taut model and a spring at L_phys, a labelled stand-in for a cable.
     pub tether: Option<PhysicalTether>,
+    /// The physical cable; when it is there the spring is not.
+    pub cable: Option<CableTether>,
     pub contact: Contact,
     pub coverage: Option<(CoverageModel, CoverageTally)>,
     pub disturbance: Option<Disturbance>,
@@ -146,6 +193,7 @@ impl World {
             dt,
             map: None,
             tether: None,
+            cable: None,
             contact: Contact::default(),
             coverage: None,
             disturbance: None,
@@ -201,9 +249,13 @@ impl World {
             }
             None => Vector3::zeros(),
         };
-        let around = dynamics::Surroundings { external, current };
-        self.state =
-            dynamics::step(&self.params, &self.state, &tau, &around, self.dt).yaw_wrapped();
+        if self.cable.is_some() {
+            self.step_with_cable(&tau, external, current, &mut report);
+        } else {
+            let around = dynamics::Surroundings { external, current };
+            self.state =
+                dynamics::step(&self.params, &self.state, &tau, &around, self.dt).yaw_wrapped();
+        }
         if let (Some(tether), Some(map)) = (&mut self.tether, &self.map) {
             tether.model.update(&map.view(), self.state.position());
         }
@@ -217,6 +269,37 @@ impl World {
         }
         self.last = report;
         report
+    }
+
+    /// The vehicle and the cable stepped together in substeps of at most
+    /// [`CableTether::SUBSTEP`], the cable's pull of each substep on the vehicle in the next:
+    /// a 4 m cable is a spring of EA/L = 5·10⁴ N/m on an 11 kg vehicle, which one 50 ms step
+    /// of the pull would drive unstable.
+    fn step_with_cable(
+        &mut self,
+        tau: &[f64; 4],
+        external: Vector3<f64>,
+        current: Vector3<f64>,
+        report: &mut StepReport,
+    ) {
+        let Some(cable) = &mut self.cable else {
+            return;
+        };
+        let substeps = (self.dt / CableTether::SUBSTEP).ceil().max(1.0) as usize;
+        let h = self.dt / substeps as f64;
+        let mut pulled = Vector3::zeros();
+        for _ in 0..substeps {
+            let pull = cable.force();
+            pulled += pull / substeps as f64;
+            let around = dynamics::Surroundings {
+                external: external + pull,
+                current,
+            };
+            self.state = dynamics::step(&self.params, &self.state, tau, &around, h).yaw_wrapped();
+            cable.step(h, self.state.position(), self.map.as_ref(), current);
+        }
+        report.tether_force = pulled;
+        report.tether_taut = cable.cable.end_tension() > CableTether::TAUT_N;
     }
 
     /// Triangles seen so far and in all (0, 0 without a coverage model).

@@ -15,4 +15,21 @@ fn bad_arguments_are_refused() {
         &["--start=1,2"],
         "expected x,y,z",
     );
+    assert_cli_refused(
+        env!("CARGO_BIN_EXE_react-sim"),
+        &["--cable"],
+        "--tether-length",
+    );
+    assert_cli_refused(
+        env!("CARGO_BIN_EXE_react-sim"),
+        &[
+            "--scene",
+            "pipe",
+            "--cable",
+            "--tether-length",
+            "5",
+            "--friction=-1",
+        ],
+        "--friction -1 must not be negative",
+    );
 }

@@ -248,3 +248,59 @@ fn the_baseline_planner_winds_the_tether_round_the_pipe_and_unwinds_it_only_on_t
     );
     assert_eq!(metrics["completed"], true);
 }
+
+/// The built-in `pipe-cable` graph: the same mission with the physical cable as the sim's
+/// tether. It completes, the cable's nodes go out on `sim/tether_truth` every tick from the
+/// anchor to the vehicle, clear of the pipe, and `react metrics` reports the cable's longest.
+#[test]
+fn the_cable_graph_flies_the_mission_with_the_physical_cable_as_the_tether() {
+    let text = include_str!("../../orchestrator/supervisor/graphs/pipe-cable.toml");
+    let run = TestGraph::from_text("pipe-cable", text);
+    let out = wait_with_limit(run.spawn(&[]), std::time::Duration::from_secs(120));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rec = Recording::read(&run.record);
+    let truths: Vec<TetherPath> = rec
+        .on("sim/tether_truth")
+        .iter()
+        .map(|m| TetherPath::from_bytes(&m.data).unwrap())
+        .collect();
+    assert!(
+        truths.len() + 2 >= rec.count("rov/state"),
+        "{} cable states",
+        truths.len()
+    );
+    let states = rec.decode::<RovState>("rov/state");
+    let last = truths.last().unwrap();
+    let nodes = &last.nodes[..last.node_count as usize];
+    assert_eq!(nodes[0], [0.0, -2.5, 1.5], "the cable starts at the anchor");
+    let end = states.last().unwrap().position;
+    let gap = (0..3)
+        .map(|i| (f64::from(nodes[nodes.len() - 1][i]) - end[i]).powi(2))
+        .sum::<f64>();
+    assert!(
+        gap.sqrt() < 0.05,
+        "the cable ends {} m from the vehicle",
+        gap.sqrt()
+    );
+    let pipe = react_sdf::scene::Pipe::BASIN;
+    for t in &truths {
+        for p in &t.nodes[..t.node_count as usize] {
+            let d = pipe.distance(p.map(f64::from));
+            assert!(d > 0.0, "a cable node {d} m inside the pipe");
+        }
+    }
+    let longest = truths.iter().map(|t| t.length).fold(0.0, f64::max);
+    let out = run_react(&["metrics", run.record.to_str().unwrap(), "--json"]);
+    let metrics: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one object");
+    assert_eq!(metrics["completed"], true, "{metrics}");
+    assert_eq!(metrics["max_physical_tether_m"].as_f64(), Some(longest));
+    assert!(
+        longest > 2.0 && longest < 30.0,
+        "the cable's longest {longest} m"
+    );
+    assert!(leftover_files(&run.id).is_empty());
+}

@@ -9,7 +9,7 @@ use react_supervisor::{Outcome, RunOptions, RunReport};
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
-    /// The graph file (TOML), or a built-in graph: `pipe`, `pipe-baseline`.
+    /// The graph file (TOML), or a built-in graph: `pipe`, `pipe-baseline`, `pipe-cable`.
     pub graph: PathBuf,
     /// Stop after this many seconds of mission.
     #[arg(long)]

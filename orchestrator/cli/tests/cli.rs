@@ -333,7 +333,10 @@ fn bench_tether_reversal_unwinds_a_retraced_loop_round_the_pipe() {
             (cable("at_turn_m") - value("at_turn_m")).abs() < 0.02 * value("at_turn_m"),
             "{run}"
         );
-        assert!(cable("home_m") <= value("straight_home_m").max(0.1) + 0.05, "{run}");
+        assert!(
+            cable("home_m") <= value("straight_home_m").max(0.1) + 0.05,
+            "{run}"
+        );
         assert!(cable("max_growth_m") < 0.1, "{run}");
     }
     one_line_error(

@@ -162,6 +162,7 @@ const BUILTIN: &[(&str, &str)] = &[
         "pipe-baseline",
         include_str!("../graphs/pipe-baseline.toml"),
     ),
+    ("pipe-cable", include_str!("../graphs/pipe-cable.toml")),
 ];
 
 /// The text of a graph: a built-in one by name (`pipe` or `builtin:pipe`), or a file.
@@ -447,18 +448,32 @@ path = "out/{name}-{run}.mcap"
         }
     }
 
+    /// A graph file's lines but its comments.
+    fn without_comments(text: &str) -> String {
+        text.lines()
+            .filter(|l| !l.trim_start().starts_with('#'))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
     #[test]
     fn the_baseline_graph_is_the_pipe_graph_with_the_baseline_planner() {
-        let without_comments = |text: &str| {
-            text.lines()
-                .filter(|l| !l.trim_start().starts_with('#'))
-                .collect::<Vec<_>>()
-                .join("\n")
-        };
         let pipe = without_comments(include_str!("../graphs/pipe.toml"))
             .replace("name = \"pipe\"", "name = \"pipe-baseline\"")
             .replace("\"--mode\", \"react\"", "\"--mode\", \"baseline\"");
         let baseline = without_comments(include_str!("../graphs/pipe-baseline.toml"));
         assert_eq!(pipe, baseline);
+    }
+
+    #[test]
+    fn the_cable_graph_is_the_pipe_graph_with_the_physical_cable() {
+        let pipe = without_comments(include_str!("../graphs/pipe.toml"))
+            .replace("name = \"pipe\"", "name = \"pipe-cable\"")
+            .replace(
+                "\"--scene\", \"pipe\"]",
+                "\"--scene\", \"pipe\", \"--cable\", \"--winch\", \"--tether-length\", \"30\", \"--friction\", \"0.3\"]",
+            );
+        let cable = without_comments(include_str!("../graphs/pipe-cable.toml"));
+        assert_eq!(pipe, cable);
     }
 }

@@ -86,6 +86,19 @@ impl<'a, F: DistanceField> Surroundings<'a, F> {
     }
 }
 
+/// What a cable is at an instant, beyond its parameters: enough to go on from it bit for bit
+/// (a sim's checkpoint).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CableState {
+    pub positions: Vec<Vector3<f64>>,
+    pub velocities: Vec<Vector3<f64>>,
+    pub rest: Vec<f64>,
+    pub tension: Vec<f64>,
+    pub pull: Vec<f64>,
+    pub contacts: usize,
+    pub drum_speed: f64,
+}
+
 /// A cable from its first node (the deployment point) to its last (the vehicle).
 #[derive(Debug, Clone)]
 pub struct Cable {
@@ -349,6 +362,48 @@ impl Cable {
     pub fn with_payout(mut self, payout: Payout) -> Self {
         self.payout = payout;
         self
+    }
+
+    /// Where the cable is, to go on from later.
+    pub fn state(&self) -> CableState {
+        CableState {
+            positions: self.positions.clone(),
+            velocities: self.velocities.clone(),
+            rest: self.rest.clone(),
+            tension: self.tension.clone(),
+            pull: self.pull.clone(),
+            contacts: self.contacts,
+            drum_speed: self.drum_speed,
+        }
+    }
+
+    /// Goes on from `state`; refuses one whose parts do not fit together or are not finite.
+    pub fn restore(&mut self, state: CableState) -> Result<(), Error> {
+        let nodes = state.positions.len();
+        let fits = nodes >= 3
+            && state.velocities.len() == nodes
+            && [&state.rest, &state.tension, &state.pull]
+                .iter()
+                .all(|v| v.len() == nodes - 1);
+        let finite = state
+            .positions
+            .iter()
+            .chain(&state.velocities)
+            .all(|p| p.iter().all(|c| c.is_finite()))
+            && state.rest.iter().all(|l| l.is_finite() && *l > 0.0)
+            && state.drum_speed.is_finite();
+        if !(fits && finite) {
+            return Err(Error::BadState);
+        }
+        self.positions = state.positions;
+        self.velocities = state.velocities;
+        self.rest = state.rest;
+        self.tension = state.tension;
+        self.pull = state.pull;
+        self.lambda = vec![0.0; nodes - 1];
+        self.contacts = state.contacts;
+        self.drum_speed = state.drum_speed;
+        Ok(())
     }
 
     /// The winch's drum speed (m/s; negative reels in).

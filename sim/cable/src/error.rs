@@ -28,6 +28,10 @@ pub enum Error {
         length: f64,
         strain_pct: f64,
     },
+    #[error(
+        "a saved cable whose nodes, lengths and tensions do not fit together or are not finite"
+    )]
+    BadState,
     #[error("the {which} ({x:.3}, {y:.3}, {z:.3}) is inside the scene")]
     InsideScene {
         which: &'static str,

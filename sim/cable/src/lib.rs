@@ -35,6 +35,6 @@ mod error;
 pub mod params;
 pub mod settle;
 
-pub use cable::{Cable, End, NoScene, Surroundings};
+pub use cable::{Cable, CableState, End, NoScene, Surroundings};
 pub use error::Error;
 pub use params::{CableParams, Payout};

@@ -63,7 +63,7 @@ fn main() -> ExitCode {
                     if let Some(c) = sim.coverage() {
                         coverage.send(&c)?;
                     }
-                    if sim.world.tether.is_some() {
+                    if sim.world.tether.is_some() || sim.world.cable.is_some() {
                         truth.send_with(|path| sim.fill_truth(path))?;
                     }
                 }
