@@ -25,6 +25,10 @@ pub enum Error {
     BadFriction { friction: f64 },
     #[error("saved with another --cable setting")]
     OtherCable,
+    #[error(
+        "--tether-length {length} m is shorter than the {span:.3} m from the anchor to --start"
+    )]
+    TetherShorterThanStart { length: f64, span: f64 },
     #[error("--tether-length needs --scene (the tether wraps around it)")]
     TetherNeedsScene,
     #[error("not a state of a running sim")]

@@ -299,14 +299,15 @@ impl Sim {
         if let Some(cable) = &self.world.cable {
             path.stamp = stamp;
             let nodes = cable.cable.nodes();
+            // Every k-th node from the anchor, and the vehicle's end once.
             let every = nodes.len().div_ceil(shared_types::MAX_TETHER_NODES - 1);
+            let last = nodes.len() - 1;
+            let kept = (0..last).step_by(every).chain(std::iter::once(last));
             let mut count = 0;
-            for p in nodes.iter().step_by(every).chain(nodes.last()) {
-                path.nodes[count] = [p.x as f32, p.y as f32, p.z as f32];
+            for (slot, i) in path.nodes.iter_mut().zip(kept) {
+                let p = nodes[i];
+                *slot = [p.x as f32, p.y as f32, p.z as f32];
                 count += 1;
-                if count == shared_types::MAX_TETHER_NODES {
-                    break;
-                }
             }
             path.node_count = count as u32;
             path.contact_count = 0;
@@ -420,9 +421,12 @@ fn cable_tether(args: &Args, anchor: Vector3<f64>, length: f64) -> Result<CableT
     };
     let start = Vector3::from(args.start);
     let span = (start - anchor).norm();
+    if length < span {
+        return Err(Error::TetherShorterThanStart { length, span });
+    }
     let cable = if args.winch {
         react_cable::Cable::new(anchor, start, span.max(0.1), params)?
-            .with_payout(react_cable::Payout::winch(length))
+            .with_payout(react_cable::Payout::winch(length))?
     } else {
         react_cable::Cable::new(anchor, start, length, params)?
     };

@@ -80,7 +80,10 @@ impl WorldSnapshot {
                 if state.positions.first() != Some(&cable.anchor) {
                     return Err(Error::TetherOffAnchor);
                 }
-                cable.cable.restore(state.clone())?;
+                cable
+                    .cable
+                    .restore(state.clone())
+                    .map_err(|_| Error::OtherCable)?;
             }
             (None, None) => {}
             _ => return Err(Error::OtherCable),
@@ -204,7 +207,8 @@ mod tests {
             react_cable::CableParams::default(),
         )
         .unwrap()
-        .with_payout(react_cable::Payout::winch(3.0));
+        .with_payout(react_cable::Payout::winch(3.0))
+        .unwrap();
         world.cable = Some(crate::world::CableTether { cable, anchor });
         world
     }

@@ -73,7 +73,10 @@ fn the_model_benchmarks_run_on_short_settings() {
     assert!(tether.is_object(), "{tether}");
     let cable = bench(&["cable", "--ticks", "20"], Duration::from_secs(300));
     assert_eq!(cable["ticks"].as_f64(), Some(20.0), "{cable}");
-    assert!(cable["segments"].as_f64().unwrap() >= 300.0, "{cable}");
+    assert!(
+        cable["most_nodes_touching"].as_f64().unwrap() >= 1.0,
+        "{cable}"
+    );
     let path = bench(&["path"], Duration::from_secs(300));
     for case in path["results"].as_array().unwrap() {
         let (length, optimum) = (case["length_m"].as_f64(), case["optimum_m"].as_f64());

@@ -113,7 +113,7 @@ pub fn run(command: CableCommand) -> anyhow::Result<()> {
     };
     if let Some(max_length) = args.winch {
         require_positive("--winch", max_length)?;
-        cable = cable.with_payout(Payout::winch(max_length));
+        cable = cable.with_payout(Payout::winch(max_length))?;
     }
     let started = Instant::now();
     let view = grid.as_ref().map(SdfGrid::view);

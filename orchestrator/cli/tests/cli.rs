@@ -434,4 +434,27 @@ fn cable_settle_reports_the_equilibrium_and_refuses_what_has_none() {
         ]),
         "cable EA 0 must be positive",
     );
+    one_line_error(
+        &react(&[
+            "cable",
+            "settle",
+            "--anchor",
+            "0,0,2",
+            "--end",
+            "5,0,2",
+            "--length",
+            "6",
+            "--segments",
+            "1",
+        ]),
+        "a cable needs 2 to 100000 segments, not 1",
+    );
+    // A winch that cannot pay out as far as the ends are apart.
+    one_line_error(
+        &react(&[
+            "cable", "settle", "--anchor", "0,0,2", "--end", "5,0,2", "--length", "6", "--winch",
+            "3",
+        ]),
+        "no equilibrium: the ends are 5.000 m apart, more than the 3.000 m cable",
+    );
 }

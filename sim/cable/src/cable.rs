@@ -5,8 +5,11 @@ use react_sdf::sdf::DistanceField;
 
 use crate::Error;
 use crate::chain::{Chain, ChainSolver};
-use crate::contact::{Obstacles, Touch};
+use crate::contact::{Clear, Obstacles, Touch};
 use crate::params::{CableParams, Payout, WATER_DENSITY};
+
+/// The most segments a cable may have (a 3 km cable at the default 3.3 cm).
+pub const MAX_SEGMENTS: usize = 100_000;
 
 /// The longest substep (s): short enough for contact and friction to see a node's slide
 /// over a 3 cm segment at the speeds of an ROV.
@@ -90,6 +93,8 @@ impl<'a, F: DistanceField> Surroundings<'a, F> {
 /// (a sim's checkpoint).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CableState {
+    /// [`Cable::kind`] of the cable saved.
+    pub kind: String,
     pub positions: Vec<Vector3<f64>>,
     pub velocities: Vec<Vector3<f64>>,
     pub rest: Vec<f64>,
@@ -118,6 +123,8 @@ pub struct Cable {
     lambda: Vec<f64>,
     /// What contact did to each node over the substep.
     touches: Vec<Touch>,
+    /// Where each node last asked the scene its distance, and the answer.
+    clear: Vec<Clear>,
     /// Nodes touching the scene or the seabed at the end of the last step.
     contacts: usize,
     solver: ChainSolver,
@@ -144,7 +151,7 @@ impl Cable {
                 value: length,
             });
         }
-        let segments = ((length / params.segment_length).ceil() as usize).max(2);
+        let segments = (length / params.segment_length).ceil().clamp(2.0, 1e9) as usize;
         Self::with_segments(anchor, end, length, segments, params)
     }
 
@@ -157,8 +164,16 @@ impl Cable {
         params: CableParams,
     ) -> Result<Cable, Error> {
         params.check()?;
-        if segments < 2 {
-            return Err(Error::TooFewSegments { segments });
+        check_point("anchor", anchor)?;
+        check_point("end", end)?;
+        if !(length.is_finite() && length > 0.0) {
+            return Err(Error::NotPositive {
+                name: "length",
+                value: length,
+            });
+        }
+        if !(2..=MAX_SEGMENTS).contains(&segments) {
+            return Err(Error::Segments { segments });
         }
         let down = if params.weight_per_m < 0.0 {
             -Vector3::z()
@@ -169,8 +184,9 @@ impl Cable {
         Ok(Self::along(nodes, length, params))
     }
 
-    /// A cable of `length` laid along the polyline `nodes` (its segments equal).
-    pub fn along(nodes: Vec<Vector3<f64>>, length: f64, params: CableParams) -> Cable {
+    /// A cable of `length` laid along the polyline `nodes` (at least two; its segments
+    /// equal).
+    fn along(nodes: Vec<Vector3<f64>>, length: f64, params: CableParams) -> Cable {
         let segments = nodes.len() - 1;
         let n = nodes.len();
         Cable {
@@ -183,6 +199,7 @@ impl Cable {
             pull: vec![0.0; segments],
             lambda: vec![0.0; segments],
             touches: Vec::with_capacity(n),
+            clear: vec![Clear::UNKNOWN; n],
             contacts: 0,
             solver: ChainSolver::default(),
             start: nodes.clone(),
@@ -197,13 +214,22 @@ impl Cable {
     pub fn laid_along(polyline: &[Vector3<f64>], params: CableParams) -> Result<Cable, Error> {
         params.check()?;
         if polyline.len() < 2 {
-            return Err(Error::TooFewSegments { segments: 0 });
+            return Err(Error::Segments { segments: 0 });
         }
         for p in polyline {
             check_point("node", *p)?;
         }
         let length: f64 = polyline.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-        let segments = ((length / params.segment_length).ceil() as usize).max(2);
+        if length.is_nan() || length <= 0.0 {
+            return Err(Error::NotPositive {
+                name: "length",
+                value: length,
+            });
+        }
+        let segments = (length / params.segment_length).ceil().clamp(2.0, 1e9) as usize;
+        if segments > MAX_SEGMENTS {
+            return Err(Error::Segments { segments });
+        }
         Ok(Self::along(
             equally_spaced(polyline, segments),
             length,
@@ -219,6 +245,9 @@ impl Cable {
         end: End,
         surroundings: &Surroundings<F>,
     ) {
+        if !(dt.is_finite() && dt > 0.0) {
+            return;
+        }
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0) as usize;
         let h = dt / substeps as f64;
         let from = [self.positions[0], self.positions[self.positions.len() - 1]];
@@ -269,7 +298,11 @@ impl Cable {
                 let mut touching = 0;
                 for i in 0..=last {
                     if self.inverse_mass[i] > 0.0
-                        && obstacles.resolve(&mut self.positions[i], &mut self.touches[i])
+                        && obstacles.resolve(
+                            &mut self.positions[i],
+                            &mut self.touches[i],
+                            &mut self.clear[i],
+                        )
                     {
                         touching += 1;
                     }
@@ -341,6 +374,7 @@ impl Cable {
             let velocity = self.velocities[0] + (self.velocities[1] - self.velocities[0]) * ratio;
             self.positions.insert(1, node);
             self.velocities.insert(1, velocity);
+            self.clear.insert(1, Clear::UNKNOWN);
             self.rest.insert(0, self.rest[0] - nominal);
             self.rest[1] = nominal;
             for per_segment in [&mut self.tension, &mut self.pull, &mut self.lambda] {
@@ -350,23 +384,44 @@ impl Cable {
         while self.rest[0] < 0.5 * nominal && self.rest.len() > 2 {
             self.positions.remove(1);
             self.velocities.remove(1);
+            self.clear.remove(1);
             let first = self.rest.remove(0);
             self.rest[0] += first;
             for per_segment in [&mut self.tension, &mut self.pull, &mut self.lambda] {
                 per_segment.remove(0);
             }
         }
+        // A cable of two segments braked at its shortest keeps a first segment of at least
+        // this, however far in the drum was asked to go.
+        self.rest[0] = self.rest[0].max(1e-3);
     }
 
-    /// Pays the cable out by `payout` from now on.
-    pub fn with_payout(mut self, payout: Payout) -> Self {
+    /// Pays the cable out by `payout` from now on; refuses a winch that cannot be (see
+    /// [`Payout::check`]).
+    pub fn with_payout(mut self, payout: Payout) -> Result<Self, Error> {
+        payout.check()?;
         self.payout = payout;
-        self
+        Ok(self)
+    }
+
+    /// The longest the cable can be: its length, or what its winch pays out at most.
+    pub fn longest(&self) -> f64 {
+        match self.payout {
+            Payout::Fixed => self.deployed_length(),
+            Payout::Winch { max_length, .. } => max_length,
+        }
+    }
+
+    /// What the cable is and how it is paid out, as text: a saved state is for a cable
+    /// built alike.
+    pub fn kind(&self) -> String {
+        format!("{:?} {:?}", self.params, self.payout)
     }
 
     /// Where the cable is, to go on from later.
     pub fn state(&self) -> CableState {
         CableState {
+            kind: self.kind(),
             positions: self.positions.clone(),
             velocities: self.velocities.clone(),
             rest: self.rest.clone(),
@@ -377,8 +432,12 @@ impl Cable {
         }
     }
 
-    /// Goes on from `state`; refuses one whose parts do not fit together or are not finite.
+    /// Goes on from `state`; refuses one of another kind of cable, or whose parts do not fit
+    /// together or are not finite.
     pub fn restore(&mut self, state: CableState) -> Result<(), Error> {
+        if state.kind != self.kind() {
+            return Err(Error::OtherCable);
+        }
         let nodes = state.positions.len();
         let fits = nodes >= 3
             && state.velocities.len() == nodes
@@ -391,6 +450,11 @@ impl Cable {
             .chain(&state.velocities)
             .all(|p| p.iter().all(|c| c.is_finite()))
             && state.rest.iter().all(|l| l.is_finite() && *l > 0.0)
+            && state
+                .tension
+                .iter()
+                .chain(&state.pull)
+                .all(|t| t.is_finite())
             && state.drum_speed.is_finite();
         if !(fits && finite) {
             return Err(Error::BadState);
@@ -401,6 +465,7 @@ impl Cable {
         self.tension = state.tension;
         self.pull = state.pull;
         self.lambda = vec![0.0; nodes - 1];
+        self.clear = vec![Clear::UNKNOWN; nodes];
         self.contacts = state.contacts;
         self.drum_speed = state.drum_speed;
         Ok(())
@@ -513,9 +578,16 @@ impl Cable {
     }
 
     /// Makes the cable `length` long unstretched, every segment alike, where it lies.
-    pub fn set_length(&mut self, length: f64) {
+    pub fn set_length(&mut self, length: f64) -> Result<(), Error> {
+        if !(length.is_finite() && length > 0.0) {
+            return Err(Error::NotPositive {
+                name: "length",
+                value: length,
+            });
+        }
         let each = length / self.rest.len() as f64;
         self.rest.iter_mut().for_each(|l| *l = each);
+        Ok(())
     }
 
     /// The unstretched length deployed (m): what a pilot reads off the reel.

@@ -20,10 +20,13 @@ impl<F: DistanceField> Obstacles<'_, F> {
     /// `touch` carries what the substep's earlier rounds did to this node, so that over a
     /// substep friction stops at most μ times the whole normal impulse. Returns whether it
     /// touched anything.
-    pub fn resolve(&self, p: &mut Vector3<f64>, touch: &mut Touch) -> bool {
+    pub fn resolve(&self, p: &mut Vector3<f64>, touch: &mut Touch, clear: &mut Clear) -> bool {
         let mut touched = false;
-        if let Some(field) = self.field {
+        if let Some(field) = self.field
+            && !clear.rules_out(*p, self.radius)
+        {
             let distance = field.distance(*p);
+            *clear = Clear { at: *p, distance };
             if distance < self.radius
                 && let Some(normal) = field.gradient(*p).try_normalize(1e-9)
             {
@@ -68,6 +71,27 @@ impl<F: DistanceField> Obstacles<'_, F> {
         };
         *p += total - touch.friction;
         touch.friction = total;
+    }
+}
+
+/// The scene's distance where a node was last asked about: the trilinear field changes by at
+/// most √3 per metre moved, so while the node stays within (distance − radius)/√3 of there
+/// it cannot touch, and the field need not be asked again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clear {
+    pub at: Vector3<f64>,
+    pub distance: f64,
+}
+
+impl Clear {
+    /// Nothing known: the field is asked at once.
+    pub const UNKNOWN: Clear = Clear {
+        at: Vector3::new(0.0, 0.0, 0.0),
+        distance: f64::NEG_INFINITY,
+    };
+
+    fn rules_out(&self, p: Vector3<f64>, radius: f64) -> bool {
+        (p - self.at).norm() * 3f64.sqrt() < self.distance - radius
     }
 }
 

@@ -18,8 +18,12 @@ pub enum Error {
         y: f64,
         z: f64,
     },
-    #[error("a cable needs at least 2 segments, not {segments}")]
-    TooFewSegments { segments: usize },
+    #[error("a cable needs 2 to 100000 segments, not {segments}")]
+    Segments { segments: usize },
+    #[error("the winch's {what}")]
+    BadWinch { what: &'static str },
+    #[error("a saved cable of another kind (parameters or payout)")]
+    OtherCable,
     #[error(
         "no equilibrium: the ends are {span:.3} m apart, more than the {length:.3} m cable stretches to ({strain_pct:.1} % strain at most)"
     )]

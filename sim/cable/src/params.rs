@@ -137,6 +137,37 @@ pub enum Payout {
 }
 
 impl Payout {
+    /// Refuses a winch that cannot be: a holding force or speed not above zero, or lengths
+    /// not with 0 < shortest ≤ longest.
+    pub fn check(&self) -> Result<(), Error> {
+        let Payout::Winch {
+            holding_n,
+            speed,
+            min_length,
+            max_length,
+        } = *self
+        else {
+            return Ok(());
+        };
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(holding_n) {
+            return Err(Error::BadWinch {
+                what: "holding force must be positive",
+            });
+        }
+        if !positive(speed) {
+            return Err(Error::BadWinch {
+                what: "speed must be positive",
+            });
+        }
+        if !(positive(min_length) && positive(max_length) && min_length <= max_length) {
+            return Err(Error::BadWinch {
+                what: "longest length must be at least its shortest (0.1 m)",
+            });
+        }
+        Ok(())
+    }
+
     /// A winch holding 2 N that moves at up to 1 m/s, up to `max_length`.
     pub fn winch(max_length: f64) -> Self {
         Payout::Winch {

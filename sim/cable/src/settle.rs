@@ -51,7 +51,7 @@ pub fn settle<F: DistanceField>(
     options: &SettleOptions,
 ) -> Result<Settled, Error> {
     let span = (end - anchor).norm();
-    let length = cable.deployed_length();
+    let length = cable.longest();
     if span > length * (1.0 + MAX_STRAIN) {
         return Err(Error::TooShort {
             span,

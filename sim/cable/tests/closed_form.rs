@@ -284,15 +284,14 @@ fn friction_holds_a_wrap_below_the_capstan_ratio_and_none_past_it() {
         for mu in [0.2, 0.4] {
             let capstan = (mu * theta).exp();
             let low = 10.0;
-            let held = slide_of_wrap(theta, mu, low, 1.1 * low);
-            let past = slide_of_wrap(theta, mu, low, 1.05 * capstan * low);
-            println!("θ {theta:.3} μ {mu}: at 1.1 slides {held:.4} m, at 1.05 e^μθ {past:.4} m");
             if theta < PI {
+                let held = slide_of_wrap(theta, mu, low, 1.1 * low);
                 assert!(
                     held < 0.01,
                     "θ {theta} μ {mu}: at 1.1 the wrap slid {held} m"
                 );
             }
+            let past = slide_of_wrap(theta, mu, low, 1.05 * capstan * low);
             assert!(
                 past > 0.01,
                 "θ {theta} μ {mu}: at 1.05 e^μθ the wrap held ({past} m)"
@@ -344,7 +343,7 @@ fn a_frictionless_cable_wound_round_the_pipe_settles_onto_the_taut_tether() {
             ..CableParams::default().frictionless()
         };
         let mut cable = Cable::laid_along(&polyline, params).unwrap();
-        cable.set_length(0.998 * expected);
+        cable.set_length(0.998 * expected).unwrap();
         let settled = settle(
             &mut cable,
             anchor,
@@ -418,7 +417,8 @@ fn the_winch_reels_in_slack_and_pays_out_at_its_holding_tension() {
     let mut end = Vector3::new(6.0, 0.0, 2.0);
     let mut cable = Cable::new(anchor, end, 8.0, params)
         .unwrap()
-        .with_payout(payout);
+        .with_payout(payout)
+        .unwrap();
     for (target, ticks) in [(6.0, 600), (9.0, 600)] {
         for _ in 0..ticks {
             end.x += (target - end.x).clamp(-0.025, 0.025);

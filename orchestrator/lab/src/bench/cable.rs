@@ -20,9 +20,9 @@ pub fn run(ticks: usize, json: bool) -> Result<(), Error> {
     }
     let grid = crate::map_args::load_map("scene:pipe", 0.05)?;
     let field = grid.view();
-    // A 5 m cable of 300 segments, sinking at 0.5 N/m with μ = 0.3, from an anchor 2 m to
-    // one side of the pipe to a vehicle 2 m to the other that sways ±0.5 m across it once
-    // every 4 s: it lies over the pipe's top, rubbing on it.
+    // A 5 m cable of 300 segments, sinking at 0.5 N/m with μ = 0.3, hung across the pipe from
+    // an anchor 2 m to one side to a vehicle 2 m to the other that sways ±0.5 m once every
+    // 4 s: its sag meets the pipe, and it rubs on it.
     let anchor = Vector3::new(0.0, -2.0, 0.8);
     let vehicle = |t: f64| {
         Vector3::new(
@@ -35,8 +35,32 @@ pub fn run(ticks: usize, json: bool) -> Result<(), Error> {
         weight_per_m: 0.5,
         ..CableParams::default().with_friction(0.3)
     };
-    let mut cable = Cable::with_segments(anchor, vehicle(0.0), 5.0, 300, params)?;
+    // Laid just over the pipe's top (at z = 1.1, the top at 1.15) with 0.9 m to spare, then
+    // brought to rest on it, so that every tick timed has the cable touching the pipe.
+    let over = [
+        anchor,
+        Vector3::new(0.0, -0.5, 1.1),
+        Vector3::new(0.0, 0.5, 1.1),
+        vehicle(0.0),
+    ];
+    let laid: f64 = over.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    let segment_length = laid / 300.0;
+    let mut cable = Cable::laid_along(
+        &over,
+        CableParams {
+            segment_length,
+            ..params
+        },
+    )?;
+    cable.set_length(5.0)?;
     let surroundings = Surroundings::scene(&field);
+    settle(
+        &mut cable,
+        anchor,
+        vehicle(0.0),
+        &surroundings,
+        &SettleOptions::default(),
+    )?;
     let mut tick_us = Vec::with_capacity(ticks);
     let mut touching = 0;
     for k in 1..=ticks {
@@ -154,7 +178,7 @@ pub fn fly_track(
             speed: 1.0,
             min_length: 0.1,
             max_length: 200.0,
-        });
+        })?;
     let surroundings = Surroundings::scene(field);
     let mut lengths = Vec::with_capacity(track.len());
     let started = Instant::now();
