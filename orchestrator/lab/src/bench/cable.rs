@@ -6,6 +6,7 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use react_cable::settle::{SettleOptions, settle};
 use react_cable::{Cable, CableParams, End, Surroundings};
+use react_sdf::sdf::SdfRef;
 
 use crate::Error;
 use crate::bench::BenchError;
@@ -14,63 +15,32 @@ use crate::stats::Percentiles;
 /// The sim's tick (s).
 const TICK: f64 = 0.05;
 
+/// The anchor, 2 m to one side of the basin pipe and above its top.
+const ANCHOR: Vector3<f64> = Vector3::new(0.0, -2.0, 0.8);
+
+/// The vehicle at `t` (s): 2 m to the other side, swaying ±0.5 m once every 4 s.
+fn vehicle(t: f64) -> Vector3<f64> {
+    Vector3::new(
+        0.0,
+        2.0 + 0.5 * (std::f64::consts::TAU * t / 4.0).sin(),
+        0.8,
+    )
+}
+
 pub fn run(ticks: usize, json: bool) -> Result<(), Error> {
     if ticks == 0 {
         return Err(BenchError::NoTicks.into());
     }
     let grid = crate::map_args::load_map("scene:pipe", 0.05)?;
     let field = grid.view();
-    // A 5 m cable of 300 segments, sinking at 0.5 N/m with μ = 0.3, hung across the pipe from
-    // an anchor 2 m to one side to a vehicle 2 m to the other that sways ±0.5 m once every
-    // 4 s: its sag meets the pipe, and it rubs on it.
-    let anchor = Vector3::new(0.0, -2.0, 0.8);
-    let vehicle = |t: f64| {
-        Vector3::new(
-            0.0,
-            2.0 + 0.5 * (std::f64::consts::TAU * t / 4.0).sin(),
-            0.8,
-        )
-    };
-    let params = CableParams {
-        weight_per_m: 0.5,
-        ..CableParams::default().with_friction(0.3)
-    };
-    // Laid just over the pipe's top (at z = 1.1, the top at 1.15) with 0.9 m to spare, then
-    // brought to rest on it, so that every tick timed has the cable touching the pipe.
-    let over = [
-        anchor,
-        Vector3::new(0.0, -0.5, 1.1),
-        Vector3::new(0.0, 0.5, 1.1),
-        vehicle(0.0),
-    ];
-    let laid: f64 = over.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-    let segment_length = laid / 300.0;
-    let mut cable = Cable::laid_along(
-        &over,
-        CableParams {
-            segment_length,
-            ..params
-        },
-    )?;
-    cable.set_length(5.0)?;
     let surroundings = Surroundings::scene(&field);
-    settle(
-        &mut cable,
-        anchor,
-        vehicle(0.0),
-        &surroundings,
-        &SettleOptions::default(),
-    )?;
+    let mut cable = cable_on_the_pipe(&surroundings)?;
     let mut tick_us = Vec::with_capacity(ticks);
     let mut touching = 0;
     for k in 1..=ticks {
         let started = Instant::now();
-        cable.step(
-            TICK,
-            End::Held(anchor),
-            End::Held(vehicle(TICK * k as f64)),
-            &surroundings,
-        );
+        let end = End::Held(vehicle(TICK * k as f64));
+        cable.step(TICK, End::Held(ANCHOR), end, &surroundings);
         tick_us.push(started.elapsed().as_secs_f64() * 1e6);
         touching = touching.max(cable.contacts());
     }
@@ -116,6 +86,34 @@ pub fn run(ticks: usize, json: bool) -> Result<(), Error> {
         );
     }
     Ok(())
+}
+
+/// A 5 m cable of 300 segments, sinking at 0.5 N/m with μ = 0.3, laid just over the pipe's
+/// top (at z = 1.1, the top at 1.15) with 0.9 m to spare and brought to rest on it, so that
+/// every tick timed has the cable touching the pipe.
+fn cable_on_the_pipe(surroundings: &Surroundings<SdfRef<'_>>) -> Result<Cable, Error> {
+    let over = [
+        ANCHOR,
+        Vector3::new(0.0, -0.5, 1.1),
+        Vector3::new(0.0, 0.5, 1.1),
+        vehicle(0.0),
+    ];
+    let laid: f64 = over.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    let params = CableParams {
+        weight_per_m: 0.5,
+        segment_length: laid / 300.0,
+        ..CableParams::default().with_friction(0.3)
+    };
+    let mut cable = Cable::laid_along(&over, params)?;
+    cable.set_length(5.0)?;
+    settle(
+        &mut cable,
+        ANCHOR,
+        vehicle(0.0),
+        surroundings,
+        &SettleOptions::default(),
+    )?;
+    Ok(cable)
 }
 
 /// Times the static solve of a 300-segment catenary.
