@@ -142,15 +142,8 @@ impl Cable {
         length: f64,
         params: CableParams,
     ) -> Result<Cable, Error> {
-        params.check()?;
-        check_point("anchor", anchor)?;
-        check_point("end", end)?;
-        if !(length.is_finite() && length > 0.0) {
-            return Err(Error::NotPositive {
-                name: "length",
-                value: length,
-            });
-        }
+        // A bad length or segment length gives a count `with_segments` never gets to: it
+        // checks the parameters and the length first.
         let segments = (length / params.segment_length).ceil().clamp(2.0, 1e9) as usize;
         Self::with_segments(anchor, end, length, segments, params)
     }
