@@ -70,6 +70,13 @@ impl Scene {
                     .0
             })
             .collect();
+        // A centroid outside a part's box cannot be inside the part: the box test spares
+        // nearly every distance query of a scene of many parts.
+        let boxes: Vec<Option<Bounds>> = self.parts.iter().map(TriangleMesh::bounds).collect();
+        let inside_box = |b: &Option<Bounds>, p: [f64; 3]| {
+            b.as_ref()
+                .is_some_and(|b| (0..3).all(|k| p[k] >= b.min[k] && p[k] <= b.max[k]))
+        };
         let mut surface = TriangleMesh::default();
         for (i, part) in self.parts.iter().enumerate() {
             let refined = part.refined(max_edge);
@@ -77,10 +84,9 @@ impl Scene {
             for t in 0..refined.triangles.len() {
                 let [a, b, c] = refined.corners(t);
                 let centroid = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-                let buried = fields
-                    .iter()
-                    .enumerate()
-                    .any(|(j, f)| j != i && f.distance(centroid) < -1e-4);
+                let buried = fields.iter().enumerate().any(|(j, f)| {
+                    j != i && inside_box(&boxes[j], centroid) && f.distance(centroid) < -1e-4
+                });
                 if !buried {
                     let base = kept.vertices.len() as u32;
                     kept.vertices.extend_from_slice(&[a, b, c]);
