@@ -38,7 +38,7 @@ impl WorldSnapshot {
             seen: world
                 .coverage
                 .as_ref()
-                .map(|(_, tally)| pack_bits(tally.seen())),
+                .map(|(_, tally)| tally.seen_hex().to_owned()),
             tether: world.tether.as_ref().map(|t| t.model.vertices().to_vec()),
             cable: world.cable.as_ref().map(|c| c.cable.state()),
             disturbance_rng: world.disturbance.as_ref().map(|d| d.rng_state()),
@@ -103,18 +103,6 @@ impl WorldSnapshot {
     }
 }
 
-fn pack_bits(bits: &[bool]) -> String {
-    bits.chunks(4)
-        .map(|nibble| {
-            let value = nibble
-                .iter()
-                .enumerate()
-                .fold(0u32, |acc, (i, &b)| acc | (u32::from(b) << i));
-            char::from_digit(value, 16).expect("a nibble is one hex digit")
-        })
-        .collect()
-}
-
 fn unpack_bits(hex: &str, len: usize) -> Result<Vec<bool>, Error> {
     if hex.len() != len.div_ceil(4) {
         return Err(Error::CoverageLength {
@@ -147,7 +135,7 @@ mod tests {
         let mut rng = SplitMix64::new(5);
         for len in 0..70 {
             let bits: Vec<bool> = (0..len).map(|_| rng.unit() < 0.5).collect();
-            let hex = pack_bits(&bits);
+            let hex = react_camera::hex_of(&bits);
             assert_eq!(unpack_bits(&hex, len).unwrap(), bits);
         }
         assert!(unpack_bits("f", 2).is_err(), "bits past the end");

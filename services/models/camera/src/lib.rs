@@ -104,6 +104,28 @@ impl Pose {
     }
 }
 
+/// A pose as the visibility test uses it: its position and axes, and the camera's half
+/// field-of-view tangents.
+#[derive(Clone, Copy)]
+struct View {
+    position: Vector3<f64>,
+    axes: [Vector3<f64>; 3],
+    tan_h: f64,
+    tan_v: f64,
+}
+
+impl View {
+    fn of(pose: &Pose, camera: &Camera) -> View {
+        let (tan_h, tan_v) = camera.half_tangents();
+        View {
+            position: pose.position,
+            axes: pose.axes(),
+            tan_h,
+            tan_v,
+        }
+    }
+}
+
 /// Triangles near each other, with the sphere that holds their centroids: a pose skips a
 /// whole cluster that is out of range or behind the camera.
 struct Cluster {
@@ -123,6 +145,8 @@ pub struct CoverageModel {
     /// Unit normals (outward).
     normals: Vec<Vector3<f64>>,
     areas: Vec<f64>,
+    /// The sum of `areas`, which the coverage figures divide by every tick.
+    total_area: f64,
     occluders: Option<TriMesh>,
 }
 
@@ -159,6 +183,7 @@ impl CoverageModel {
             clusters,
             centroids,
             normals,
+            total_area: areas.iter().sum(),
             areas,
             occluders,
         })
@@ -169,7 +194,7 @@ impl CoverageModel {
     }
 
     pub fn total_area(&self) -> f64 {
-        self.areas.iter().sum()
+        self.total_area
     }
 
     pub fn area(&self, triangle: usize) -> f64 {
@@ -178,9 +203,18 @@ impl CoverageModel {
 
     /// Whether `pose` sees triangle `t`.
     pub fn sees(&self, pose: &Pose, t: usize) -> bool {
-        let (tan_h, tan_v) = self.camera.half_tangents();
-        let [forward, right, down] = pose.axes();
-        let v = self.centroids[t] - pose.position;
+        self.sees_from(&View::of(pose, &self.camera), t)
+    }
+
+    /// Whether the camera at `view` sees triangle `t`.
+    fn sees_from(&self, view: &View, t: usize) -> bool {
+        let View {
+            position,
+            axes: [forward, right, down],
+            tan_h,
+            tan_v,
+        } = *view;
+        let v = self.centroids[t] - position;
         let distance = v.norm();
         if distance > self.camera.range || distance < 1e-9 {
             return false;
@@ -197,7 +231,7 @@ impl CoverageModel {
             None => true,
             Some(mesh) => {
                 let direction = v / distance;
-                let origin = pose.position;
+                let origin = position;
                 let ray = Ray::new(
                     Vector::new(origin.x as f32, origin.y as f32, origin.z as f32),
                     Vector::new(direction.x as f32, direction.y as f32, direction.z as f32),
@@ -220,7 +254,9 @@ impl CoverageModel {
     /// Calls `hit` for every triangle `pose` sees, except those `skip` rules out; clusters
     /// out of range or behind the camera are passed over whole.
     fn visit(&self, pose: &Pose, skip: impl Fn(usize) -> bool, mut hit: impl FnMut(usize)) {
-        let forward = pose.axes()[0];
+        // The pose's axes and the field of view's tangents once per pose, not per triangle.
+        let view = View::of(pose, &self.camera);
+        let forward = view.axes[0];
         for cluster in &self.clusters {
             let offset = cluster.center - pose.position;
             if offset.norm() - cluster.radius > self.camera.range
@@ -230,7 +266,7 @@ impl CoverageModel {
             }
             for &t in &cluster.triangles {
                 let t = t as usize;
-                if !skip(t) && self.sees(pose, t) {
+                if !skip(t) && self.sees_from(&view, t) {
                     hit(t);
                 }
             }
@@ -270,14 +306,36 @@ fn clusters(centroids: &[Vector3<f64>]) -> Vec<Cluster> {
 #[derive(Debug, Clone)]
 pub struct CoverageTally {
     seen: Vec<bool>,
+    /// `seen` four flags to a hex digit ([`hex_of`]), kept up to date as triangles are seen,
+    /// so that a checkpoint every tick copies it instead of packing every triangle again.
+    hex: Vec<u8>,
     count: usize,
     area: f64,
 }
 
+const HEX_DIGITS: &[u8; 16] = b"0123456789abcdef";
+
+/// Flags four to a hex digit: bit `i` of digit `k` is flag `4k + i`.
+pub fn hex_of(flags: &[bool]) -> String {
+    let hex: Vec<u8> = flags
+        .chunks(4)
+        .map(|nibble| {
+            let value = nibble
+                .iter()
+                .enumerate()
+                .fold(0usize, |acc, (i, &b)| acc | (usize::from(b) << i));
+            HEX_DIGITS[value]
+        })
+        .collect();
+    String::from_utf8(hex).expect("hex digits are ASCII")
+}
+
 impl CoverageTally {
     pub fn new(model: &CoverageModel) -> Self {
+        let seen = vec![false; model.triangle_count()];
         CoverageTally {
-            seen: vec![false; model.triangle_count()],
+            hex: hex_of(&seen).into_bytes(),
+            seen,
             count: 0,
             area: 0.0,
         }
@@ -296,7 +354,12 @@ impl CoverageTally {
             .filter(|&t| seen[t])
             .map(|t| model.area(t))
             .sum();
-        Ok(CoverageTally { seen, count, area })
+        Ok(CoverageTally {
+            hex: hex_of(&seen).into_bytes(),
+            seen,
+            count,
+            area,
+        })
     }
 
     /// Adds what `pose` sees; returns how many triangles were new.
@@ -307,6 +370,9 @@ impl CoverageTally {
         for &t in &hits {
             self.seen[t] = true;
             self.area += model.area(t);
+            let digit = &mut self.hex[t / 4];
+            let value = (*digit as char).to_digit(16).expect("a hex digit") as usize;
+            *digit = HEX_DIGITS[value | 1 << (t % 4)];
         }
         self.count += hits.len();
         hits.len()
@@ -314,6 +380,11 @@ impl CoverageTally {
 
     pub fn seen(&self) -> &[bool] {
         &self.seen
+    }
+
+    /// The seen flags as [`hex_of`] packs them.
+    pub fn seen_hex(&self) -> &str {
+        std::str::from_utf8(&self.hex).expect("hex digits are ASCII")
     }
 
     pub fn count(&self) -> usize {

@@ -149,3 +149,24 @@ fn a_plate_seen_from_a_known_pose_gives_the_hand_computed_fraction() {
     assert_eq!(tally.count(), 12);
     assert_eq!(tally.fraction(), 0.375);
 }
+
+#[test]
+fn the_packed_flags_follow_every_pose_and_a_restored_tally_is_the_same() {
+    let plate = wall(1.0);
+    let model = CoverageModel::new(&plate, Camera::default(), true).unwrap();
+    let mut tally = CoverageTally::new(&model);
+    for (i, yaw) in [-0.6, -0.2, 0.0, 0.3, 0.7].into_iter().enumerate() {
+        let pose = Pose {
+            yaw,
+            pitch: 0.1 * i as f64,
+            ..AHEAD
+        };
+        tally.add(&model, &pose);
+        assert_eq!(tally.seen_hex(), react_camera::hex_of(tally.seen()));
+    }
+    assert!(tally.count() > 0);
+    let restored = CoverageTally::from_seen(&model, tally.seen().to_vec()).unwrap();
+    assert_eq!(restored.seen_hex(), tally.seen_hex());
+    assert_eq!(restored.count(), tally.count());
+    assert!((restored.area_fraction(&model) - tally.area_fraction(&model)).abs() < 1e-12);
+}
