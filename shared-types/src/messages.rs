@@ -191,14 +191,18 @@ fixed_layout! {
 }
 
 fixed_layout! {
-    #[layout(type_name = "react::Coverage", size = 48, align = 8)]
+    #[layout(type_name = "react::Coverage", size = 56, align = 8)]
     /// `sim/coverage`: unique scene triangles seen by the camera so far.
     pub struct Coverage {
         pub stamp: Stamp,
         pub seen_triangles: u32,
         pub total_triangles: u32,
-        /// `seen_triangles / total_triangles`, in [0, 1].
+        /// `seen_triangles / total_triangles`, in [0, 1]: it depends on how the surface is
+        /// tessellated.
         pub fraction: f64,
+        /// The share of the surface's area seen, in [0, 1]: the same for any tessellation
+        /// fine enough for the camera.
+        pub area_fraction: f64,
     }
 }
 

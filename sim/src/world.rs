@@ -308,4 +308,11 @@ impl World {
             .as_ref()
             .map_or((0, 0), |(m, t)| (t.count(), m.triangle_count()))
     }
+
+    /// The share of the surface's area seen so far (0 without a scene).
+    pub fn coverage_area_fraction(&self) -> f64 {
+        self.coverage
+            .as_ref()
+            .map_or(0.0, |(m, t)| t.area_fraction(m))
+    }
 }

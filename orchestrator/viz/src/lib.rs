@@ -156,7 +156,7 @@ impl Visualiser {
             }
             t if t == topics::SIM_COVERAGE.name => {
                 if let Some(c) = Coverage::from_bytes(bytes) {
-                    self.coverage_percent = c.fraction * 100.0;
+                    self.coverage_percent = c.area_fraction * 100.0;
                 }
             }
             t if t == topics::PLANNER_REFERENCE.name => {

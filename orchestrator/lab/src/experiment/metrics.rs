@@ -22,8 +22,12 @@ pub struct Metrics {
     /// From the last waypoint home, unwinding the tether (s); `None` if not got home.
     pub recovery_s: Option<f64>,
     pub total_s: f64,
-    /// Share of the scene's triangles the camera saw (%).
+    /// Share of the scene's surface area the camera saw (%): the same for any tessellation
+    /// fine enough for the camera.
     pub coverage_percent: f64,
+    /// Share of the coverage surface's triangles the camera saw (%): depends on how the
+    /// surface is tessellated.
+    pub coverage_triangles_percent: f64,
     /// Longest the tether model (`tether/path`, what the planner sees) got (m).
     pub max_tether_m: f64,
     /// Longest the sim's physical tether (`sim/tether_truth`) got, when it has one (m).
@@ -120,9 +124,10 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         mut searches,
         events,
     } = PlannerTicks::of(&references);
-    let coverage: Vec<(f64, f64)> = on(SIM_COVERAGE.name)
-        .filter_map(decode::<Coverage>)
-        .map(|c| (seconds(c.stamp.mission_time_ns), c.fraction * 100.0))
+    let coverage_messages: Vec<Coverage> = on(SIM_COVERAGE.name).filter_map(decode).collect();
+    let coverage: Vec<(f64, f64)> = coverage_messages
+        .iter()
+        .map(|c| (seconds(c.stamp.mission_time_ns), c.area_fraction * 100.0))
         .collect();
     let status: Vec<MissionStatus> = on(MISSION_STATUS.name).filter_map(decode).collect();
     let stuck = status
@@ -135,6 +140,7 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         recovery_s: inspection_end.zip(done).map(|(start, end)| end - start),
         total_s: done.unwrap_or(last),
         coverage_percent: coverage.last().map_or(0.0, |c| c.1),
+        coverage_triangles_percent: coverage_messages.last().map_or(0.0, |c| c.fraction * 100.0),
         max_tether_m: references
             .iter()
             .map(|r| r.tether_length)

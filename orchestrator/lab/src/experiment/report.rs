@@ -19,7 +19,8 @@ pub fn markdown(
         ("inspection (s)", vec![]),
         ("recovery, home and unwound (s)", vec![]),
         ("total (s)", vec![]),
-        ("coverage (%)", vec![]),
+        ("coverage, of the area (%)", vec![]),
+        ("coverage, of the triangles (%)", vec![]),
         ("max tether (m)", vec![]),
         ("max physical tether (m)", vec![]),
         ("time over L_max (s)", vec![]),
@@ -35,6 +36,7 @@ pub fn markdown(
             seconds(m.recovery_s),
             format!("{:.1}", m.total_s),
             format!("{:.2}", m.coverage_percent),
+            format!("{:.2}", m.coverage_triangles_percent),
             format!("{:.2}", m.max_tether_m),
             m.max_physical_tether_m
                 .map_or("—".into(), |l| format!("{l:.2}")),
@@ -52,8 +54,8 @@ pub fn markdown(
         }
     }
     let mut out = format!(
-        "# Experiment `{}`\n\nScene `{}` (scale {}), {} waypoints that see {:.2} % of it by the \
-         camera model, L_max = {} m, L_phys = {}, lockstep, seed {}.\n\n",
+        "# Experiment `{}`\n\nScene `{}` (scale {}), {} waypoints that see {:.2} % of its area by \
+         the camera model, L_max = {} m, L_phys = {}, lockstep, seed {}.\n\n",
         experiment.name,
         experiment.scene,
         experiment.scale,
