@@ -13,7 +13,12 @@ impl Default for Fnv1a {
 impl Fnv1a {
     /// Hashes `bytes` and then their length, so that ("ab", "c") and ("a", "bc") differ.
     pub fn bytes(&mut self, bytes: &[u8]) -> &mut Self {
-        for &b in bytes.iter().chain(&(bytes.len() as u64).to_le_bytes()) {
+        self.raw(bytes).raw(&(bytes.len() as u64).to_le_bytes())
+    }
+
+    /// Hashes `bytes` alone, so that a stream hashes the same however it is split.
+    pub fn raw(&mut self, bytes: &[u8]) -> &mut Self {
+        for &b in bytes {
             self.0 ^= b as u64;
             self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
         }
@@ -27,6 +32,39 @@ impl Fnv1a {
     pub fn finish(&self) -> u64 {
         self.0
     }
+}
+
+/// The build this process runs: the hash of its executable's bytes, read once. Build keys
+/// include it, so that a saved build made by other code, committed or not, is not reused.
+/// An executable that cannot be read gives a value of its own that matches nothing saved.
+pub fn build_id() -> u64 {
+    static ID: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+    *ID.get_or_init(|| {
+        let hashed = std::env::current_exe().and_then(|exe| {
+            let mut file = std::io::BufReader::with_capacity(1 << 20, std::fs::File::open(exe)?);
+            let mut h = Fnv1a::default();
+            loop {
+                let chunk = std::io::BufRead::fill_buf(&mut file)?;
+                if chunk.is_empty() {
+                    return Ok(h.finish());
+                }
+                let n = chunk.len();
+                h.raw(chunk);
+                std::io::BufRead::consume(&mut file, n);
+            }
+        });
+        hashed.unwrap_or_else(|_| {
+            let mut h = Fnv1a::default();
+            h.bytes(b"unreadable executable")
+                .bytes(&std::process::id().to_le_bytes())
+                .number(
+                    std::time::SystemTime::now()
+                        .duration_since(std::time::UNIX_EPOCH)
+                        .map_or(0.0, |d| d.as_secs_f64()),
+                );
+            h.finish()
+        })
+    })
 }
 
 #[cfg(test)]

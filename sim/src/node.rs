@@ -98,6 +98,13 @@ pub struct Args {
     /// Count what lies behind surfaces as seen too: no occlusion ray casts (faster, optimistic).
     #[arg(long)]
     pub no_occlusion: bool,
+    /// Edge length the scene's surface is refined to for coverage (m).
+    #[arg(long, default_value_t = react_sdf::map::COVERAGE_RESOLUTION)]
+    pub coverage_resolution: f64,
+    /// A saved coverage surface (`react experiment` builds one per scene and resolution)
+    /// used instead of building it from `--scene`.
+    #[arg(long)]
+    pub surface: Option<std::path::PathBuf>,
 }
 
 /// The simulated world and where the mission stands in it.
@@ -171,6 +178,7 @@ impl Sim {
             seen_triangles: seen as u32,
             total_triangles: total as u32,
             fraction: seen as f64 / total as f64,
+            area_fraction: self.world.coverage_area_fraction(),
         })
     }
 }
@@ -386,7 +394,17 @@ pub fn world(args: &Args) -> Result<World, Error> {
     };
     let source = MapSource::parse(&spec).map_err(scene_error)?;
     let map = obtain_from(&source, &spec, &options, None).map_err(scene_error)?;
-    let surface = coverage_surface(&source, &options, Some(&map), 0.1).map_err(scene_error)?;
+    let surface = match &args.surface {
+        Some(path) => react_sdf::cache::load_surface(path).map_err(scene_error)?.1,
+        None => {
+            shared_types::service::require_positive(
+                "--coverage-resolution",
+                args.coverage_resolution,
+            )?;
+            coverage_surface(&source, &options, Some(&map), args.coverage_resolution)
+                .map_err(scene_error)?
+        }
+    };
     let model = CoverageModel::new(&surface, args.camera, !args.no_occlusion)?;
     let tally = CoverageTally::new(&model);
     world.coverage = Some((model, tally));

@@ -167,6 +167,21 @@ fn bad_scenes_maps_and_points_are_one_line_errors() {
     );
 }
 
+/// A saved map's header: magic, version, build key, checksum.
+const HEADER: usize = 8 + 4 + 8 + 8;
+
+/// Writes the checksum of a crafted map's body into its header (FNV-1a, 64 bits, of the
+/// body's bytes and then its length as u64 LE), so that the crafted body itself is judged.
+fn reseal(bytes: &mut [u8]) {
+    let body = &bytes[HEADER..];
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in body.iter().chain(&(body.len() as u64).to_le_bytes()) {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    bytes[20..28].copy_from_slice(&h.to_le_bytes());
+}
+
 #[test]
 fn grids_too_large_and_crafted_maps_are_refused() {
     one_line_error(
@@ -194,10 +209,10 @@ fn grids_too_large_and_crafted_maps_are_refused() {
         "--json",
     ]));
     let mut bytes = std::fs::read(&map).unwrap();
-    // Header (20 bytes), then the source string (varint length + bytes), the origin (3 f64),
+    // Header (28 bytes), then the source string (varint length + bytes), the origin (3 f64),
     // the voxel (f64), then dims: overwrite them with 2^22, 2^21, 2^21 as bincode varints.
-    let source_len = bytes[20] as usize;
-    let dims_at = 20 + 1 + source_len + 4 * 8;
+    let source_len = bytes[HEADER] as usize;
+    let dims_at = HEADER + 1 + source_len + 4 * 8;
     let varint = |v: u32| {
         let mut out = vec![252u8];
         out.extend_from_slice(&v.to_le_bytes());
@@ -214,6 +229,7 @@ fn grids_too_large_and_crafted_maps_are_refused() {
     new_dims.extend(varint(1 << 21));
     new_dims.extend(varint(1 << 21));
     bytes.splice(dims_at..dims_at + old_dims_len, new_dims);
+    reseal(&mut bytes);
     std::fs::write(&map, &bytes).unwrap();
     let points = temp("crafted.csv");
     std::fs::write(&points, "0,1,1.5\n").unwrap();

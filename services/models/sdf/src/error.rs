@@ -39,27 +39,44 @@ pub enum Error {
     /// A saved map asked for the geometry of its scene.
     #[error("{}: a saved map holds a grid, not the scene's geometry", path.display())]
     SavedHasNoGeometry { path: PathBuf },
-    /// A file that does not start with a saved map's header.
-    #[error("{}: not a REACT map file (no REACTSDF header)", path.display())]
-    NotAMap { path: PathBuf },
-    /// A saved map of another format version.
+    /// A file that does not start with the header of the saved kind it should be.
+    #[error("{}: not a REACT {what} file (no {magic} header)", path.display())]
+    NotSaved {
+        path: PathBuf,
+        what: &'static str,
+        magic: String,
+    },
+    /// A saved file of another format version.
     #[error(
-        "{}: map format version {version}, this build reads version {}: rebuild it with \
-         `react sdf build`",
+        "{}: {what} format version {version}, this build reads version {}: build it again",
         path.display(),
         crate::cache::FORMAT_VERSION
     )]
-    MapVersion { path: PathBuf, version: u32 },
-    /// A saved map whose body does not decode.
-    #[error("{}: corrupt map: {source}", path.display())]
-    MapDecode {
+    SavedVersion {
         path: PathBuf,
+        what: &'static str,
+        version: u32,
+    },
+    /// A saved file whose body is not what its header's checksum says (cut short or damaged).
+    #[error("{}: corrupt {what}: the checksum does not match", path.display())]
+    SavedChecksum { path: PathBuf, what: &'static str },
+    /// A saved file whose body does not decode.
+    #[error("{}: corrupt {what}: {source}", path.display())]
+    SavedDecode {
+        path: PathBuf,
+        what: &'static str,
         #[source]
         source: bincode::error::DecodeError,
     },
-    /// A saved map with bytes after its grid.
-    #[error("{}: corrupt map: trailing bytes after the grid", path.display())]
-    MapTrailingBytes { path: PathBuf },
+    /// A saved file with bytes after its body.
+    #[error("{}: corrupt {what}: trailing bytes", path.display())]
+    SavedTrailingBytes { path: PathBuf, what: &'static str },
+    /// A saved coverage surface with a triangle whose corner is not among its vertices.
+    #[error("{}: corrupt coverage surface: triangle {triangle} has no such vertex", path.display())]
+    SurfaceIndex { path: PathBuf, triangle: usize },
+    /// A saved coverage surface with a vertex that is not finite.
+    #[error("{}: corrupt coverage surface: a vertex is not finite", path.display())]
+    SurfaceNotFinite { path: PathBuf },
     /// A saved map whose dims do not match its values (or have an axis of fewer than 2).
     #[error("{}: corrupt map: dims {dims:?} do not match {values} values", path.display())]
     MapDims {
@@ -73,9 +90,9 @@ pub enum Error {
     /// A saved map with a NaN voxel.
     #[error("{}: corrupt map: voxel {voxel} is NaN", path.display())]
     MapNan { path: PathBuf, voxel: usize },
-    /// A map that does not encode for saving.
+    /// A build that does not encode for saving.
     #[error("{}: {source}", path.display())]
-    MapEncode {
+    SavedEncode {
         path: PathBuf,
         #[source]
         source: bincode::error::EncodeError,

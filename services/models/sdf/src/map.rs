@@ -18,6 +18,14 @@ use crate::surface;
 /// over the same triangles.
 pub const PLANNING_MARGIN: f64 = 3.0;
 
+/// The edge length the coverage surface is refined to by default (m). The camera decides a
+/// triangle by its centroid, so what matters is the share of the area seen, and that is
+/// settled well before the triangles get small against the camera's 1–2 m footprint: on
+/// `pipe-network`, the viewpoints plan's waypoints see 98.095 % of the area on 0.1 m
+/// triangles (1.2 M of them) and 98.092 % on 0.3 m ones (0.22 M), and a whole experiment's
+/// flights differ by 0.02 pp, for a sim tick several times cheaper.
+pub const COVERAGE_RESOLUTION: f64 = 0.3;
+
 /// How a map is built from a scene.
 #[derive(clap::Args, Debug, Clone, PartialEq)]
 pub struct BuildOptions {
@@ -159,10 +167,17 @@ impl Map {
 }
 
 /// The key a build of `source` with `options` is saved under: the scene's content (a file's
-/// bytes, a built-in scene's name), the options and the builders' version.
+/// bytes, a built-in scene's name), the options, the format version and the build of the
+/// code that runs ([`shared_types::digest::build_id`]).
 pub fn build_key(source: &MapSource, options: &BuildOptions) -> Result<u64, Error> {
+    build_key_of(source, options, shared_types::digest::build_id())
+}
+
+/// As [`build_key`], for the code whose build id is `build`.
+pub fn build_key_of(source: &MapSource, options: &BuildOptions, build: u64) -> Result<u64, Error> {
     let mut h = KeyHasher::default();
-    h.bytes(&cache::FORMAT_VERSION.to_le_bytes());
+    h.bytes(&cache::FORMAT_VERSION.to_le_bytes())
+        .bytes(&build.to_le_bytes());
     match source {
         MapSource::Scene(name) => {
             h.bytes(b"scene").bytes(name.as_bytes());
@@ -217,15 +232,18 @@ pub fn obtain_from(
 ) -> Result<Map, Error> {
     options.check()?;
     if let MapSource::Saved(path) = source {
-        return Ok(Map::from_saved(cache::load(path)?.1));
+        return Ok(Map::from_saved(cache::load_map(path)?.1));
     }
     let key = build_key(source, options)?;
-    // A reuse file saved from other inputs, by another version, or damaged is rebuilt.
-    if let Some(path) = reuse.filter(|p| p.exists())
-        && let Ok((saved_key, saved)) = cache::load(path)
-        && saved_key == key
-    {
-        return Ok(Map::from_saved(saved));
+    // A reuse file saved from other inputs or by other code is rebuilt; a damaged one is
+    // rebuilt with a warning.
+    let mut warnings = Vec::new();
+    if let Some(path) = reuse.filter(|p| p.exists()) {
+        match cache::load_map(path) {
+            Ok((saved_key, saved)) if saved_key == key => return Ok(Map::from_saved(saved)),
+            Ok(_) => {}
+            Err(e) => warnings.push(format!("{e}: built again")),
+        }
     }
     let params = BuildParams {
         voxel: options.voxel,
@@ -238,7 +256,8 @@ pub fn obtain_from(
             (build(Source::Points(&cloud.points), params)?, cloud.dropped)
         }
     };
-    let map = Map::from_built(built, spec, dropped_points);
+    let mut map = Map::from_built(built, spec, dropped_points);
+    map.warnings.extend(warnings);
     if let Some(path) = reuse {
         let saved = SavedMap {
             source: map.source.clone(),
@@ -248,7 +267,7 @@ pub fn obtain_from(
             signed: map.signed,
             values: map.grid.values.clone(),
         };
-        cache::save(path, key, &saved)?;
+        cache::save(path, cache::MAP, key, &saved)?;
     }
     Ok(map)
 }
@@ -314,4 +333,80 @@ pub fn coverage_surface(
             }
         },
     }
+}
+
+/// A coverage surface ready to use, and how it came about.
+#[derive(Debug, Clone)]
+pub struct Surface {
+    pub mesh: TriangleMesh,
+    /// Read back from a saved surface instead of built.
+    pub cached: bool,
+    /// Seconds spent building (0 when read back).
+    pub build_seconds: f64,
+    pub warnings: Vec<String>,
+}
+
+/// The key the coverage surface of `source` refined to `max_edge` is saved under: the map's
+/// key (content, options, format, build) and the refinement.
+pub fn surface_key_of(
+    source: &MapSource,
+    options: &BuildOptions,
+    max_edge: f64,
+    build: u64,
+) -> Result<u64, Error> {
+    let mut h = KeyHasher::default();
+    h.bytes(b"surface")
+        .bytes(&build_key_of(source, options, build)?.to_le_bytes())
+        .number(max_edge);
+    Ok(h.finish())
+}
+
+/// Where the coverage surface of `source` refined to `max_edge` is cached in `dir`.
+pub fn surface_cache_path(
+    dir: &Path,
+    source: &MapSource,
+    options: &BuildOptions,
+    max_edge: f64,
+) -> Result<PathBuf, Error> {
+    let key = surface_key_of(source, options, max_edge, shared_types::digest::build_id())?;
+    Ok(dir.join(format!("{key:016x}.surface")))
+}
+
+/// The coverage surface of `source` ([`coverage_surface`]): read back from `reuse` when that
+/// file was saved under the same key, or built (and then saved to `reuse`, if given). A
+/// damaged file is built again, with a warning.
+pub fn obtain_surface(
+    source: &MapSource,
+    options: &BuildOptions,
+    map: Option<&Map>,
+    max_edge: f64,
+    reuse: Option<&Path>,
+) -> Result<Surface, Error> {
+    let key = surface_key_of(source, options, max_edge, shared_types::digest::build_id())?;
+    let mut warnings = Vec::new();
+    if let Some(path) = reuse.filter(|p| p.exists()) {
+        match cache::load_surface(path) {
+            Ok((saved_key, mesh)) if saved_key == key => {
+                return Ok(Surface {
+                    mesh,
+                    cached: true,
+                    build_seconds: 0.0,
+                    warnings,
+                });
+            }
+            Ok(_) => {}
+            Err(e) => warnings.push(format!("{e}: built again")),
+        }
+    }
+    let started = std::time::Instant::now();
+    let mesh = coverage_surface(source, options, map, max_edge)?;
+    if let Some(path) = reuse {
+        cache::save(path, cache::SURFACE, key, &cache::SavedSurface::from(&mesh))?;
+    }
+    Ok(Surface {
+        mesh,
+        cached: false,
+        build_seconds: started.elapsed().as_secs_f64(),
+        warnings,
+    })
 }
