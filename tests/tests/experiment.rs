@@ -1,6 +1,7 @@
 //! `react experiment pipe-sim` end to end on a shortened plan: both planners fly the same
 //! waypoints; REACT keeps the tether within L_max, the baseline does not; both see what the
-//! plan sees; the report, metrics and plots are written.
+//! plan sees; the report, metrics and plots are written. Flown again, it reads the maps, the
+//! coverage surface and the plan back from its cache and gives the same figures.
 
 use std::time::Duration;
 
@@ -16,30 +17,47 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
     // baseline's taut tether reaches about 9.7 m on these waypoints, within the
     // experiment's 10 m.
     let l_max = 8.0;
-    let child = spawn_react(&[
-        "experiment",
-        "pipe-sim",
-        "--home=-4.5,0,0.5",
-        "--lmax",
-        "8",
-        "--waypoints",
-        "40",
-        "--voxel",
-        "0.1",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    let result = wait_with_limit(child, Duration::from_secs(1200));
-    assert!(
-        result.status.success(),
-        "{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
-    let printed: serde_json::Value = serde_json::from_slice(&result.stdout).unwrap();
-    let written: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
-    assert_eq!(printed, written, "--json prints metrics.json");
+    let cache = dir.path().join("cache");
+    let fly = |out: &std::path::Path| {
+        let child = spawn_react(&[
+            "experiment",
+            "pipe-sim",
+            "--home=-4.5,0,0.5",
+            "--lmax",
+            "8",
+            "--waypoints",
+            "40",
+            "--voxel",
+            "0.1",
+            "--cache",
+            cache.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        let result = wait_with_limit(child, Duration::from_secs(1200));
+        assert!(
+            result.status.success(),
+            "{}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        let printed: serde_json::Value = serde_json::from_slice(&result.stdout).unwrap();
+        let written: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("metrics.json")).unwrap()).unwrap();
+        assert_eq!(printed, written, "--json prints metrics.json");
+        written
+    };
+    let written = fly(&out);
+    let phases = |metrics: &serde_json::Value| -> Vec<(String, bool)> {
+        metrics["phases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p["name"].as_str().unwrap().to_string(), p["cached"] == true))
+            .collect()
+    };
+    let built = phases(&written);
+    assert!(built.iter().all(|(_, cached)| !cached), "{built:?}");
 
     let react = &written["runs"]["react"];
     let baseline = &written["runs"]["baseline"];
@@ -87,5 +105,31 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
     }
     for mcap in ["react.mcap", "baseline.mcap"] {
         assert!(std::fs::metadata(out.join(mcap)).unwrap().len() > 10_000);
+    }
+
+    // Again: the maps, the surface and the plan are read back, and every figure that does
+    // not depend on wall time is the same.
+    let again = fly(&dir.path().join("again"));
+    let reused = phases(&again);
+    for (name, cached) in &reused {
+        assert_eq!(*cached, name != "plan coverage", "{reused:?}");
+    }
+    for planner in ["react", "baseline"] {
+        for key in [
+            "inspection_s",
+            "recovery_s",
+            "total_s",
+            "coverage_percent",
+            "max_tether_m",
+            "final_tether_m",
+            "time_over_l_max_s",
+            "tether_slips",
+            "recovery_events",
+        ] {
+            assert_eq!(
+                again["runs"][planner][key], written["runs"][planner][key],
+                "{planner} {key}"
+            );
+        }
     }
 }

@@ -39,6 +39,10 @@ pub struct ExperimentArgs {
     /// A flag for both graphs' replanner, e.g. `--replanner-arg=--look-ahead` (repeatable).
     #[arg(long = "replanner-arg", allow_hyphen_values = true)]
     replanner_args: Vec<String>,
+    /// Where the maps, coverage surfaces and plans built for experiments are kept and
+    /// reused [default: $XDG_CACHE_HOME/react, else ~/.cache/react].
+    #[arg(long)]
+    cache: Option<std::path::PathBuf>,
     /// Also print `metrics.json` on stdout.
     #[arg(long)]
     json: bool,
@@ -56,6 +60,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
         lmax: args.lmax,
         seed: args.seed,
         replanner_args: args.replanner_args,
+        cache: args.cache,
     };
     react_lab::experiment::run(&args.name, &overrides, args.json)?;
     Ok(())

@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
+use react_sdf::map::{BuildOptions, Map, MapSource, coverage_surface, obtain_from};
+use react_sdf::mesh::TriangleMesh;
 use shared_types::Waypoint;
 use shared_types::service::parse_vec3;
 
@@ -75,7 +76,20 @@ pub struct SourcePlan {
     pub details: serde_json::Value,
 }
 
+/// The scene the viewpoints planner works on, when the caller has it already: the map at
+/// [`react_sdf::map::PLANNING_MARGIN`] and the coverage surface refined to `--resolution`.
+#[derive(Clone, Copy)]
+pub struct Prepared<'a> {
+    pub map: &'a Map,
+    pub surface: &'a TriangleMesh,
+}
+
 pub fn plan(args: &PlanArgs) -> Result<SourcePlan, Error> {
+    plan_on(args, None)
+}
+
+/// As [`plan`], the viewpoints source planning on `prepared` instead of building its scene.
+pub fn plan_on(args: &PlanArgs, prepared: Option<Prepared>) -> Result<SourcePlan, Error> {
     let started = Instant::now();
     let file = || {
         args.file.clone().ok_or_else(|| Error::NeedsFile {
@@ -106,18 +120,19 @@ pub fn plan(args: &PlanArgs) -> Result<SourcePlan, Error> {
         }
         SourceKind::Viewpoints => {
             shared_types::service::require_positive("--resolution", args.resolution)?;
-            let options = BuildOptions {
-                voxel: args.voxel,
-                margin: react_sdf::map::PLANNING_MARGIN,
-                scale: args.scale,
-                offset: args.offset,
+            let built;
+            let Prepared { map, surface } = match prepared {
+                Some(prepared) => prepared,
+                None => {
+                    built = build_scene(args)?;
+                    Prepared {
+                        map: &built.0,
+                        surface: &built.1,
+                    }
+                }
             };
-            let scene_error = |source: react_sdf::Error| Error::Scene { source };
-            let source = MapSource::parse(&args.scene).map_err(scene_error)?;
-            let map = obtain_from(&source, &args.scene, &options, None).map_err(scene_error)?;
-            let surface = coverage_surface(&source, &options, Some(&map), args.resolution)?;
             let field = map.grid.view();
-            let plan = viewpoints::plan(&surface, &field, args.home, &args.viewpoints)?;
+            let plan = viewpoints::plan(surface, &field, args.home, &args.viewpoints)?;
             let details = serde_json::json!({
                 "viewpoints": plan.viewpoints,
                 "candidates": plan.candidates,
@@ -148,4 +163,24 @@ pub fn plan(args: &PlanArgs) -> Result<SourcePlan, Error> {
         planning_seconds: started.elapsed().as_secs_f64(),
         details,
     })
+}
+
+/// The options of the map the viewpoints planner keeps its clearance on.
+pub fn planning_options(args: &PlanArgs) -> BuildOptions {
+    BuildOptions {
+        voxel: args.voxel,
+        margin: react_sdf::map::PLANNING_MARGIN,
+        scale: args.scale,
+        offset: args.offset,
+    }
+}
+
+/// The viewpoints planner's map and coverage surface, built from `--scene`.
+fn build_scene(args: &PlanArgs) -> Result<(Map, TriangleMesh), Error> {
+    let options = planning_options(args);
+    let scene_error = |source: react_sdf::Error| Error::Scene { source };
+    let source = MapSource::parse(&args.scene).map_err(scene_error)?;
+    let map = obtain_from(&source, &args.scene, &options, None).map_err(scene_error)?;
+    let surface = coverage_surface(&source, &options, Some(&map), args.resolution)?;
+    Ok((map, surface))
 }

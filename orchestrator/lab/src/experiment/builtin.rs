@@ -129,23 +129,41 @@ impl Planner {
     }
 }
 
-/// The graph of one run: the experiment's scene and saved plan, `planner` in the loop,
-/// lockstep with the experiment's seed. The two planners' graphs differ in `--mode` alone.
-pub fn graph(experiment: &Experiment, planner: Planner, plan: &Path, home: [f64; 3]) -> String {
+/// The builds an experiment made once for both runs, as saved files; a node whose file is
+/// `None` builds its own from the scene.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Saved<'a> {
+    pub mapping_map: Option<&'a Path>,
+    pub sim_map: Option<&'a Path>,
+    pub surface: Option<&'a Path>,
+}
+
+/// The graph of one run: the experiment's scene (or its `saved` builds) and saved plan,
+/// `planner` in the loop, lockstep with the experiment's seed. The two planners' graphs
+/// differ in `--mode` alone.
+pub fn graph(
+    experiment: &Experiment,
+    planner: Planner,
+    plan: &Path,
+    home: [f64; 3],
+    saved: &Saved,
+) -> String {
     let quote = |items: &[String]| {
         let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
         format!("[{}]", quoted.join(", "))
     };
     let point = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
-    let scene = vec![
-        "--scene".to_string(),
-        experiment.scene.clone(),
-        "--voxel".into(),
-        experiment.voxel.to_string(),
-        "--scale".into(),
-        experiment.scale.to_string(),
-    ];
-    let mut mapping = scene.clone();
+    let scene = |saved: Option<&Path>| {
+        vec![
+            "--scene".to_string(),
+            saved.map_or(experiment.scene.clone(), |p| p.display().to_string()),
+            "--voxel".into(),
+            experiment.voxel.to_string(),
+            "--scale".into(),
+            experiment.scale.to_string(),
+        ]
+    };
+    let mut mapping = scene(saved.mapping_map);
     mapping.extend(["--margin".into(), experiment.margin.to_string()]);
     let coverage = vec![
         format!("--home={}", point(home)),
@@ -155,7 +173,10 @@ pub fn graph(experiment: &Experiment, planner: Planner, plan: &Path, home: [f64;
         plan.display().to_string(),
     ];
     let mut sim = vec![format!("--start={}", point(home))];
-    sim.extend(scene);
+    sim.extend(scene(saved.sim_map));
+    if let Some(surface) = saved.surface {
+        sim.extend(["--surface".into(), surface.display().to_string()]);
+    }
     if let Some(l_phys) = experiment.l_phys {
         sim.extend(["--tether-length".into(), l_phys.to_string()]);
     }
@@ -207,8 +228,9 @@ mod tests {
         for name in NAMES {
             let e = named(name).unwrap();
             let plan = Path::new("/tmp/plan.csv");
-            let react = graph(&e, Planner::React, plan, [0.0, -2.5, 1.5]);
-            let baseline = graph(&e, Planner::Baseline, plan, [0.0, -2.5, 1.5]);
+            let saved = Saved::default();
+            let react = graph(&e, Planner::React, plan, [0.0, -2.5, 1.5], &saved);
+            let baseline = graph(&e, Planner::Baseline, plan, [0.0, -2.5, 1.5], &saved);
             let differing: Vec<(&str, &str)> = react
                 .lines()
                 .zip(baseline.lines())

@@ -5,6 +5,7 @@
 
 mod builtin;
 pub mod metrics;
+mod prepare;
 mod report;
 
 use std::path::{Path, PathBuf};
@@ -13,10 +14,8 @@ use std::time::{Duration, Instant};
 
 use clap::Parser;
 use nalgebra::Vector3;
-use react_camera::{Camera, CoverageModel, CoverageTally};
-use react_coverage::sources::{PlanArgs, plan};
-use react_sdf::map::{BuildOptions, MapSource, PLANNING_MARGIN, coverage_surface};
-use shared_types::Waypoint;
+use react_coverage::sources::PlanArgs;
+use react_sdf::map::MapSource;
 
 use builtin::{Experiment, Planner};
 
@@ -45,6 +44,9 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Flags for both graphs' replanner.
     pub replanner_args: Vec<String>,
+    /// Where the maps, surfaces and plans built for experiments are kept
+    /// [default: `$XDG_CACHE_HOME/react`, else `~/.cache/react`].
+    pub cache: Option<PathBuf>,
 }
 
 #[derive(Parser, Debug)]
@@ -125,26 +127,45 @@ pub fn run(name: &str, overrides: &Overrides, json: bool) -> Result<(), Error> {
         source,
     })?;
 
-    // One plan for both planners.
+    // One map, surface and plan for both planners.
     let note = |text: &str| eprintln!("react experiment {}: {text}", experiment.name);
-    note("planning the coverage");
-    let (waypoints, home) = make_plan(&experiment, overrides.waypoints)?;
+    note("preparing the maps, the coverage surface and the plan");
+    let cache = overrides
+        .cache
+        .clone()
+        .unwrap_or_else(|| prepare::default_cache_dir(&out));
+    let args = plan_args(&experiment)?;
+    let prepared = prepare::prepare(&experiment, &args, overrides.waypoints, &cache, &note)?;
+    for phase in &prepared.phases {
+        note(&format!(
+            "{} {} in {:.1} s",
+            phase.name,
+            if phase.cached { "read back" } else { "built" },
+            phase.seconds
+        ));
+    }
     let plan_file = out.join("plan.csv");
-    react_coverage::plan::write_csv(&plan_file, &waypoints)?;
-    let plan_coverage = plan_coverage(&experiment, &waypoints)?;
+    react_coverage::plan::write_csv(&plan_file, &prepared.waypoints)?;
     note(&format!(
-        "{} waypoints, {:.2} % of the scene seen from them",
-        waypoints.len(),
-        plan_coverage * 100.0
+        "{} waypoints, {:.2} % of the scene's area seen from them",
+        prepared.waypoints.len(),
+        prepared.plan_coverage * 100.0
     ));
+    let (waypoints, home, plan_coverage) = (
+        prepared.waypoints.clone(),
+        prepared.home,
+        prepared.plan_coverage,
+    );
 
-    let flown = fly_both(&experiment, &plan_file, home, &out)?;
+    let flown = fly_both(&experiment, &plan_file, &prepared, &out)?;
     draw_plots(&experiment, &out, &flown)?;
 
     let runs = &flown.runs;
     let report = report::markdown(&experiment, waypoints.len(), plan_coverage * 100.0, runs);
     write(&out.join("report.md"), report.as_bytes())?;
-    let metrics = metrics_json(&experiment, home, waypoints.len(), plan_coverage, runs)?;
+    let mut metrics = metrics_json(&experiment, home, waypoints.len(), plan_coverage, runs)?;
+    metrics["phases"] = serde_json::to_value(&prepared.phases)?;
+    metrics["flight_seconds"] = serde_json::json!(flown.seconds);
     let text = serde_json::to_string_pretty(&metrics)?;
     write(&out.join("metrics.json"), text.as_bytes())?;
     if json {
@@ -161,22 +182,31 @@ struct Flown {
     runs: Vec<metrics::Metrics>,
     series: Vec<metrics::Series>,
     obstacles: Vec<Vector3<f64>>,
+    /// Wall time of the two flights, flown at once (s).
+    seconds: f64,
 }
 
-/// Flies the plan with each planner in turn, recorded to `out/PLANNER.mcap`, and reads the
-/// figures back from each recording; the obstacles from the first.
+/// Flies the plan with both planners at once, each recorded to `out/PLANNER.mcap` (the two
+/// graphs run lockstep in namespaces of their own, so neither changes the other's result),
+/// and reads the figures back from each recording; the obstacles from the first.
 fn fly_both(
     experiment: &Experiment,
     plan_file: &Path,
-    home: [f64; 3],
+    prepared: &prepare::Prepared,
     out: &Path,
 ) -> Result<Flown, Error> {
+    let started = Instant::now();
+    let flights = Planner::BOTH
+        .iter()
+        .map(|&planner| start_flight(experiment, planner, plan_file, prepared, out))
+        .collect::<Result<Vec<_>, Error>>()?;
+    wait_for(experiment, flights)?;
+    let seconds = started.elapsed().as_secs_f64();
     let mut runs = Vec::new();
     let mut series = Vec::new();
     let mut obstacles = Vec::new();
     for planner in Planner::BOTH {
         let record = out.join(format!("{}.mcap", planner.name()));
-        fly(experiment, planner, plan_file, home, out, &record)?;
         let loaded = react_recording::mcap_read::load(&record)?;
         let (m, s) = metrics::of_run(&loaded, planner.name(), experiment.l_max).map_err(|e| {
             Error::InRecording {
@@ -195,6 +225,7 @@ fn fly_both(
         runs,
         series,
         obstacles,
+        seconds,
     })
 }
 
@@ -279,66 +310,47 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     })
 }
 
-/// The experiment's plan (its first `limit` waypoints) and the deployment point.
-fn make_plan(
-    experiment: &Experiment,
-    limit: Option<usize>,
-) -> Result<(Vec<Waypoint>, [f64; 3]), Error> {
+/// The coverage source's options of the experiment's plan.
+fn plan_args(experiment: &Experiment) -> Result<PlanArgs, Error> {
     let mut flags = vec!["plan".to_string()];
     flags.extend(experiment.plan.iter().cloned());
     if let Some(home) = experiment.home {
         flags.push(format!("--home={},{},{}", home[0], home[1], home[2]));
     }
-    let args = PlanCommandLine::try_parse_from(&flags)
+    Ok(PlanCommandLine::try_parse_from(&flags)
         .map_err(|source| Error::PlanFlags {
             flags: flags.clone(),
             source,
         })?
-        .args;
-    let mut waypoints = plan(&args)?.waypoints;
-    if let Some(limit) = limit {
-        if limit == 0 {
-            return Err(Error::NoWaypoints);
-        }
-        waypoints.truncate(limit);
-    }
-    let home = experiment.home.unwrap_or(waypoints[0].position);
-    Ok((waypoints, home))
+        .args)
 }
 
-/// The share of the scene the sim's camera sees from the plan's waypoints alone: what both
-/// planners' flights must reach.
-fn plan_coverage(experiment: &Experiment, waypoints: &[Waypoint]) -> Result<f64, Error> {
-    let spec = MapSource::spec_of_scene(&experiment.scene);
-    let options = BuildOptions {
-        voxel: experiment.voxel,
-        margin: PLANNING_MARGIN,
-        scale: experiment.scale,
-        offset: [0.0; 3],
-    };
-    let source = MapSource::parse(&spec)?;
-    let surface = coverage_surface(&source, &options, None, 0.1)?;
-    let model = CoverageModel::new(&surface, Camera::default(), true)?;
-    let mut tally = CoverageTally::new(&model);
-    for w in waypoints {
-        tally.add(&model, &react_coverage::viewpoints::pose_of(w));
-    }
-    Ok(tally.fraction())
+/// One planner's graph, started.
+struct Flight {
+    planner: Planner,
+    child: std::process::Child,
+    log: PathBuf,
+    started: Instant,
+    ended: Option<(std::process::ExitStatus, f64)>,
 }
 
-/// Runs one planner's graph to its end, recorded to `record`, with a spinner on a terminal.
-fn fly(
+/// Starts one planner's graph, recorded to `out/PLANNER.mcap`, its log in `out/PLANNER.log`.
+fn start_flight(
     experiment: &Experiment,
     planner: Planner,
     plan: &Path,
-    home: [f64; 3],
+    prepared: &prepare::Prepared,
     out: &Path,
-    record: &Path,
-) -> Result<(), Error> {
+) -> Result<Flight, Error> {
     let graph = out.join(format!("graph-{}.toml", planner.name()));
+    let saved = builtin::Saved {
+        mapping_map: prepared.mapping_map.as_deref(),
+        sim_map: prepared.sim_map.as_deref(),
+        surface: prepared.surface.as_deref(),
+    };
     write(
         &graph,
-        builtin::graph(experiment, planner, plan, home).as_bytes(),
+        builtin::graph(experiment, planner, plan, prepared.home, &saved).as_bytes(),
     )?;
     let log = out.join(format!("{}.log", planner.name()));
     let log_file = std::fs::File::create(&log).map_err(|source| Error::Io {
@@ -346,59 +358,78 @@ fn fly(
         source,
     })?;
     let exe = std::env::current_exe().map_err(Error::CurrentExe)?;
-    let mut child = Command::new(exe)
+    let child = Command::new(exe)
         .arg("run")
         .arg(&graph)
         .arg("--record")
-        .arg(record)
+        .arg(out.join(format!("{}.mcap", planner.name())))
         .arg("--json")
         .stdout(Stdio::piped())
         .stderr(log_file)
         .spawn()
         .map_err(react_run)?;
+    Ok(Flight {
+        planner,
+        child,
+        log,
+        started: Instant::now(),
+        ended: None,
+    })
+}
+
+/// Waits for every flight to end, with a spinner on a terminal; a run that fails other
+/// than by its vehicle getting stuck is an error.
+fn wait_for(experiment: &Experiment, mut flights: Vec<Flight>) -> Result<(), Error> {
     let spinner = indicatif::ProgressBar::new_spinner();
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().map_err(react_run)? {
-            break status;
+    while flights.iter().any(|f| f.ended.is_none()) {
+        for f in flights.iter_mut().filter(|f| f.ended.is_none()) {
+            if let Some(status) = f.child.try_wait().map_err(react_run)? {
+                f.ended = Some((status, f.started.elapsed().as_secs_f64()));
+            }
         }
+        let flying: Vec<&str> = flights
+            .iter()
+            .filter(|f| f.ended.is_none())
+            .map(|f| f.planner.name())
+            .collect();
         spinner.set_message(format!(
-            "{} flying {} ({:.0} s)",
+            "{} flying {}",
             experiment.name,
-            planner.name(),
-            started.elapsed().as_secs_f64()
+            flying.join(" and ")
         ));
         spinner.tick();
         std::thread::sleep(Duration::from_millis(100));
-    };
+    }
     spinner.finish_and_clear();
-    let mut stdout = String::new();
-    if let Some(mut pipe) = child.stdout.take() {
-        use std::io::Read;
-        let _ = pipe.read_to_string(&mut stdout);
+    for mut f in flights {
+        let (status, seconds) = f.ended.expect("every flight ended");
+        let mut stdout = String::new();
+        if let Some(mut pipe) = f.child.stdout.take() {
+            use std::io::Read;
+            let _ = pipe.read_to_string(&mut stdout);
+        }
+        let outcome: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap_or_default();
+        // A stuck vehicle is a result; anything else that fails is an error.
+        let stuck = outcome["outcome"]["failed"]
+            .as_str()
+            .is_some_and(|r| r.contains("reported the mission failed"));
+        if !status.success() && !stuck {
+            return Err(Error::RunFailed {
+                planner: f.planner.name(),
+                reason: outcome["outcome"]["failed"]
+                    .as_str()
+                    .unwrap_or("no outcome")
+                    .to_string(),
+                log: f.log,
+            });
+        }
+        eprintln!(
+            "react experiment {}: {} flown in {seconds:.1} s{}",
+            experiment.name,
+            f.planner.name(),
+            if stuck { " (stuck)" } else { "" }
+        );
     }
-    let outcome: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap_or_default();
-    // A stuck vehicle is a result; anything else that fails is an error.
-    let stuck = outcome["outcome"]["failed"]
-        .as_str()
-        .is_some_and(|r| r.contains("reported the mission failed"));
-    if !status.success() && !stuck {
-        return Err(Error::RunFailed {
-            planner: planner.name(),
-            reason: outcome["outcome"]["failed"]
-                .as_str()
-                .unwrap_or("no outcome")
-                .to_string(),
-            log,
-        });
-    }
-    eprintln!(
-        "react experiment {}: {} flown in {:.1} s{}",
-        experiment.name,
-        planner.name(),
-        started.elapsed().as_secs_f64(),
-        if stuck { " (stuck)" } else { "" }
-    );
     Ok(())
 }
 
