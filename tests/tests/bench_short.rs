@@ -77,6 +77,20 @@ fn the_model_benchmarks_run_on_short_settings() {
         cable["most_nodes_touching"].as_f64().unwrap() >= 1.0,
         "{cable}"
     );
+    let camera = bench(
+        &["camera", "--edges", "0.6,0.4", "--poses", "20"],
+        Duration::from_secs(300),
+    );
+    let surfaces = camera["surfaces"].as_array().unwrap();
+    assert_eq!(surfaces.len(), 2, "{camera}");
+    assert!(
+        surfaces[1]["triangles"].as_f64() > surfaces[0]["triangles"].as_f64(),
+        "{camera}"
+    );
+    assert!(
+        surfaces[0]["seen"]["p50"].as_f64().unwrap() > 0.0,
+        "{camera}"
+    );
     let path = bench(&["path"], Duration::from_secs(300));
     for case in path["results"].as_array().unwrap() {
         let (length, optimum) = (case["length_m"].as_f64(), case["optimum_m"].as_f64());

@@ -3,7 +3,9 @@
 
 use std::process::ExitCode;
 
-use react_lab::bench::{cable, coverage, idle, latency, path, recovery, sdf, sim, soak, tether};
+use react_lab::bench::{
+    cable, camera, coverage, idle, latency, path, recovery, sdf, sim, soak, tether,
+};
 
 #[derive(clap::Subcommand, Debug)]
 pub enum BenchCommand {
@@ -55,6 +57,18 @@ pub enum BenchCommand {
         /// Plans per scene.
         #[arg(long, default_value_t = 3)]
         repeats: usize,
+        #[arg(long)]
+        json: bool,
+    },
+    /// One camera pose's visibility test against the triangles near its view, on
+    /// pipe-network's surface at several refinements (about 0.1 M, 1 M and 4 M triangles).
+    Camera {
+        /// Edge lengths the surface is refined to (m).
+        #[arg(long, value_delimiter = ',', default_value = "0.5,0.11,0.047")]
+        edges: Vec<f64>,
+        /// Poses measured on every surface.
+        #[arg(long, default_value_t = 300)]
+        poses: usize,
         #[arg(long)]
         json: bool,
     },
@@ -128,6 +142,7 @@ pub fn run(what: BenchCommand) -> anyhow::Result<ExitCode> {
             json,
         } => recovery::run(from.as_deref(), repeats, json),
         BenchCommand::Coverage { repeats, json } => coverage::run(repeats.max(1), json),
+        BenchCommand::Camera { edges, poses, json } => camera::run(&edges, poses, json),
         BenchCommand::Sdf {
             scan,
             repeats,

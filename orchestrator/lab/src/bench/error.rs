@@ -51,6 +51,9 @@ pub enum BenchError {
     /// `--ticks` of `bench cable` below one.
     #[error("--ticks must be at least 1")]
     NoTicks,
+    /// `bench camera` with no edge, a bad edge, or no pose clear of the structure.
+    #[error("bench camera: {what}")]
+    CameraSetting { what: String },
 
     /// `--samples` of `bench bus` too few to fill its blocks.
     #[error("--samples {samples}: at least {needed} are needed")]

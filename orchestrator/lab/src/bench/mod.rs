@@ -2,6 +2,7 @@
 //! command that produced it. Timing lives here, never in tests.
 
 pub mod cable;
+pub mod camera;
 pub mod coverage;
 mod error;
 pub mod idle;

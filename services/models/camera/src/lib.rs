@@ -5,6 +5,7 @@
 //! camera, the centroid projects inside the field of view, and (with occlusion on) no other
 //! surface lies between the camera and the centroid (a ray cast against the scene's BVH).
 
+mod cull;
 mod error;
 
 pub use error::Error;
@@ -126,11 +127,11 @@ impl View {
     }
 }
 
-/// Triangles near each other, with the sphere that holds their centroids: a pose skips a
-/// whole cluster that is out of range or behind the camera.
+/// Triangles near each other, with the box that holds their centroids: a pose skips a
+/// whole cluster that lies outside its view volume.
 struct Cluster {
-    center: Vector3<f64>,
-    radius: f64,
+    min: Vector3<f64>,
+    max: Vector3<f64>,
     triangles: Vec<u32>,
 }
 
@@ -141,6 +142,8 @@ const CLUSTER_CELL: f64 = 0.5;
 pub struct CoverageModel {
     camera: Camera,
     clusters: Vec<Cluster>,
+    /// The clusters' boxes in a hierarchy, for frustum culling.
+    cluster_tree: cull::BoxTree,
     centroids: Vec<Vector3<f64>>,
     /// Unit normals (outward).
     normals: Vec<Vector3<f64>>,
@@ -178,8 +181,10 @@ impl CoverageModel {
             None
         };
         let clusters = clusters(&centroids);
+        let boxes: Vec<_> = clusters.iter().map(|c| (c.min, c.max)).collect();
         Ok(CoverageModel {
             camera,
+            cluster_tree: cull::BoxTree::new(&boxes),
             clusters,
             centroids,
             normals,
@@ -251,26 +256,43 @@ impl CoverageModel {
         seen
     }
 
-    /// Calls `hit` for every triangle `pose` sees, except those `skip` rules out; clusters
-    /// out of range or behind the camera are passed over whole.
+    /// Calls `hit` for every triangle `pose` sees, except those `skip` rules out; only the
+    /// clusters that the view volume may reach are visited.
     fn visit(&self, pose: &Pose, skip: impl Fn(usize) -> bool, mut hit: impl FnMut(usize)) {
         // The pose's axes and the field of view's tangents once per pose, not per triangle.
         let view = View::of(pose, &self.camera);
-        let forward = view.axes[0];
-        for cluster in &self.clusters {
-            let offset = cluster.center - pose.position;
-            if offset.norm() - cluster.radius > self.camera.range
-                || offset.dot(&forward) < -cluster.radius
-            {
-                continue;
-            }
-            for &t in &cluster.triangles {
+        let frustum = cull::Frustum::new(
+            view.position,
+            view.axes,
+            view.tan_h,
+            view.tan_v,
+            self.camera.range,
+        );
+        self.cluster_tree.visit(&frustum, |c| {
+            for &t in &self.clusters[c].triangles {
                 let t = t as usize;
                 if !skip(t) && self.sees_from(&view, t) {
                     hit(t);
                 }
             }
-        }
+        });
+    }
+
+    /// How many triangles lie in the clusters the view volume of `pose` may reach: the
+    /// triangles a tick tests one by one.
+    pub fn triangles_near_view(&self, pose: &Pose) -> usize {
+        let view = View::of(pose, &self.camera);
+        let frustum = cull::Frustum::new(
+            view.position,
+            view.axes,
+            view.tan_h,
+            view.tan_v,
+            self.camera.range,
+        );
+        let mut count = 0;
+        self.cluster_tree
+            .visit(&frustum, |c| count += self.clusters[c].triangles.len());
+        count
     }
 }
 
@@ -284,18 +306,14 @@ fn clusters(centroids: &[Vector3<f64>]) -> Vec<Cluster> {
     cells
         .into_values()
         .map(|triangles| {
-            let center = triangles
+            let first = centroids[triangles[0] as usize];
+            let (min, max) = triangles
                 .iter()
                 .map(|&t| centroids[t as usize])
-                .sum::<Vector3<f64>>()
-                / triangles.len() as f64;
-            let radius = triangles
-                .iter()
-                .map(|&t| (centroids[t as usize] - center).norm())
-                .fold(0.0, f64::max);
+                .fold((first, first), |(lo, hi), c| (lo.inf(&c), hi.sup(&c)));
             Cluster {
-                center,
-                radius,
+                min,
+                max,
                 triangles,
             }
         })

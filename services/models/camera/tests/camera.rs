@@ -170,3 +170,30 @@ fn the_packed_flags_follow_every_pose_and_a_restored_tally_is_the_same() {
     assert_eq!(restored.count(), tally.count());
     assert!((restored.area_fraction(&model) - tally.area_fraction(&model)).abs() < 1e-12);
 }
+
+#[test]
+fn culling_by_the_view_volume_drops_no_triangle_a_pose_sees() {
+    // A pipe network seen from poses all round it: what the culled search finds is what a
+    // test of every triangle finds.
+    let scene = react_sdf::scene::Scene::builtin("pipe-network").unwrap();
+    let surface = scene.surface(0.4);
+    let model = CoverageModel::new(&surface, Camera::default(), true).unwrap();
+    let mut checked = 0;
+    for t in (0..surface.triangles.len()).step_by(surface.triangles.len() / 40) {
+        let [a, b, c] = surface.corners(t).map(Vector3::from);
+        let normal = (b - a).cross(&(c - a)).normalize();
+        let centroid = (a + b + c) / 3.0;
+        for (distance, turn) in [(0.8, 0.0), (1.5, 0.5), (1.9, -0.7)] {
+            let mut pose = Pose::looking_at(centroid + normal * distance, centroid);
+            pose.yaw += turn;
+            let culled = model.seen_by(&pose);
+            let every: Vec<u32> = (0..model.triangle_count())
+                .filter(|&t| model.sees(&pose, t))
+                .map(|t| t as u32)
+                .collect();
+            assert_eq!(culled, every, "pose {pose:?}");
+            checked += usize::from(!every.is_empty());
+        }
+    }
+    assert!(checked > 40, "most poses see something: {checked}");
+}
