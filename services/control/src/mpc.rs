@@ -98,8 +98,17 @@ pub struct Mpc {
     params: Params,
     config: MpcConfig,
     previous: Vec<[f64; NU]>,
+    /// The last tick's solver, whose symbolic factorisation (ordering and elimination tree)
+    /// the next tick reuses when its QP has the same sparsity, as every tick's QP does.
+    solver: Option<Reused>,
     /// Ticks that fell back to holding position.
     pub failures: u64,
+}
+
+/// A solver and the sparsity of the QP it was set up for.
+struct Reused {
+    solver: DefaultSolver<f64>,
+    pattern: [(Vec<usize>, Vec<usize>); 2],
 }
 
 impl Mpc {
@@ -114,6 +123,7 @@ impl Mpc {
             params,
             config,
             previous: Vec::new(),
+            solver: None,
             failures: 0,
         })
     }
@@ -157,19 +167,8 @@ impl Mpc {
             nominal.push(next);
         }
         let qp = self.build(state, &nominal, &inputs, &r);
-        // Millinewton accuracy is plenty for thrust commands; the looser gap and feasibility
-        // tolerances save about a third of the interior-point iterations.
-        let settings = DefaultSettings {
-            verbose: false,
-            max_iter: 50,
-            tol_gap_abs: 1e-5,
-            tol_gap_rel: 1e-5,
-            tol_feas: 1e-6,
-            equilibrate_enable: false,
-            ..DefaultSettings::default()
-        };
-        let Ok(mut solver) = DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &qp.cones, settings)
-        else {
+        let limits = self.params.limits;
+        let Some(solver) = self.solver_for(&qp) else {
             return self.fallback(state);
         };
         solver.solve();
@@ -182,15 +181,51 @@ impl Mpc {
             return self.fallback(state);
         }
         let offset = NX * n;
-        let limits = self.params.limits;
-        self.previous = (0..n)
+        let inputs: Vec<[f64; NU]> = (0..n)
             .map(|k| std::array::from_fn(|i| x[offset + NU * k + i] * limits[i]))
             .collect();
+        let iterations = solver.solution.iterations;
+        self.previous = inputs;
         Command {
             force: self.params.saturate(self.previous[0]),
             status: Status::Solved,
-            iterations: solver.solution.iterations,
+            iterations,
         }
+    }
+
+    /// A solver holding `qp`: the last one with its data overwritten when the sparsity is
+    /// the same (no presolve and no equilibration, so the overwritten problem is the one a
+    /// new solver would set up), else a new one.
+    fn solver_for(&mut self, qp: &Qp) -> Option<&mut DefaultSolver<f64>> {
+        let pattern = [
+            (qp.p.colptr.clone(), qp.p.rowval.clone()),
+            (qp.a.colptr.clone(), qp.a.rowval.clone()),
+        ];
+        let reusable = self.solver.as_mut().is_some_and(|r| {
+            r.pattern == pattern
+                && r.solver.update_P(&qp.p.nzval).is_ok()
+                && r.solver.update_q(&qp.q).is_ok()
+                && r.solver.update_A(&qp.a.nzval).is_ok()
+                && r.solver.update_b(&qp.b).is_ok()
+        });
+        if !reusable {
+            // Millinewton accuracy is plenty for thrust commands; the looser gap and
+            // feasibility tolerances save about a third of the interior-point iterations.
+            let settings = DefaultSettings {
+                verbose: false,
+                max_iter: 50,
+                tol_gap_abs: 1e-5,
+                tol_gap_rel: 1e-5,
+                tol_feas: 1e-6,
+                equilibrate_enable: false,
+                presolve_enable: false,
+                ..DefaultSettings::default()
+            };
+            self.solver = DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &qp.cones, settings)
+                .ok()
+                .map(|solver| Reused { solver, pattern });
+        }
+        self.solver.as_mut().map(|r| &mut r.solver)
     }
 
     /// Holds position: damping of the current velocity and buoyancy compensation.
