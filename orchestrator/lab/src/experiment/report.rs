@@ -15,7 +15,48 @@ pub fn markdown(
     plan_coverage: f64,
     runs: &[Metrics],
 ) -> String {
-    let mut rows: Vec<(&str, Vec<String>)> = vec![
+    let rows = table_rows(runs);
+    let mut out = format!(
+        "# Experiment `{}`\n\nScene `{}` (scale {}), {} waypoints that see {:.2} % of its area by \
+         the camera model, L_max = {} m, L_phys = {}, lockstep, seed {}.\n\n",
+        experiment.name,
+        experiment.scene,
+        experiment.scale,
+        waypoints,
+        plan_coverage,
+        experiment.l_max,
+        experiment
+            .l_phys
+            .map_or("unset".to_string(), |l| format!("{l} m")),
+        experiment.seed
+    );
+    out.push_str("| | ");
+    out.push_str(
+        &runs
+            .iter()
+            .map(|m| m.planner.as_str())
+            .collect::<Vec<_>>()
+            .join(" | "),
+    );
+    out.push_str(" |\n| --- |");
+    out.push_str(&" ---: |".repeat(runs.len()));
+    out.push('\n');
+    for (name, cells) in rows {
+        out.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
+    }
+    out.push_str(&format!(
+        "\nFor comparison, {}.\n\n\
+         ![coverage](coverage.png)\n\n![tether](tether.png)\n\n![top](top.png)\n\n![side](side.png)\n\n\
+         The recordings are `react.mcap` and `baseline.mcap`; `react inspect`, `react echo` and \
+         `react profile` read them.\n",
+        experiment.paper
+    ));
+    out
+}
+
+/// The report's table: one row per figure, one cell per run.
+fn table_rows(runs: &[Metrics]) -> Vec<(&'static str, Vec<String>)> {
+    let mut rows: Vec<(&'static str, Vec<String>)> = vec![
         ("inspection (s)", vec![]),
         ("recovery, home and unwound (s)", vec![]),
         ("total (s)", vec![]),
@@ -53,40 +94,5 @@ pub fn markdown(
             row.1.push(cell);
         }
     }
-    let mut out = format!(
-        "# Experiment `{}`\n\nScene `{}` (scale {}), {} waypoints that see {:.2} % of its area by \
-         the camera model, L_max = {} m, L_phys = {}, lockstep, seed {}.\n\n",
-        experiment.name,
-        experiment.scene,
-        experiment.scale,
-        waypoints,
-        plan_coverage,
-        experiment.l_max,
-        experiment
-            .l_phys
-            .map_or("unset".to_string(), |l| format!("{l} m")),
-        experiment.seed
-    );
-    out.push_str("| | ");
-    out.push_str(
-        &runs
-            .iter()
-            .map(|m| m.planner.as_str())
-            .collect::<Vec<_>>()
-            .join(" | "),
-    );
-    out.push_str(" |\n| --- |");
-    out.push_str(&" ---: |".repeat(runs.len()));
-    out.push('\n');
-    for (name, cells) in rows {
-        out.push_str(&format!("| {name} | {} |\n", cells.join(" | ")));
-    }
-    out.push_str(&format!(
-        "\nFor comparison, {}.\n\n\
-         ![coverage](coverage.png)\n\n![tether](tether.png)\n\n![top](top.png)\n\n![side](side.png)\n\n\
-         The recordings are `react.mcap` and `baseline.mcap`; `react inspect`, `react echo` and \
-         `react profile` read them.\n",
-        experiment.paper
-    ));
-    out
+    rows
 }
