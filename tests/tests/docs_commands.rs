@@ -166,6 +166,8 @@ fn placeholder(word: &str, scratch: &Path) -> String {
         "PORT" => "8765".into(),
         "INPUT" => "scene:pipe".into(),
         "FLAG" => "--look-ahead".into(),
+        "A..B" => "1..2".into(),
+        "L1,L2" => "4,6".into(),
         w if is_file_placeholder(w) => file(w),
         w => w.to_string(),
     }

@@ -133,3 +133,102 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
         }
     }
 }
+
+/// `sweep.csv` as rows of named cells.
+fn sweep_rows(path: &std::path::Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    lines
+        .map(|line| {
+            // Cells split at commas outside quotes: a failure's message may hold commas.
+            let mut cells = vec![String::new()];
+            let mut quoted = false;
+            for c in line.chars() {
+                match c {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(String::new()),
+                    c => cells.last_mut().unwrap().push(c),
+                }
+            }
+            assert_eq!(cells.len(), header.len(), "{line}");
+            header.iter().cloned().zip(cells).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_sweep_flies_every_seed_and_limit_and_its_table_is_the_runs_metrics() {
+    let dir = TempDir::new("sweep");
+    let out = dir.path().join("sweep");
+    let cache = dir.path().join("cache");
+    let sweep = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "experiment",
+            "sweep",
+            "pipe-sim",
+            "--scene",
+            "scene:pipe",
+            "--waypoints",
+            "12",
+            "--cache",
+            cache.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let result = wait_with_limit(spawn_react(&args), Duration::from_secs(1200));
+        assert!(
+            result.status.success(),
+            "{}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+    };
+    sweep(&out, &["--seeds", "1..4", "--lmax", "4,6", "-j", "2"]);
+    let rows = sweep_rows(&out.join("sweep.csv"));
+    assert_eq!(
+        rows.len(),
+        4 * 2 * 2,
+        "four seeds, two limits, two planners"
+    );
+    for row in &rows {
+        assert_eq!(row["status"], "ok", "{row:?}");
+        let run = out.join(format!("seed-{}-lmax-{}", row["seed"], row["lmax"]));
+        let metrics: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(run.join("metrics.json")).unwrap()).unwrap();
+        assert_eq!(metrics["seed"].to_string(), row["seed"]);
+        assert_eq!(metrics["l_max"].as_f64().unwrap().to_string(), row["lmax"]);
+        let figures = &metrics["runs"][&row["planner"]];
+        for key in ["total_s", "max_tether_m", "coverage_percent", "completed"] {
+            assert_eq!(figures[key].to_string(), row[key], "{key} of {row:?}");
+        }
+    }
+    for png in ["total-time.png", "longest-tether.png", "coverage.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{png}");
+    }
+
+    // A run that fails is a row of the table, and the sweep goes on to the end.
+    let failing = dir.path().join("failing");
+    sweep(
+        &failing,
+        &[
+            "--seeds",
+            "1..2",
+            "--lmax",
+            "4",
+            "--replanner-arg=--no-such-flag",
+        ],
+    );
+    let rows = sweep_rows(&failing.join("sweep.csv"));
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    for row in &rows {
+        assert!(row["status"].starts_with("failed:"), "{row:?}");
+        assert_eq!(row["total_s"], "", "{row:?}");
+    }
+}

@@ -49,7 +49,7 @@ enum Command {
     Recover(path_cli::RecoverArgs),
     /// Fly one scene and coverage plan with REACT and with the baseline, and report both:
     /// recordings, metrics.json, report.md and plots in recordings/NAME/.
-    Experiment(experiment_cli::ExperimentArgs),
+    Experiment(Box<experiment_cli::ExperimentArgs>),
     /// Latency of the replanning path in a recording, hop by hop: rov/state → tether/path →
     /// planner/reference → control/wrench, with a histogram and the slowest ticks.
     Profile(profile_cli::ProfileArgs),
@@ -100,7 +100,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay_cli::run(args),
         Command::Path(args) => done(path_cli::run(&args)),
         Command::Recover(args) => done(path_cli::recover(&args)),
-        Command::Experiment(args) => done(experiment_cli::run(args)),
+        Command::Experiment(args) => done(experiment_cli::run(*args)),
         Command::Profile(args) => done(profile_cli::run(&args)),
         Command::Metrics(args) => done(metrics_cli::run(&args)),
         Command::Coverage { what } => done(coverage_cli::run(what)),

@@ -116,6 +116,73 @@ impl View {
     }
 }
 
+/// One series against a swept parameter: `(x, least, median, greatest)` at each value.
+pub type Spread = Vec<(f64, f64, f64, f64)>;
+
+/// A figure against a swept parameter: for each named series, a line through the medians
+/// and a bar from the least to the greatest value over the seeds at each parameter value
+/// (`(x, least, median, greatest)`).
+pub fn against_parameter(
+    path: &Path,
+    y_label: &str,
+    x_label: &str,
+    series: &[(String, Spread)],
+) -> Result<(), Error> {
+    let fail = failed(path);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(&fail)?;
+    let points = series.iter().flat_map(|(_, p)| p.iter());
+    let x_min = points.clone().map(|p| p.0).fold(f64::INFINITY, f64::min);
+    let x_max = points
+        .clone()
+        .map(|p| p.0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (x_min, x_max) = if x_min.is_finite() {
+        let pad = ((x_max - x_min) * 0.1).max(0.5);
+        (x_min - pad, x_max + pad)
+    } else {
+        (0.0, 1.0)
+    };
+    let y_max = points.map(|p| p.3).fold(1.0, f64::max) * 1.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(y_label, ("sans-serif", 28))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x_min..x_max, 0.0..y_max)
+        .map_err(&fail)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(&fail)?;
+    for ((name, values), colour) in series.iter().zip(COLOURS) {
+        chart
+            .draw_series(LineSeries::new(
+                values.iter().map(|p| (p.0, p.2)),
+                colour.stroke_width(2),
+            ))
+            .map_err(&fail)?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
+        chart
+            .draw_series(values.iter().map(|&(x, lo, mid, hi)| {
+                ErrorBar::new_vertical(x, lo, mid, hi, colour.stroke_width(2), 10)
+            }))
+            .map_err(&fail)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(&fail)?;
+    root.present().map_err(&fail)
+}
+
 /// One panel per run: the obstacles (grey), the trajectory and the tether when the
 /// inspection ended.
 pub fn views(

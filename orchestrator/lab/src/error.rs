@@ -99,6 +99,9 @@ pub enum Error {
         #[source]
         source: clap::Error,
     },
+    /// A sweep's grid that cannot be flown.
+    #[error("react experiment sweep: {what}")]
+    SweepSetting { what: String },
     /// `--waypoints 0`.
     #[error("--waypoints 0: the mission needs at least one")]
     NoWaypoints,

@@ -32,7 +32,7 @@ pub struct Metrics {
     pub max_tether_m: f64,
     /// Longest the sim's physical tether (`sim/tether_truth`) got, when it has one (m).
     pub max_physical_tether_m: Option<f64>,
-    /// The model's tether at the run's end (m): near the anchor distance once unwound.
+    /// The model's tether when the mission ended (m): near the anchor distance once unwound.
     pub final_tether_m: f64,
     pub l_max_m: f64,
     /// Wraps of the model's tether that left the free end or edge of an obstacle.
@@ -146,7 +146,14 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
             .map(|r| r.tether_length)
             .fold(0.0, f64::max),
         max_physical_tether_m: max_physical_tether(on(SIM_TETHER_TRUTH.name)),
-        final_tether_m: references.last().expect("not empty").tether_length,
+        // At the mission's end, not at the last message: how many ticks the graph runs on
+        // after it depends on how fast it is stopped.
+        final_tether_m: references
+            .iter()
+            .find(|r| r.mode == PlannerReference::MODE_DONE)
+            .or(references.last())
+            .expect("not empty")
+            .tether_length,
         l_max_m: l_max,
         tether_slips: continuity.slips,
         tether_jumps: continuity.jumps,

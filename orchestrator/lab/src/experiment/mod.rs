@@ -7,6 +7,7 @@ mod builtin;
 pub mod metrics;
 mod prepare;
 mod report;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
