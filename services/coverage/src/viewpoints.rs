@@ -234,29 +234,40 @@ fn visibility(model: &CoverageModel, candidates: &[Pose]) -> Vec<Vec<u32>> {
 
 /// Greedy set cover: take the candidate that sees the most triangles not yet seen, until
 /// `target` of all triangles are seen or nothing more can be.
+///
+/// Lazily: a set's gain only shrinks as others are chosen, so a gain computed earlier bounds
+/// it from above. The heap holds such bounds; the top's gain is computed afresh, and once it
+/// still beats the next bound it is the best of all. Ties go to the lower index, as a scan of
+/// every set would choose, so the result is that scan's.
 fn greedy_cover(sets: &[Vec<u32>], triangles: usize, target: f64) -> Vec<usize> {
+    use std::cmp::Reverse;
     let mut covered = vec![false; triangles];
     let mut count = 0;
     let mut chosen = Vec::new();
     let goal = (target * triangles as f64).ceil() as usize;
+    let gain = |covered: &[bool], s: &[u32]| s.iter().filter(|&&t| !covered[t as usize]).count();
+    let mut bounds: std::collections::BinaryHeap<(usize, Reverse<usize>)> = sets
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.len(), Reverse(i)))
+        .collect();
     while count < goal {
-        let gain = |s: &Vec<u32>| s.iter().filter(|&&t| !covered[t as usize]).count();
-        let Some((best, g)) = sets
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (i, gain(s)))
-            .max_by_key(|&(i, g)| (g, std::cmp::Reverse(i)))
-        else {
+        let Some((_, Reverse(i))) = bounds.pop() else {
             break;
         };
+        let g = gain(&covered, &sets[i]);
+        if bounds.peek().is_some_and(|&top| (g, Reverse(i)) < top) {
+            bounds.push((g, Reverse(i)));
+            continue;
+        }
         if g == 0 {
             break;
         }
-        for &t in &sets[best] {
+        for &t in &sets[i] {
             covered[t as usize] = true;
         }
         count += g;
-        chosen.push(best);
+        chosen.push(i);
     }
     chosen
 }
@@ -306,4 +317,57 @@ fn tour(
     });
     let order = crate::tour::tour(&mut legs).ok_or(Error::Unreachable)?;
     Ok(order.into_iter().map(|i| i - 1).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Greedy set cover by a scan of every set each round: the definition.
+    fn scanned(sets: &[Vec<u32>], triangles: usize, target: f64) -> Vec<usize> {
+        let mut covered = vec![false; triangles];
+        let (mut count, mut chosen) = (0, Vec::new());
+        let goal = (target * triangles as f64).ceil() as usize;
+        while count < goal {
+            let gains = sets
+                .iter()
+                .map(|s| s.iter().filter(|&&t| !covered[t as usize]).count());
+            let Some((best, g)) = gains
+                .enumerate()
+                .max_by_key(|&(i, g)| (g, std::cmp::Reverse(i)))
+            else {
+                break;
+            };
+            if g == 0 {
+                break;
+            }
+            sets[best].iter().for_each(|&t| covered[t as usize] = true);
+            count += g;
+            chosen.push(best);
+        }
+        chosen
+    }
+
+    #[test]
+    fn the_lazy_greedy_cover_chooses_what_a_scan_of_every_set_chooses() {
+        let mut rng = shared_types::rng::SplitMix64::new(5);
+        for round in 0..60 {
+            let triangles = 50 + rng.below(400);
+            let sets: Vec<Vec<u32>> = (0..1 + rng.below(80))
+                .map(|_| {
+                    // Overlapping runs, many of equal size, so ties are common.
+                    let start = rng.below(triangles);
+                    let len = 1 + rng.below(40.min(triangles - start));
+                    (start..start + len).map(|t| t as u32).collect()
+                })
+                .collect();
+            for target in [0.3, 0.8, 1.0] {
+                assert_eq!(
+                    greedy_cover(&sets, triangles, target),
+                    scanned(&sets, triangles, target),
+                    "round {round}, target {target}"
+                );
+            }
+        }
+    }
 }
