@@ -27,6 +27,44 @@ fn failed(path: &Path) -> impl Fn(ChartFault) -> Error + '_ {
     }
 }
 
+/// A chart of lines on `root`: its caption, axes over `x` and `y`, and their labels.
+type Lines<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+fn lines_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    (x, x_desc): (std::ops::Range<f64>, &str),
+    (y, y_desc): (std::ops::Range<f64>, &str),
+) -> Result<Lines<'a, 'b>, ChartFault> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 28))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x, y)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 16))
+        .draw()?;
+    Ok(chart)
+}
+
+/// The legend of the lines drawn so far.
+fn legend<'a, 'b: 'a>(chart: &mut Lines<'a, 'b>) -> Result<(), ChartFault> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+}
+
 /// One line per planner against mission time, with an optional horizontal limit.
 pub fn against_time(
     path: &Path,
@@ -45,20 +83,13 @@ pub fn against_time(
         .chain(limit.map(|l| l.1))
         .fold(1.0, f64::max)
         * 1.1;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 28))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..t_max, 0.0..y_max)
-        .map_err(&fail)?;
-    chart
-        .configure_mesh()
-        .x_desc("mission time (s)")
-        .y_desc(y_label)
-        .label_style(("sans-serif", 16))
-        .draw()
-        .map_err(&fail)?;
+    let mut chart = lines_chart(
+        &root,
+        title,
+        (0.0..t_max, "mission time (s)"),
+        (0.0..y_max, y_label),
+    )
+    .map_err(&fail)?;
     for ((name, line), colour) in lines.iter().zip(COLOURS) {
         chart
             .draw_series(LineSeries::new(
@@ -81,13 +112,7 @@ pub fn against_time(
             .label(name)
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(&fail)?;
+    legend(&mut chart).map_err(&fail)?;
     root.present().map_err(&fail)
 }
 
@@ -144,20 +169,13 @@ pub fn against_parameter(
         (0.0, 1.0)
     };
     let y_max = points.map(|p| p.3).fold(1.0, f64::max) * 1.1;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(y_label, ("sans-serif", 28))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x_min..x_max, 0.0..y_max)
-        .map_err(&fail)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style(("sans-serif", 16))
-        .draw()
-        .map_err(&fail)?;
+    let mut chart = lines_chart(
+        &root,
+        y_label,
+        (x_min..x_max, x_label),
+        (0.0..y_max, y_label),
+    )
+    .map_err(&fail)?;
     for ((name, values), colour) in series.iter().zip(COLOURS) {
         chart
             .draw_series(LineSeries::new(
@@ -173,13 +191,7 @@ pub fn against_parameter(
             }))
             .map_err(&fail)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(&fail)?;
+    legend(&mut chart).map_err(&fail)?;
     root.present().map_err(&fail)
 }
 

@@ -261,14 +261,7 @@ impl CoverageModel {
     fn visit(&self, pose: &Pose, skip: impl Fn(usize) -> bool, mut hit: impl FnMut(usize)) {
         // The pose's axes and the field of view's tangents once per pose, not per triangle.
         let view = View::of(pose, &self.camera);
-        let frustum = cull::Frustum::new(
-            view.position,
-            view.axes,
-            view.tan_h,
-            view.tan_v,
-            self.camera.range,
-        );
-        self.cluster_tree.visit(&frustum, |c| {
+        self.cluster_tree.visit(&self.frustum(&view), |c| {
             for &t in &self.clusters[c].triangles {
                 let t = t as usize;
                 if !skip(t) && self.sees_from(&view, t) {
@@ -282,17 +275,22 @@ impl CoverageModel {
     /// triangles a tick tests one by one.
     pub fn triangles_near_view(&self, pose: &Pose) -> usize {
         let view = View::of(pose, &self.camera);
-        let frustum = cull::Frustum::new(
+        let mut count = 0;
+        self.cluster_tree.visit(&self.frustum(&view), |c| {
+            count += self.clusters[c].triangles.len()
+        });
+        count
+    }
+
+    /// The volume the camera at `view` sees, out to its range.
+    fn frustum(&self, view: &View) -> cull::Frustum {
+        cull::Frustum::new(
             view.position,
             view.axes,
             view.tan_h,
             view.tan_v,
             self.camera.range,
-        );
-        let mut count = 0;
-        self.cluster_tree
-            .visit(&frustum, |c| count += self.clusters[c].triangles.len());
-        count
+        )
     }
 }
 
