@@ -197,12 +197,13 @@ impl Mpc {
     /// the same (no presolve and no equilibration, so the overwritten problem is the one a
     /// new solver would set up), else a new one.
     fn solver_for(&mut self, qp: &Qp) -> Option<&mut DefaultSolver<f64>> {
-        let pattern = [
-            (qp.p.colptr.clone(), qp.p.rowval.clone()),
-            (qp.a.colptr.clone(), qp.a.rowval.clone()),
-        ];
+        let same_pattern = |r: &Reused| {
+            let [(p_cols, p_rows), (a_cols, a_rows)] = &r.pattern;
+            (p_cols, p_rows, a_cols, a_rows)
+                == (&qp.p.colptr, &qp.p.rowval, &qp.a.colptr, &qp.a.rowval)
+        };
         let reusable = self.solver.as_mut().is_some_and(|r| {
-            r.pattern == pattern
+            same_pattern(r)
                 && r.solver.update_P(&qp.p.nzval).is_ok()
                 && r.solver.update_q(&qp.q).is_ok()
                 && r.solver.update_A(&qp.a.nzval).is_ok()
@@ -221,6 +222,10 @@ impl Mpc {
                 presolve_enable: false,
                 ..DefaultSettings::default()
             };
+            let pattern = [
+                (qp.p.colptr.clone(), qp.p.rowval.clone()),
+                (qp.a.colptr.clone(), qp.a.rowval.clone()),
+            ];
             self.solver = DefaultSolver::new(&qp.p, &qp.q, &qp.a, &qp.b, &qp.cones, settings)
                 .ok()
                 .map(|solver| Reused { solver, pattern });

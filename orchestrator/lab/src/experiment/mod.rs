@@ -152,19 +152,14 @@ pub fn run(name: &str, overrides: &Overrides, json: bool) -> Result<(), Error> {
         prepared.waypoints.len(),
         prepared.plan_coverage * 100.0
     ));
-    let (waypoints, home, plan_coverage) = (
-        prepared.waypoints.clone(),
-        prepared.home,
-        prepared.plan_coverage,
-    );
-
     let flown = fly_both(&experiment, &plan_file, &prepared, &out)?;
     draw_plots(&experiment, &out, &flown)?;
 
     let runs = &flown.runs;
-    let report = report::markdown(&experiment, waypoints.len(), plan_coverage * 100.0, runs);
+    let (waypoints, plan_coverage) = (prepared.waypoints.len(), prepared.plan_coverage);
+    let report = report::markdown(&experiment, waypoints, plan_coverage * 100.0, runs);
     write(&out.join("report.md"), report.as_bytes())?;
-    let mut metrics = metrics_json(&experiment, home, waypoints.len(), plan_coverage, runs)?;
+    let mut metrics = metrics_json(&experiment, prepared.home, waypoints, plan_coverage, runs)?;
     metrics["phases"] = serde_json::to_value(&prepared.phases)?;
     metrics["flight_seconds"] = serde_json::json!(flown.seconds);
     let text = serde_json::to_string_pretty(&metrics)?;
@@ -345,9 +340,9 @@ fn start_flight(
 ) -> Result<Flight, Error> {
     let graph = out.join(format!("graph-{}.toml", planner.name()));
     let saved = builtin::Saved {
-        mapping_map: prepared.mapping_map.as_deref(),
-        sim_map: prepared.sim_map.as_deref(),
-        surface: prepared.surface.as_deref(),
+        mapping_map: Some(&prepared.mapping_map),
+        sim_map: Some(&prepared.sim_map),
+        surface: Some(&prepared.surface),
     };
     write(
         &graph,

@@ -33,12 +33,12 @@ pub struct Phase {
 
 /// The shared builds, as files the graphs take, and the plan.
 pub struct Prepared {
-    /// The saved map `react-mapping` publishes; `None` when the scene is a saved map itself.
-    pub mapping_map: Option<PathBuf>,
+    /// The saved map `react-mapping` publishes.
+    pub mapping_map: PathBuf,
     /// The saved map the sim uses.
-    pub sim_map: Option<PathBuf>,
+    pub sim_map: PathBuf,
     /// The saved coverage surface the sim counts coverage on.
-    pub surface: Option<PathBuf>,
+    pub surface: PathBuf,
     pub waypoints: Vec<Waypoint>,
     pub home: [f64; 3],
     /// The share of the surface's area the plan's waypoints see, by the sim's camera model.
@@ -72,7 +72,10 @@ pub fn prepare(
     let mut phases = Vec::new();
     let spec = MapSource::spec_of_scene(&experiment.scene);
     let source = MapSource::parse(&spec)?;
-    let saved_scene = matches!(source, MapSource::Saved(_));
+    // A saved map is a grid alone: there is no scene to cut a coverage surface from.
+    if let MapSource::Saved(path) = &source {
+        return Err(react_sdf::Error::SavedHasNoGeometry { path: path.clone() }.into());
+    }
     let sim_options = BuildOptions {
         voxel: experiment.voxel,
         margin: map::PLANNING_MARGIN,
@@ -115,9 +118,9 @@ pub fn prepare(
         plan_coverage(&surface, &waypoints)
     })?;
     Ok(Prepared {
-        mapping_map: (!saved_scene).then_some(mapping_map),
-        sim_map: (!saved_scene).then_some(sim_map),
-        surface: (!saved_scene).then_some(surface_file),
+        mapping_map,
+        sim_map,
+        surface: surface_file,
         waypoints,
         home,
         plan_coverage,
@@ -157,10 +160,7 @@ fn cached_map(
     phases: &mut Vec<Phase>,
 ) -> Result<(PathBuf, Map), Error> {
     let started = Instant::now();
-    let file = match source {
-        MapSource::Saved(path) => path.clone(),
-        _ => map::cache_path(cache, source, options)?,
-    };
+    let file = map::cache_path(cache, source, options)?;
     let map = obtain_from(source, spec, options, Some(&file))?;
     phases.push(Phase {
         name: "map",
@@ -180,11 +180,7 @@ fn cached_surface(
     cache: &Path,
     phases: &mut Vec<Phase>,
 ) -> Result<(PathBuf, TriangleMesh), Error> {
-    let file = match source {
-        // A saved map has no scene geometry: the surface comes from its grid.
-        MapSource::Saved(path) => path.with_extension("surface"),
-        _ => surface_cache_path(cache, source, options, resolution)?,
-    };
+    let file = surface_cache_path(cache, source, options, resolution)?;
     let started = Instant::now();
     let surface = obtain_surface(source, options, Some(map), resolution, Some(&file))?;
     phases.push(Phase {
