@@ -235,8 +235,14 @@ fn the_baseline_planner_winds_the_tether_round_the_pipe_and_unwinds_it_only_on_t
     assert_eq!(metrics["planner"], "baseline");
     assert_eq!(metrics["l_max_m"], 6.0);
     assert_eq!(metrics["recovery_events"], 0);
-    let last = references.last().unwrap().tether_length;
-    assert_eq!(metrics["final_tether_m"].as_f64(), Some(last));
+    // The tether when the mission ended, not after: the graph runs on for a few ticks while
+    // it is stopped.
+    let at_done = references
+        .iter()
+        .find(|r| r.mode == PlannerReference::MODE_DONE)
+        .expect("the mission ends")
+        .tether_length;
+    assert_eq!(metrics["final_tether_m"].as_f64(), Some(at_done));
     let longest = references
         .iter()
         .map(|r| r.tether_length)
