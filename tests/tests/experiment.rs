@@ -11,12 +11,13 @@ use react_e2e::*;
 fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_baselines() {
     let dir = TempDir::new("experiment");
     let out = dir.path().join("pipe-sim");
-    // The first 40 waypoints of the viewpoints plan of the built-in pipe network, on 10 cm
+    // The first 30 waypoints of the viewpoints plan of the built-in pipe network, on 10 cm
     // maps, deployed at a corner of the structure: from its middle (the experiment's home)
-    // the first 50 waypoints keep within L_max even for the baseline. L_max is 8 m: the
-    // baseline's taut tether reaches about 9.7 m on these waypoints, within the
-    // experiment's 10 m.
-    let l_max = 8.0;
+    // they keep within L_max even for the baseline. L_max is 6 m: the baseline's taut
+    // tether reaches about 6.7 m on these waypoints. The farthest lies 6.05 m from the
+    // corner, so within the 5 % tolerance below a planner that minds the tether reaches
+    // every one (of the first 40, one lies 9.2 m away: beyond any planner's L_max of 8).
+    let l_max = 6.0;
     let cache = dir.path().join("cache");
     let fly = |out: &std::path::Path| {
         let child = spawn_react(&[
@@ -24,9 +25,9 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
             "pipe-sim",
             "--home=-4.5,0,0.5",
             "--lmax",
-            "8",
+            "6",
             "--waypoints",
-            "40",
+            "30",
             "--voxel",
             "0.1",
             "--cache",

@@ -52,8 +52,9 @@ pub struct PlanArgs {
     /// Voxel of the map the viewpoints planner keeps its clearance on (m).
     #[arg(long, default_value_t = 0.05)]
     pub voxel: f64,
-    /// Edge length the scene's surface is refined to for coverage (m).
-    #[arg(long, default_value_t = 0.1)]
+    /// Edge length the scene's surface is refined to for coverage (m). By default the
+    /// surface the sim counts coverage on, so that the plan covers what is measured.
+    #[arg(long, default_value_t = react_sdf::map::COVERAGE_RESOLUTION)]
     pub resolution: f64,
     #[command(flatten)]
     pub helix: Helix,

@@ -1,5 +1,6 @@
 //! The viewpoints planner on the built-in pipe scene: the camera model sees at least 99.5 %
-//! of the surface along the plan, and every waypoint and every leg keeps the clearance.
+//! of the surface along the plan, and the same share of the area on a finer cut, and every
+//! waypoint and every leg keeps the clearance.
 
 use nalgebra::Vector3;
 use react_camera::{Camera, CoverageModel, CoverageTally};
@@ -24,21 +25,35 @@ fn the_pipe_plan_covers_the_surface_and_keeps_its_clearance() {
     assert_eq!(args.source, SourceKind::Viewpoints);
     let made = plan(&args).unwrap();
     // Evaluated independently of the planner's own prediction: the sim's camera model,
-    // with occlusion, at every waypoint of the plan.
-    let surface = Scene::builtin("pipe").unwrap().surface(0.1);
-    let model = CoverageModel::new(&surface, Camera::default(), true).unwrap();
-    let mut tally = CoverageTally::new(&model);
-    for w in &made.waypoints {
-        tally.add(&model, &pose_of(w));
-    }
+    // with occlusion, at every waypoint of the plan, on the surface the planner covered.
+    let tally_on = |resolution: f64| {
+        let surface = Scene::builtin("pipe").unwrap().surface(resolution);
+        let model = CoverageModel::new(&surface, Camera::default(), true).unwrap();
+        let mut tally = CoverageTally::new(&model);
+        for w in &made.waypoints {
+            tally.add(&model, &pose_of(w));
+        }
+        (tally.fraction(), tally.area_fraction(&model))
+    };
+    let (seen, area) = tally_on(args.resolution);
+    // On a cut three times finer, what the plan sees is the same share of the area.
+    let (fine_seen, fine_area) = tally_on(args.resolution / 3.0);
     eprintln!(
-        "pipe: {} waypoints, coverage {:.3} %, tour {:.2} m",
+        "pipe: {} waypoints, coverage {:.3} % ({:.3} % of the area; on the finer cut {:.3} %, \
+         {:.3} %), tour {:.2} m",
         made.waypoints.len(),
-        tally.fraction() * 100.0,
+        seen * 100.0,
+        area * 100.0,
+        fine_seen * 100.0,
+        fine_area * 100.0,
         made.tour_length
     );
-    assert!(tally.fraction() >= 0.995, "coverage {}", tally.fraction());
-    assert!((tally.fraction() - made.predicted_coverage.unwrap()).abs() < 1e-9);
+    assert!(seen >= 0.995, "coverage {seen}");
+    assert!((seen - made.predicted_coverage.unwrap()).abs() < 1e-9);
+    assert!(
+        (fine_area - area).abs() < 0.002,
+        "{fine_area} against {area}"
+    );
 
     let map = obtain(
         "scene:pipe",

@@ -18,12 +18,14 @@ use crate::surface;
 /// over the same triangles.
 pub const PLANNING_MARGIN: f64 = 3.0;
 
-/// The edge length the coverage surface is refined to by default (m). The camera decides a
-/// triangle by its centroid, so what matters is the share of the area seen, and that is
-/// settled well before the triangles get small against the camera's 1–2 m footprint: on
-/// `pipe-network`, the viewpoints plan's waypoints see 98.095 % of the area on 0.1 m
-/// triangles (1.2 M of them) and 98.092 % on 0.3 m ones (0.22 M), and a whole experiment's
-/// flights differ by 0.02 pp, for a sim tick several times cheaper.
+/// The edge length the coverage surface is refined to by default (m), for the sim's count
+/// and the viewpoints planner alike, so that a plan covers what is measured. The camera
+/// decides a triangle by its centroid, so what matters is the share of the area seen, and
+/// that is settled well before the triangles get small against the camera's 1–2 m
+/// footprint: on `pipe-network` (0.22 M triangles here, 1.2 M at 0.1 m) an experiment's
+/// flights see the same area within 0.002 pp on either cut, and the waypoints of a plan
+/// made on this cut see 98.07 % of it and 97.92 % of the 0.1 m one, for a sim tick several
+/// times cheaper and a plan made 4× faster.
 pub const COVERAGE_RESOLUTION: f64 = 0.3;
 
 /// How a map is built from a scene.
