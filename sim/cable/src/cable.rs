@@ -273,37 +273,14 @@ impl Cable {
             self.touches
                 .extend(self.start.iter().map(|s| Touch::at(*s)));
             self.lambda.iter_mut().for_each(|l| *l = 0.0);
-            for iteration in 0..CONTACT_ITERATIONS {
-                self.solver.project(
-                    &mut self.positions,
-                    &mut Chain {
-                        previous: &self.start,
-                        inverse_mass: &self.inverse_mass,
-                        rest: &mut self.rest,
-                        compliance: &self.compliance,
-                        damping: if iteration == 0 { damping } else { 0.0 },
-                        drum,
-                    },
-                );
-                for (total, l) in self.lambda.iter_mut().zip(&self.solver.lambda) {
-                    *total += l;
-                }
-                let mut touching = 0;
-                for i in 0..=last {
-                    if self.inverse_mass[i] > 0.0
-                        && obstacles.resolve(
-                            &mut self.positions[i],
-                            &mut self.touches[i],
-                            &mut self.clear[i],
-                        )
-                    {
-                        touching += 1;
-                    }
-                }
-                self.contacts = touching;
-                if touching == 0 {
-                    break;
-                }
+            self.project(&obstacles, damping, drum);
+            if self.drum_overran(h, first_rest) {
+                // The chain was solved on a drum that turned faster than it can. Its length
+                // is now held at what the drum can pay out, and the chain is projected
+                // again on that: left as it was, the first segment would stay stretched by
+                // what the drum did not pay out, pull harder the next substep, and run
+                // away.
+                self.project(&obstacles, 0.0, 0.0);
             }
             for i in 0..=last {
                 self.velocities[i] = (self.positions[i] - self.start[i]) / h;
@@ -319,6 +296,60 @@ impl Cable {
             }
             self.spool(h, first_rest);
         }
+    }
+
+    /// Projects the segments onto their lengths and the nodes out of the scene, in
+    /// [`CONTACT_ITERATIONS`] rounds at most (fewer when nothing touches), adding each
+    /// round's multipliers to the substep's.
+    fn project<F: DistanceField>(&mut self, obstacles: &Obstacles<F>, damping: f64, drum: f64) {
+        let last = self.positions.len() - 1;
+        for iteration in 0..CONTACT_ITERATIONS {
+            self.solver.project(
+                &mut self.positions,
+                &mut Chain {
+                    previous: &self.start,
+                    inverse_mass: &self.inverse_mass,
+                    rest: &mut self.rest,
+                    compliance: &self.compliance,
+                    damping: if iteration == 0 { damping } else { 0.0 },
+                    drum,
+                },
+            );
+            for (total, l) in self.lambda.iter_mut().zip(&self.solver.lambda) {
+                *total += l;
+            }
+            let mut touching = 0;
+            for i in 0..=last {
+                if self.inverse_mass[i] > 0.0
+                    && obstacles.resolve(
+                        &mut self.positions[i],
+                        &mut self.touches[i],
+                        &mut self.clear[i],
+                    )
+                {
+                    touching += 1;
+                }
+            }
+            self.contacts = touching;
+            if touching == 0 {
+                break;
+            }
+        }
+    }
+
+    /// Holds the drum within its speed over the substep that began with a first segment of
+    /// `first_before`; returns whether the chain solve had turned it faster.
+    fn drum_overran(&mut self, h: f64, first_before: f64) -> bool {
+        let Payout::Winch { speed, .. } = self.payout else {
+            return false;
+        };
+        let turned = (self.rest[0] - first_before) / h;
+        if turned.abs() <= speed {
+            return false;
+        }
+        self.drum_speed = turned.clamp(-speed, speed);
+        self.rest[0] = first_before + h * self.drum_speed;
+        true
     }
 
     /// Starts a substep of the winch's drum: pulled in by its holding force, slowed by its

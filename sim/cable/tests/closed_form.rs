@@ -442,3 +442,69 @@ fn the_winch_reels_in_slack_and_pays_out_at_its_holding_tension() {
         );
     }
 }
+
+/// A vehicle that pulls away faster than the winch pays out stretches the cable, and the
+/// drum, turning as fast as it can, pays out until the tension is back to what it holds. The
+/// first segment must not be left stretched by what the drum could not pay out: that pulls
+/// harder each substep and flings the nodes by the anchor away.
+#[test]
+fn a_vehicle_outrunning_the_winch_is_followed_at_the_drum_speed_without_a_runaway() {
+    let params = CableParams {
+        weight_per_m: 0.0,
+        ..CableParams::default()
+    };
+    let anchor = Vector3::new(0.0, 0.0, 2.0);
+    let payout = Payout::winch(30.0);
+    let Payout::Winch {
+        holding_n, speed, ..
+    } = payout
+    else {
+        unreachable!()
+    };
+    let surroundings = Surroundings::open_water();
+    let mut end = Vector3::new(4.0, 0.0, 2.0);
+    let mut cable = Cable::new(anchor, end, 4.0, params)
+        .unwrap()
+        .with_payout(payout)
+        .unwrap();
+    let mut fastest: f64 = 0.0;
+    // Three times the drum's speed for 2 s, then held still for 20 s.
+    for tick in 0..440 {
+        if tick < 40 {
+            end.x += 3.0 * speed * 0.05;
+        }
+        cable.step(0.05, End::Held(anchor), End::Held(end), &surroundings);
+        fastest = fastest.max(cable.max_speed());
+        assert!(
+            cable
+                .nodes()
+                .iter()
+                .all(|p| p.iter().all(|c| c.is_finite())),
+            "tick {tick}: the cable's nodes are no longer finite"
+        );
+    }
+    let span = end.x - anchor.x;
+    println!(
+        "fastest node {fastest:.2} m/s; deployed {:.4} m, stretched {:.4} m over {span} m, {:.3} N",
+        cable.deployed_length(),
+        cable.stretched_length(),
+        cable.anchor_tension()
+    );
+    // No node moves much faster than the vehicle's end does (3 m/s).
+    assert!(fastest < 4.0 * 3.0 * speed, "a node reached {fastest} m/s");
+    assert!(
+        (cable.stretched_length() - span).abs() < 0.01 * span,
+        "{} m of cable over a {span} m span",
+        cable.stretched_length()
+    );
+    assert!(
+        (cable.deployed_length() - span).abs() < 0.01 * span,
+        "deployed {} m over a {span} m span",
+        cable.deployed_length()
+    );
+    assert!(
+        (cable.anchor_tension() - holding_n).abs() < 0.05 * holding_n,
+        "{} N at the anchor, the winch holds {holding_n} N",
+        cable.anchor_tension()
+    );
+}
