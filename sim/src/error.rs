@@ -51,6 +51,15 @@ pub enum Error {
     NotHex { digit: char },
     #[error("coverage bits past the last triangle")]
     CoveragePastEnd,
+    #[error(
+        "the physical cable came apart at tick {tick}: {stretched} m along its nodes, \
+         {longest} m at most deployed"
+    )]
+    CableDiverged {
+        tick: u64,
+        stretched: f64,
+        longest: f64,
+    },
 }
 
 shared_types::passed_on!(Error: shared_types::Error, react_camera::Error, react_cable::Error);

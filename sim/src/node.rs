@@ -299,6 +299,25 @@ impl Sim {
         }
     }
 
+    /// Refuses to go on from a physical cable that has come apart: no real tether stretches
+    /// a fifth past its length (that is 4·10⁴ N on the default one), so a cable that does
+    /// has left what its solver can follow, and every figure from here on would be wrong.
+    pub fn check_cable(&self) -> Result<(), Error> {
+        let Some(cable) = &self.world.cable else {
+            return Ok(());
+        };
+        let stretched = cable.cable.stretched_length();
+        let longest = cable.cable.longest();
+        if stretched.is_finite() && stretched <= 1.2 * longest {
+            return Ok(());
+        }
+        Err(Error::CableDiverged {
+            tick: self.tick,
+            stretched,
+            longest,
+        })
+    }
+
     /// The physical tether's true path after the last step, if there is one: the cable's
     /// nodes (every k-th when there are more than a message holds) and its length along them,
     /// or the stand-in's taut path.

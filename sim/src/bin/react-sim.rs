@@ -58,6 +58,7 @@ fn main() -> ExitCode {
                 Turn::Wait => {}
                 Turn::SendState => states.send(&sim.message())?,
                 Turn::Stepped => {
+                    sim.check_cable()?;
                     persistence.save(&sim)?;
                     states.send(&sim.message())?;
                     if let Some(c) = sim.coverage() {
