@@ -233,3 +233,66 @@ fn a_sweep_flies_every_seed_and_limit_and_its_table_is_the_runs_metrics() {
         assert_eq!(row["total_s"], "", "{row:?}");
     }
 }
+
+/// `react experiment basin --winch`: the sim flies the physical cable on a winch as the
+/// tether, and each run's `metrics.json` and report judge the taut model against it. The
+/// figures are checked for what they must be, not for their values: those are measured in
+/// docs/experiments.md.
+#[test]
+fn an_experiment_with_the_cable_on_a_winch_judges_the_model_against_it() {
+    let dir = TempDir::new("experiment-cable");
+    let out = dir.path().join("basin");
+    let cache = dir.path().join("cache");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "experiment",
+            "basin",
+            "--waypoints",
+            "10",
+            "--cache",
+            cache.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        wait_with_limit(spawn_react(&args), Duration::from_secs(600))
+    };
+    let result = run(&["--winch", "--friction", "0.1"]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let metrics: serde_json::Value = serde_json::from_slice(&result.stdout).unwrap();
+    assert_eq!(metrics["cable"]["winch"], true, "{metrics}");
+    assert_eq!(metrics["cable"]["friction"], 0.1, "{metrics}");
+    for planner in ["react", "baseline"] {
+        let run = &metrics["runs"][planner];
+        let judged = &run["model_against_cable"];
+        let error = |q: &str| judged["length_error_m"][q].as_f64().unwrap();
+        assert!(judged["ticks"].as_u64().unwrap() > 100, "{run}");
+        assert!(0.0 <= error("p50") && error("p50") <= error("p95"), "{run}");
+        assert!(error("p95") <= error("max"), "{run}");
+        // The cable is paid out as the vehicle goes, so it never nears the reel's 9.5 m.
+        let cable = run["max_physical_tether_m"].as_f64().unwrap();
+        assert!(cable > 1.0 && cable < 9.5, "{run}");
+        let apart = judged["wrap_disagreement"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&apart), "{run}");
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("| model − cable length p50 / p95 / max (m) |"),
+        "{report}"
+    );
+
+    // Without a length to pay out, pipe-sim's cable is refused in one line.
+    let refused = wait_with_limit(
+        spawn_react(&["experiment", "pipe-sim", "--cable"]),
+        Duration::from_secs(60),
+    );
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("--tether-length"), "{stderr}");
+}

@@ -80,6 +80,20 @@ struct Flags {
     /// reused [default: $XDG_CACHE_HOME/react, else ~/.cache/react].
     #[arg(long)]
     cache: Option<PathBuf>,
+    /// The sim's tether is the physical cable (weight, drag, contact, friction), judged
+    /// against the taut model in `metrics.json`, instead of the model with a spring.
+    #[arg(long)]
+    cable: bool,
+    /// Pay the cable out from a winch holding 2 N, up to the physical tether length (60 m
+    /// unless given); implies --cable.
+    #[arg(long)]
+    winch: bool,
+    /// The cable's static friction at contacts [default: 0.3]; implies --cable.
+    #[arg(long)]
+    friction: Option<f64>,
+    /// The physical tether length L_phys (m).
+    #[arg(long)]
+    tether_length: Option<f64>,
 }
 
 impl Flags {
@@ -96,6 +110,10 @@ impl Flags {
             seed,
             replanner_args: self.replanner_args,
             cache: self.cache,
+            cable: self.cable,
+            winch: self.winch,
+            friction: self.friction,
+            tether_length: self.tether_length,
         }
     }
 }

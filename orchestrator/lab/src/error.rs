@@ -92,6 +92,13 @@ pub enum Error {
     /// A `--plan` of no known kind.
     #[error("--plan '{spec}': expected viewpoints, helix, fc-planner:FILE or csv:FILE")]
     UnknownPlan { spec: String },
+    #[error("--friction {friction} must be a number not below 0")]
+    CableFriction { friction: f64 },
+    #[error(
+        "--cable: experiment '{experiment}' has no physical tether length; give \
+         --tether-length, or --winch to pay out up to 60 m"
+    )]
+    CableNeedsLength { experiment: String },
     /// An experiment's coverage flags that `react coverage plan` would not take.
     #[error("the plan's flags {flags:?}: {}", source.to_string().trim())]
     PlanFlags {

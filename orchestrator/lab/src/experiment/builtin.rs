@@ -24,6 +24,9 @@ pub struct Experiment {
     pub l_max: f64,
     /// The physical tether length: a tether that reaches it holds the vehicle back.
     pub l_phys: Option<f64>,
+    /// The sim's tether is the physical cable (`react-sim --cable`), L_phys long, instead of
+    /// the taut model with a spring at L_phys.
+    pub cable: Option<CableSetup>,
     pub seed: u64,
     /// More flags for both planners' `react-replanner` (`--replanner-arg`); the baseline
     /// ignores REACT's.
@@ -33,6 +36,20 @@ pub struct Experiment {
 }
 
 pub const NAMES: [&str; 2] = ["pipe-sim", "basin"];
+
+/// How the sim's physical cable is deployed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CableSetup {
+    /// Paid out and reeled in by a winch holding a small tension, up to L_phys (a tether
+    /// management system), instead of all of L_phys from the start.
+    pub winch: bool,
+    /// Static friction at contacts (kinetic is 0.8 of it).
+    pub friction: f64,
+}
+
+/// What a winch pays out at most when no L_phys is given: a BlueROV2 tether management
+/// system's reel, long enough never to hold the vehicle back on these scenes.
+pub const WINCH_LENGTH: f64 = 60.0;
 
 /// The paper's simulation study: a pipe structure covered by a coverage plan, L_max = 10 m,
 /// no physical tether. By default on the built-in `pipe-network` with the `viewpoints`
@@ -52,6 +69,7 @@ fn pipe_sim() -> Experiment {
         plan: args(&["--source", "viewpoints", "--scene", "scene:pipe-network"]),
         l_max: 10.0,
         l_phys: None,
+        cable: None,
         seed: 7,
         replanner_args: Vec::new(),
         paper: "the paper, FC-Planner's pipe at 1/10 scale with FC-Planner's trajectory, \
@@ -87,6 +105,7 @@ fn basin() -> Experiment {
         ]),
         l_max: 8.0,
         l_phys: Some(9.5),
+        cable: None,
         seed: 7,
         replanner_args: Vec::new(),
         paper: "the paper's basin test (a pipe 0.7 m x 2.5 m, a helix, an 8 m soft limit): \
@@ -152,18 +171,7 @@ pub fn graph(
         let quoted: Vec<String> = items.iter().map(|s| format!("{s:?}")).collect();
         format!("[{}]", quoted.join(", "))
     };
-    let point = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
-    let scene = |saved: Option<&Path>| {
-        vec![
-            "--scene".to_string(),
-            saved.map_or(experiment.scene.clone(), |p| p.display().to_string()),
-            "--voxel".into(),
-            experiment.voxel.to_string(),
-            "--scale".into(),
-            experiment.scale.to_string(),
-        ]
-    };
-    let mut mapping = scene(saved.mapping_map);
+    let mut mapping = scene_args(experiment, saved.mapping_map);
     mapping.extend(["--margin".into(), experiment.margin.to_string()]);
     let coverage = vec![
         format!("--home={}", point(home)),
@@ -172,14 +180,7 @@ pub fn graph(
         "--file".into(),
         plan.display().to_string(),
     ];
-    let mut sim = vec![format!("--start={}", point(home))];
-    sim.extend(scene(saved.sim_map));
-    if let Some(surface) = saved.surface {
-        sim.extend(["--surface".into(), surface.display().to_string()]);
-    }
-    if let Some(l_phys) = experiment.l_phys {
-        sim.extend(["--tether-length".into(), l_phys.to_string()]);
-    }
+    let sim = sim_args(experiment, home, saved);
     let tether = vec![
         format!("--anchor={}", point(home)),
         "--clearance".into(),
@@ -217,6 +218,46 @@ pub fn graph(
         );
     }
     text
+}
+
+fn point(p: [f64; 3]) -> String {
+    format!("{},{},{}", p[0], p[1], p[2])
+}
+
+/// The scene flags of a node: the experiment's scene, or the `saved` build of it.
+fn scene_args(experiment: &Experiment, saved: Option<&Path>) -> Vec<String> {
+    vec![
+        "--scene".to_string(),
+        saved.map_or(experiment.scene.clone(), |p| p.display().to_string()),
+        "--voxel".into(),
+        experiment.voxel.to_string(),
+        "--scale".into(),
+        experiment.scale.to_string(),
+    ]
+}
+
+/// The sim's flags: where the vehicle starts, the scene and coverage surface, and the
+/// physical tether.
+fn sim_args(experiment: &Experiment, home: [f64; 3], saved: &Saved) -> Vec<String> {
+    let mut sim = vec![format!("--start={}", point(home))];
+    sim.extend(scene_args(experiment, saved.sim_map));
+    if let Some(surface) = saved.surface {
+        sim.extend(["--surface".into(), surface.display().to_string()]);
+    }
+    if let Some(l_phys) = experiment.l_phys {
+        sim.extend(["--tether-length".into(), l_phys.to_string()]);
+    }
+    if let Some(cable) = experiment.cable {
+        sim.extend([
+            "--cable".into(),
+            "--friction".into(),
+            cable.friction.to_string(),
+        ]);
+        if cable.winch {
+            sim.push("--winch".into());
+        }
+    }
+    sim
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ use shared_types::topics::{
 use shared_types::{Coverage, MissionStatus, PlannerReference, RovState, TetherPath};
 
 use crate::Error;
+use crate::experiment::against_cable::{self, ModelAgainstCable, Tether};
 use crate::stats::Percentiles;
 use react_recording::mcap_read::{Loaded, RecordedMessage};
 use react_recording::recorded::decode;
@@ -46,6 +47,9 @@ pub struct Metrics {
     pub recovery_events: u32,
     /// Each disentanglement search (ms); `None` without one.
     pub replanning_ms: Option<Percentiles>,
+    /// The model's tether against the sim's physical cable, when the sim flew one on a
+    /// winch.
+    pub model_against_cable: Option<ModelAgainstCable>,
     /// Every tick of the planner (ms).
     pub planner_tick_ms: Percentiles,
     /// The planner gave up: no progress for its `--stuck-after`.
@@ -96,6 +100,8 @@ pub struct Series {
     pub coverage: Vec<(f64, f64)>,
     /// (mission time s, tether length m).
     pub tether: Vec<(f64, f64)>,
+    /// (mission time s, the sim's physical tether's length m), from `sim/tether_truth`.
+    pub physical_tether: Vec<(f64, f64)>,
     pub trajectory: Vec<Vector3<f64>>,
     /// The tether when the inspection ended (or at the end, if it never did).
     pub tether_at_inspection_end: Vec<Vector3<f64>>,
@@ -162,11 +168,49 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         recovery_events: events,
         replanning_ms: (!searches.is_empty()).then(|| Percentiles::of(&mut searches)),
         planner_tick_ms: Percentiles::of(&mut ticks),
+        model_against_cable: model_against_cable(loaded)?,
         stuck,
         completed: done.is_some() && !stuck,
     };
     let series = series_of(loaded, &references, coverage, inspection_end);
     Ok((metrics, series))
+}
+
+/// The taut model against the physical cable, when the recorded graph's sim flew one on a
+/// winch (`react-sim --cable --winch`): a winch holding a small tension keeps the cable near
+/// taut, so its deployed length is what the model's should be. A cable of fixed length is
+/// that long however far the vehicle is, its slack lying in loops, so neither its length nor
+/// its lie is the model's to match. An obstacle lies between the two where a ruling between
+/// them goes two voxels into the recorded map.
+fn model_against_cable(loaded: &Loaded) -> Result<Option<ModelAgainstCable>, Error> {
+    let sim_args = match loaded.run.get("graph") {
+        Some(text) => react_supervisor::graph::node_args(text, "react-sim")?.unwrap_or_default(),
+        None => Vec::new(),
+    };
+    if !["--cable", "--winch"]
+        .iter()
+        .all(|flag| sim_args.iter().any(|a| a == flag))
+    {
+        return Ok(None);
+    }
+    let tethers = |topic: &'static str| -> Vec<Tether> {
+        loaded
+            .messages
+            .iter()
+            .filter(|m| m.topic == topic)
+            .filter_map(decode::<TetherPath>)
+            .map(|p| Tether::of(&p))
+            .collect()
+    };
+    let map = react_recording::recorded::map(loaded).ok();
+    let view = map.as_ref().map(|m| m.view());
+    let depth = 2.0 * map.as_ref().map_or(0.05, |m| m.voxel_size);
+    Ok(against_cable::compare(
+        &tethers(TETHER_PATH.name),
+        &tethers(SIM_TETHER_TRUTH.name),
+        view.as_ref(),
+        depth,
+    ))
 }
 
 /// The mission time of a planner reference (s).
@@ -218,16 +262,17 @@ impl PlannerTicks {
     }
 }
 
+/// The length field of a recorded `TetherPath`, read without decoding its nodes.
+fn length_of(m: &RecordedMessage) -> Option<f64> {
+    let at = std::mem::offset_of!(TetherPath, length);
+    let bytes = m.data.get(at..at + 8)?;
+    Some(f64::from_le_bytes(bytes.try_into().ok()?))
+}
+
 /// The longest the sim's physical tether got (m), read off the length field of each
 /// `sim/tether_truth`; `None` without one.
 fn max_physical_tether<'a>(truths: impl Iterator<Item = &'a RecordedMessage>) -> Option<f64> {
-    truths
-        .filter_map(|m| {
-            let at = std::mem::offset_of!(TetherPath, length);
-            let bytes = m.data.get(at..at + 8)?;
-            Some(f64::from_le_bytes(bytes.try_into().ok()?))
-        })
-        .reduce(f64::max)
+    truths.filter_map(length_of).reduce(f64::max)
 }
 
 /// What the plots draw of the run in `loaded`, its `coverage` already read and its
@@ -256,6 +301,12 @@ fn series_of(
         tether: references
             .iter()
             .map(|r| (mission_time(r), r.tether_length))
+            .collect(),
+        physical_tether: on(SIM_TETHER_TRUTH.name)
+            .filter_map(|m| {
+                let stamp = decode::<shared_types::Stamp>(m)?;
+                Some((stamp.mission_time_ns as f64 * 1e-9, length_of(m)?))
+            })
             .collect(),
         trajectory: on(ROV_STATE.name)
             .filter_map(decode::<RovState>)

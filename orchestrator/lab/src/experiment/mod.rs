@@ -3,6 +3,7 @@
 //! the same seed — and the answer written to `recordings/NAME/`: both recordings,
 //! `metrics.json`, `report.md` and the plots.
 
+pub mod against_cable;
 mod builtin;
 pub mod metrics;
 mod prepare;
@@ -45,6 +46,15 @@ pub struct Overrides {
     pub seed: Option<u64>,
     /// Flags for both graphs' replanner.
     pub replanner_args: Vec<String>,
+    /// Fly the sim's physical cable as the tether (implied by `winch` and `friction`).
+    pub cable: bool,
+    /// Pay the cable out from a winch, up to L_phys ([`builtin::WINCH_LENGTH`] unless
+    /// given).
+    pub winch: bool,
+    /// The cable's static friction at contacts [default: 0.3].
+    pub friction: Option<f64>,
+    /// The physical tether length L_phys (m).
+    pub tether_length: Option<f64>,
     /// Where the maps, surfaces and plans built for experiments are kept
     /// [default: `$XDG_CACHE_HOME/react`, else `~/.cache/react`].
     pub cache: Option<PathBuf>,
@@ -74,6 +84,7 @@ fn configured(name: &str, args: &Overrides) -> Result<Experiment, Error> {
     if let Some(seed) = args.seed {
         e.seed = seed;
     }
+    physical_tether(&mut e, args)?;
     e.replanner_args = args.replanner_args.clone();
     let default_is_viewpoints = e.plan.iter().any(|a| a == "viewpoints");
     if let Some(scene) = &args.scene {
@@ -106,6 +117,34 @@ fn configured(name: &str, args: &Overrides) -> Result<Experiment, Error> {
         e.home = Some(home);
     }
     Ok(e)
+}
+
+/// The command line's physical tether: its length, and the cable that may fly as it.
+fn physical_tether(e: &mut Experiment, args: &Overrides) -> Result<(), Error> {
+    if let Some(length) = args.tether_length {
+        shared_types::service::require_positive("--tether-length", length)?;
+        e.l_phys = Some(length);
+    }
+    if !(args.cable || args.winch || args.friction.is_some()) {
+        return Ok(());
+    }
+    let friction = args.friction.unwrap_or(0.3);
+    if !(friction.is_finite() && friction >= 0.0) {
+        return Err(Error::CableFriction { friction });
+    }
+    if e.l_phys.is_none() {
+        if !args.winch {
+            return Err(Error::CableNeedsLength {
+                experiment: e.name.clone(),
+            });
+        }
+        e.l_phys = Some(builtin::WINCH_LENGTH);
+    }
+    e.cable = Some(builtin::CableSetup {
+        winch: args.winch,
+        friction,
+    });
+    Ok(())
 }
 
 fn owned(list: &[&str]) -> Vec<String> {
@@ -243,11 +282,23 @@ fn draw_plots(experiment: &Experiment, out: &Path, flown: &Flown) -> Result<(), 
         &named(|s| &s.coverage),
         None,
     )?;
+    // Beside the model's, the physical cable's length where the sim flew one.
+    let mut lengths: Vec<(String, &[(f64, f64)])> = Vec::new();
+    for (m, s) in flown.runs.iter().zip(&flown.series) {
+        lengths.push((m.planner.clone(), &s.tether));
+        if m.model_against_cable.is_some() {
+            lengths.push((format!("{}, cable", m.planner), &s.physical_tether));
+        }
+    }
+    let lengths: Vec<(&str, &[(f64, f64)])> = lengths
+        .iter()
+        .map(|(name, s)| (name.as_str(), *s))
+        .collect();
     crate::charts::against_time(
         &out.join("tether.png"),
         "tether length",
         "length (m)",
-        &named(|s| &s.tether),
+        &lengths,
         Some(("L_max", experiment.l_max)),
     )?;
     let panels: Vec<(&str, &metrics::Series)> = flown
@@ -284,6 +335,10 @@ fn metrics_json(
         "scale": experiment.scale,
         "l_max": experiment.l_max,
         "l_phys": experiment.l_phys,
+        "cable": experiment.cable.map(|c| serde_json::json!({
+            "winch": c.winch,
+            "friction": c.friction,
+        })),
         "seed": experiment.seed,
         "home": home,
         "plan": {

@@ -18,7 +18,7 @@ pub fn markdown(
     let rows = table_rows(runs);
     let mut out = format!(
         "# Experiment `{}`\n\nScene `{}` (scale {}), {} waypoints that see {:.2} % of its area by \
-         the camera model, L_max = {} m, L_phys = {}, lockstep, seed {}.\n\n",
+         the camera model, L_max = {} m, L_phys = {}{}, lockstep, seed {}.\n\n",
         experiment.name,
         experiment.scene,
         experiment.scale,
@@ -28,6 +28,11 @@ pub fn markdown(
         experiment
             .l_phys
             .map_or("unset".to_string(), |l| format!("{l} m")),
+        experiment.cable.map_or(String::new(), |c| format!(
+            " (the physical cable{}, friction {})",
+            if c.winch { " on a winch" } else { "" },
+            c.friction
+        )),
         experiment.seed
     );
     out.push_str("| | ");
@@ -64,6 +69,8 @@ fn table_rows(runs: &[Metrics]) -> Vec<(&'static str, Vec<String>)> {
         ("coverage, of the triangles (%)", vec![]),
         ("max tether (m)", vec![]),
         ("max physical tether (m)", vec![]),
+        ("model − cable length p50 / p95 / max (m)", vec![]),
+        ("model and cable apart about a wrap (% of the time)", vec![]),
         ("time over L_max (s)", vec![]),
         ("tether slips / jumps", vec![]),
         ("recovery events", vec![]),
@@ -81,6 +88,13 @@ fn table_rows(runs: &[Metrics]) -> Vec<(&'static str, Vec<String>)> {
             format!("{:.2}", m.max_tether_m),
             m.max_physical_tether_m
                 .map_or("—".into(), |l| format!("{l:.2}")),
+            m.model_against_cable.as_ref().map_or("—".into(), |c| {
+                let e = c.length_error_m;
+                format!("{:.2} / {:.2} / {:.2}", e.p50, e.p95, e.max)
+            }),
+            m.model_against_cable.as_ref().map_or("—".into(), |c| {
+                format!("{:.1}", c.wrap_disagreement * 100.0)
+            }),
             format!("{:.1}", m.time_over_l_max_s),
             format!("{} / {}", m.tether_slips, m.tether_jumps),
             m.recovery_events.to_string(),
