@@ -277,6 +277,7 @@ fn an_experiment_with_the_cable_on_a_winch_judges_the_model_against_it() {
         // The cable is paid out as the vehicle goes, so it never nears the reel's 9.5 m.
         let cable = run["max_physical_tether_m"].as_f64().unwrap();
         assert!(cable > 1.0 && cable < 9.5, "{run}");
+        // The basin pipe's map is signed, so the share is known.
         let apart = judged["wrap_disagreement"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&apart), "{run}");
     }

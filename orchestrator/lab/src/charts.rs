@@ -11,7 +11,14 @@ use crate::error::ChartFault;
 use crate::experiment::metrics::Series;
 
 const SIZE: (u32, u32) = (1000, 600);
-const COLOURS: [RGBColor; 2] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0)];
+/// Okabe and Ito's colours, told apart by colour-blind readers too; lines past the fourth
+/// take them again.
+const COLOURS: [RGBColor; 4] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+];
 
 /// Makes the charts' font available; call before drawing.
 pub fn register_font() -> Result<(), Error> {
@@ -90,7 +97,7 @@ pub fn against_time(
         (0.0..y_max, y_label),
     )
     .map_err(&fail)?;
-    for ((name, line), colour) in lines.iter().zip(COLOURS) {
+    for ((name, line), colour) in lines.iter().zip(COLOURS.iter().copied().cycle()) {
         chart
             .draw_series(LineSeries::new(
                 line.iter().copied(),

@@ -43,8 +43,9 @@ impl Spread {
 pub struct ModelAgainstCable {
     /// |L_model − L_cable| (m), the cable's length along its nodes.
     pub length_error_m: Spread,
-    /// Share of the ticks in which an obstacle lies between the two tethers (0–1).
-    pub wrap_disagreement: f64,
+    /// Share of the ticks in which an obstacle lies between the two tethers (0–1); `None`
+    /// without a signed map, where what is inside an obstacle is not known.
+    pub wrap_disagreement: Option<f64>,
     /// Ticks compared.
     pub ticks: usize,
 }
@@ -99,7 +100,7 @@ pub fn compare(
     let ticks = errors.len();
     Some(ModelAgainstCable {
         length_error_m: Spread::of(&mut errors)?,
-        wrap_disagreement: disagreeing as f64 / ticks as f64,
+        wrap_disagreement: field.map(|_| disagreeing as f64 / ticks as f64),
         ticks,
     })
 }

@@ -181,7 +181,7 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
 /// taut, so its deployed length is what the model's should be. A cable of fixed length is
 /// that long however far the vehicle is, its slack lying in loops, so neither its length nor
 /// its lie is the model's to match. An obstacle lies between the two where a ruling between
-/// them goes two voxels into the recorded map.
+/// them goes two voxels into the recorded map, when the map is signed.
 fn model_against_cable(loaded: &Loaded) -> Result<Option<ModelAgainstCable>, Error> {
     let sim_args = match loaded.run.get("graph") {
         Some(text) => react_supervisor::graph::node_args(text, "react-sim")?.unwrap_or_default(),
@@ -202,7 +202,10 @@ fn model_against_cable(loaded: &Loaded) -> Result<Option<ModelAgainstCable>, Err
             .map(|p| Tether::of(&p))
             .collect()
     };
-    let map = react_recording::recorded::map(loaded).ok();
+    // A scan's map may be unsigned (it enclosed no volume): nothing is known to be inside.
+    let map = react_recording::recorded::map(loaded)
+        .ok()
+        .filter(|m| m.values.iter().any(|&v| v < 0.0));
     let view = map.as_ref().map(|m| m.view());
     let depth = 2.0 * map.as_ref().map_or(0.05, |m| m.voxel_size);
     Ok(against_cable::compare(

@@ -283,12 +283,12 @@ fn draw_plots(experiment: &Experiment, out: &Path, flown: &Flown) -> Result<(), 
         None,
     )?;
     // Beside the model's, the physical cable's length where the sim flew one.
-    let mut lengths: Vec<(String, &[(f64, f64)])> = Vec::new();
-    for (m, s) in flown.runs.iter().zip(&flown.series) {
-        lengths.push((m.planner.clone(), &s.tether));
-        if m.model_against_cable.is_some() {
-            lengths.push((format!("{}, cable", m.planner), &s.physical_tether));
-        }
+    let runs = || flown.runs.iter().zip(&flown.series);
+    let mut lengths: Vec<(String, &[(f64, f64)])> = runs()
+        .map(|(m, s)| (m.planner.clone(), s.tether.as_slice()))
+        .collect();
+    for (m, s) in runs().filter(|(m, _)| m.model_against_cable.is_some()) {
+        lengths.push((format!("{}, cable", m.planner), &s.physical_tether));
     }
     let lengths: Vec<(&str, &[(f64, f64)])> = lengths
         .iter()

@@ -92,9 +92,10 @@ fn table_rows(runs: &[Metrics]) -> Vec<(&'static str, Vec<String>)> {
                 let e = c.length_error_m;
                 format!("{:.2} / {:.2} / {:.2}", e.p50, e.p95, e.max)
             }),
-            m.model_against_cable.as_ref().map_or("—".into(), |c| {
-                format!("{:.1}", c.wrap_disagreement * 100.0)
-            }),
+            m.model_against_cable
+                .as_ref()
+                .and_then(|c| c.wrap_disagreement)
+                .map_or("—".into(), |share| format!("{:.1}", share * 100.0)),
             format!("{:.1}", m.time_over_l_max_s),
             format!("{} / {}", m.tether_slips, m.tether_jumps),
             m.recovery_events.to_string(),
