@@ -79,6 +79,11 @@ pub struct Args {
     /// The cable's net weight in water (N/m; positive sinks).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub cable_weight: f64,
+    /// Where the cable is attached on the vehicle, from its centre in the body frame (m;
+    /// forward, right, down). Off the centre its pull also turns the vehicle. The centre by
+    /// default: the missions' figures are measured with it there.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3, default_value = "0,0,0")]
+    pub cable_attach: [f64; 3],
     /// Tether deployment point (m, NED); the start position if not given.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
     pub anchor: Option<[f64; 3]>,
@@ -456,7 +461,8 @@ fn cable_tether(args: &Args, anchor: Vector3<f64>, length: f64) -> Result<CableT
         weight_per_m: args.cable_weight,
         ..react_cable::CableParams::default().with_friction(args.friction)
     };
-    let start = Vector3::from(args.start);
+    let attach = Vector3::from(args.cable_attach);
+    let start = CableTether::attachment_of(Vector3::from(args.start), args.yaw, attach);
     let span = (start - anchor).norm();
     if length < span {
         return Err(Error::TetherShorterThanStart { length, span });
@@ -467,5 +473,9 @@ fn cable_tether(args: &Args, anchor: Vector3<f64>, length: f64) -> Result<CableT
     } else {
         react_cable::Cable::new(anchor, start, length, params)?
     };
-    Ok(CableTether { cable, anchor })
+    Ok(CableTether {
+        cable,
+        anchor,
+        attach,
+    })
 }

@@ -197,7 +197,11 @@ mod tests {
         .unwrap()
         .with_payout(react_cable::Payout::winch(3.0))
         .unwrap();
-        world.cable = Some(crate::world::CableTether { cable, anchor });
+        world.cable = Some(crate::world::CableTether {
+            cable,
+            anchor,
+            attach: Vector3::zeros(),
+        });
         world
     }
 

@@ -59,6 +59,8 @@ impl PhysicalTether {
 pub struct CableTether {
     pub cable: react_cable::Cable,
     pub anchor: Vector3<f64>,
+    /// Where the cable is attached, from the vehicle's centre in its body frame (m).
+    pub attach: Vector3<f64>,
 }
 
 impl CableTether {
@@ -73,11 +75,32 @@ impl CableTether {
         self.cable.end_force()
     }
 
-    /// Steps the cable over `dt` with its end held where the vehicle now is.
+    /// Where a point `attach` of the body frame (forward, right, down) is, for a vehicle at
+    /// `position` heading `yaw` (roll and pitch are zero in the 4-DOF model).
+    pub fn attachment_of(position: Vector3<f64>, yaw: f64, attach: Vector3<f64>) -> Vector3<f64> {
+        let (sin, cos) = yaw.sin_cos();
+        position
+            + Vector3::new(
+                cos * attach.x - sin * attach.y,
+                sin * attach.x + cos * attach.y,
+                attach.z,
+            )
+    }
+
+    /// The yaw moment of the cable's pull about the vehicle's centre (N·m), for a vehicle
+    /// heading `yaw`: the vertical part of r × F, with r from the centre to the attachment.
+    pub fn yaw_moment(&self, yaw: f64) -> f64 {
+        let r = Self::attachment_of(Vector3::zeros(), yaw, self.attach);
+        r.cross(&self.force()).z
+    }
+
+    /// Steps the cable over `dt` with its end held where it is attached on the vehicle, at
+    /// `vehicle` heading `yaw`.
     pub fn step(
         &mut self,
         dt: f64,
         vehicle: Vector3<f64>,
+        yaw: f64,
         map: Option<&SdfGrid>,
         current: Vector3<f64>,
     ) {
@@ -91,7 +114,7 @@ impl CableTether {
         self.cable.step(
             dt,
             End::Held(self.anchor),
-            End::Held(vehicle),
+            End::Held(Self::attachment_of(vehicle, yaw, self.attach)),
             &surroundings,
         );
     }
@@ -295,8 +318,12 @@ impl World {
                 external: external + pull,
                 current,
             };
-            self.state = dynamics::step(&self.params, &self.state, tau, &around, h).yaw_wrapped();
-            cable.step(h, self.state.position(), self.map.as_ref(), current);
+            // Pulled off the centre, the cable turns the vehicle too.
+            let mut tau = *tau;
+            tau[3] += cable.yaw_moment(self.state.eta[3]);
+            self.state = dynamics::step(&self.params, &self.state, &tau, &around, h).yaw_wrapped();
+            let yaw = self.state.eta[3];
+            cable.step(h, self.state.position(), yaw, self.map.as_ref(), current);
         }
         report.tether_force = pulled;
         report.tether_taut = cable.cable.end_tension() > CableTether::TAUT_N;
@@ -314,5 +341,71 @@ impl World {
         self.coverage
             .as_ref()
             .map_or(0.0, |(m, t)| t.area_fraction(m))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A vehicle at rest at the origin heading north, its cable (on a winch holding 2 N)
+    /// running from an anchor 3 m to its east to `attach` on it, and no thrust: stepped 2 s.
+    fn turned_by_the_cable(attach: Vector3<f64>) -> (f64, f64) {
+        let mut world = World::new(
+            Params::BLUEROV2,
+            VehicleState::at_rest([0.0, 0.0, 1.0], 0.0),
+            0.05,
+        );
+        let anchor = Vector3::new(0.0, 3.0, 1.0);
+        let start = CableTether::attachment_of(world.state.position(), 0.0, attach);
+        let cable = react_cable::Cable::new(
+            anchor,
+            start,
+            (start - anchor).norm(),
+            react_cable::CableParams::default(),
+        )
+        .unwrap()
+        .with_payout(react_cable::Payout::winch(10.0))
+        .unwrap();
+        world.cable = Some(CableTether {
+            cable,
+            anchor,
+            attach,
+        });
+        for _ in 0..40 {
+            world.step([0.0; 4], 0.0);
+        }
+        let moment = world.cable.as_ref().unwrap().yaw_moment(world.state.eta[3]);
+        (world.state.eta[3], moment)
+    }
+
+    #[test]
+    fn a_cable_pulling_off_the_centre_turns_the_vehicle_and_one_at_the_centre_does_not() {
+        // At the centre the pull goes through the centre: no moment, no turn.
+        let (yaw, moment) = turned_by_the_cable(Vector3::zeros());
+        assert_eq!(moment, 0.0);
+        assert!(yaw.abs() < 1e-9, "turned {yaw} rad");
+        // At the tail, pulled east: the tail swings east, the nose west (yaw falls, NED).
+        let (yaw, moment) = turned_by_the_cable(Vector3::new(-0.3, 0.0, 0.0));
+        assert!(yaw < -1e-3, "turned {yaw} rad");
+        assert!(moment < 0.0, "moment {moment} N·m");
+        // At the nose, the other way.
+        let (yaw, _) = turned_by_the_cable(Vector3::new(0.3, 0.0, 0.0));
+        assert!(yaw > 1e-3, "turned {yaw} rad");
+    }
+
+    #[test]
+    fn the_moment_of_a_pull_is_the_lever_arm_across_it() {
+        // r = (−0.3, 0, 0) heading north, F = (0, 2, 0): r × F = (0, 0, −0.6); turned by a
+        // quarter the same point is at (0, −0.3, 0): r × F = (0, 0, 0).
+        let rotated = |yaw: f64| {
+            CableTether::attachment_of(Vector3::zeros(), yaw, Vector3::new(-0.3, 0.0, 0.0))
+        };
+        let f = Vector3::new(0.0, 2.0, 0.0);
+        assert!((rotated(0.0).cross(&f).z + 0.6).abs() < 1e-12);
+        assert!(rotated(std::f64::consts::FRAC_PI_2).cross(&f).z.abs() < 1e-12);
+        assert!(
+            (rotated(std::f64::consts::FRAC_PI_2) - Vector3::new(0.0, -0.3, 0.0)).norm() < 1e-12
+        );
     }
 }
