@@ -6,8 +6,11 @@
 use std::time::Duration;
 
 use react_e2e::*;
+use shared_types::checkpoint::Checkpoint;
 use shared_types::{GraphEvent, MissionStatus, PlainBytes, RovState, TetherPath, decode_node_id};
 
+/// The tick past which the sim is killed; the mission ends near tick 1,600.
+const KILLED_AT: u64 = 450;
 const PIPE_CABLE: &str = include_str!("../../orchestrator/supervisor/graphs/pipe-cable.toml");
 
 /// What must be the same: every state up to the mission's end, and the cable of each tick,
@@ -24,7 +27,22 @@ fn fly(name: &str, kill_the_sim: bool) -> Flown {
     let child = run.spawn(&[]);
     if kill_the_sim {
         run.wait_until_up();
-        std::thread::sleep(Duration::from_secs(3));
+        // Killed once its saved state is a third of the way through the mission, the cable
+        // under way round the pipe.
+        let namespace = shared_types::Namespace::new(&run.id).unwrap();
+        let checkpoint = Checkpoint::of(&namespace, "sim");
+        let saved_tick = || {
+            checkpoint
+                .load::<serde_json::Value>()
+                .ok()
+                .flatten()
+                .and_then(|state| state["tick"].as_u64())
+        };
+        assert!(
+            eventually(Duration::from_secs(120), || saved_tick()
+                .is_some_and(|t| t >= KILLED_AT)),
+            "{name}: the sim never got to tick {KILLED_AT}"
+        );
         let sim = run.pid_of("sim").expect("the sim runs");
         send_signal(sim, libc::SIGKILL);
     }
@@ -54,7 +72,7 @@ fn fly(name: &str, kill_the_sim: bool) -> Flown {
             .find_map(|l| l.split("resumed from the last sim's state tick=").nth(1))
             .and_then(|tick| tick.trim().parse().ok())
             .unwrap_or_else(|| panic!("{name}: the sim did not resume: {stderr}"));
-        assert!(resumed > 100, "{name}: resumed at tick {resumed}");
+        assert!(resumed >= KILLED_AT, "{name}: resumed at tick {resumed}");
     }
     let done = rec
         .decode::<MissionStatus>("mission/status")

@@ -168,7 +168,11 @@ fn the_physical_cable_holds_back_a_vehicle_circling_the_pipe() {
     let params = react_cable::CableParams::default().with_friction(0.3);
     let anchor = Vector3::from(ANCHOR);
     let cable = react_cable::Cable::new(anchor, world.state.position(), L_PHYS, params).unwrap();
-    world.cable = Some(react_sim::world::CableTether { cable, anchor });
+    world.cable = Some(react_sim::world::CableTether {
+        cable,
+        anchor,
+        attach: Vector3::zeros(),
+    });
     let flight = fly_round(&mut world, |w| {
         w.cable.as_ref().unwrap().cable.stretched_length()
     });

@@ -34,10 +34,13 @@ pub struct Args {
     pub resume: Option<PathBuf>,
 }
 
-/// The tether estimate and the sequence of the last path it answered with.
+/// The tether estimate, the sequence of the last path it answered with, and the state it
+/// answered.
 pub struct TetherNode {
     tether: TautTether,
     seq: u64,
+    /// `stamp.seq` of the last state the tether was moved to (0 before the first).
+    answered: u64,
 }
 
 /// What the checkpoint holds.
@@ -51,6 +54,8 @@ pub struct Saved {
     slips: u32,
     #[serde(default)]
     last_slip: Option<Vector3<f64>>,
+    #[serde(default)]
+    answered: u64,
 }
 
 impl TetherNode {
@@ -79,12 +84,22 @@ impl TetherNode {
             }
             None => TautTether::new(anchor, params),
         };
-        Ok(TetherNode { tether, seq: 0 })
+        Ok(TetherNode {
+            tether,
+            seq: 0,
+            answered: 0,
+        })
     }
 
-    /// Moves the tether's vehicle end to `state`'s position.
+    /// Moves the tether's vehicle end to `state`'s position, unless it was moved there for
+    /// this very state already: a sim sends a state again when its answer is late or when it
+    /// restarts, and the model's tightening goes on with every update, so a second update
+    /// would change the tether and, through the planner, the mission.
     pub fn update(&mut self, field: &SdfRef, state: &RovState) {
-        self.tether.update(field, Vector3::from(state.position));
+        if state.stamp.seq == 0 || state.stamp.seq != self.answered {
+            self.tether.update(field, Vector3::from(state.position));
+            self.answered = state.stamp.seq;
+        }
         self.seq += 1;
     }
 
@@ -106,6 +121,7 @@ impl Durable for TetherNode {
             vertices: self.tether.vertices().to_vec(),
             slips: self.tether.slips(),
             last_slip: self.tether.last_slip(),
+            answered: self.answered,
         }
     }
 
@@ -125,6 +141,7 @@ impl Durable for TetherNode {
             .ok_or(Error::TooFewVertices)?
             .with_slips(saved.slips, saved.last_slip);
         self.seq = saved.seq;
+        self.answered = saved.answered;
         tracing::info!(
             seq = saved.seq,
             bends = self.tether.vertices().len() - 2,
