@@ -45,3 +45,33 @@ fn seeded_disturbances_repeat_and_a_mismatched_plant_differs() {
     // Heavier and draggier by 20 %: the same thrust makes it slower.
     assert!(run(3, 0.2).nu[0] < run(3, 0.0).nu[0]);
 }
+
+/// A sim whose physical cable has come apart (a node flung a kilometre off, as a solver
+/// that lost the cable leaves it) refuses to go on, naming the tick; one whose cable is
+/// whole goes on.
+#[test]
+fn a_sim_refuses_to_go_on_from_a_cable_that_came_apart() {
+    use clap::Parser;
+    use react_sim::node::{Args, Sim};
+    let args = Args::parse_from([
+        "react-sim",
+        "--scene",
+        "pipe",
+        "--tether-length",
+        "10",
+        "--cable",
+    ]);
+    let mut sim = Sim::from_args(&args, shared_types::ClockMode::Lockstep).unwrap();
+    assert!(sim.check_cable().is_ok());
+    let cable = &mut sim.world.cable.as_mut().unwrap().cable;
+    let mut state = cable.state();
+    let middle = state.positions.len() / 2;
+    state.positions[middle].x += 1000.0;
+    cable.restore(state).unwrap();
+    let refused = sim.check_cable().unwrap_err().to_string();
+    assert!(
+        refused.starts_with("the physical cable came apart at tick 1: "),
+        "{refused}"
+    );
+    assert_eq!(refused.lines().count(), 1);
+}
