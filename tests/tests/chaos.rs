@@ -129,10 +129,11 @@ fn a_pipe_mission_with_a_dozen_services_killed_or_stalled_ends_as_the_undisturbe
         } else {
             assert_eq!(kinds, expected, "{node}: after its fault");
         }
-        let exit = after
-            .iter()
-            .find(|e| e.kind == GraphEvent::KIND_EXITED)
-            .unwrap_or_else(|| panic!("{node}: no exit after its fault"));
+        let Some(exit) = after.iter().find(|e| e.kind == GraphEvent::KIND_EXITED) else {
+            // Faulted as the mission ended: the graph stopped before the exit was recorded.
+            assert!(ended_first, "{node}: no exit after its fault");
+            continue;
+        };
         assert_eq!(exit.pid, fault.pid, "{node}: the faulted process exited");
         assert_eq!(exit.exit_status, -libc::SIGKILL, "{node}");
     }
