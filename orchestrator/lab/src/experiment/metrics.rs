@@ -292,13 +292,6 @@ fn series_of(
         .filter(|m| inspection_end_ns.is_none_or(|end| m.publish_time <= end))
         .filter_map(decode)
         .collect();
-    let nodes = |t: &TetherPath| -> Vec<Vector3<f64>> {
-        let count = (t.node_count as usize).min(t.nodes.len());
-        t.nodes[..count]
-            .iter()
-            .map(|n| Vector3::new(n[0] as f64, n[1] as f64, n[2] as f64))
-            .collect()
-    };
     Series {
         coverage,
         tether: references
@@ -315,7 +308,10 @@ fn series_of(
             .filter_map(decode::<RovState>)
             .map(|s| Vector3::from(s.position))
             .collect(),
-        tether_at_inspection_end: tethers.last().map(nodes).unwrap_or_default(),
+        tether_at_inspection_end: tethers
+            .last()
+            .map(|t| Tether::of(t).nodes)
+            .unwrap_or_default(),
     }
 }
 
