@@ -122,6 +122,10 @@ pub struct Sim {
     started: bool,
     /// The clock started and the first state has not gone out yet.
     announce: bool,
+    /// Resumed from a checkpoint, which is saved before a tick's messages go out: the
+    /// killed sim may have sent none, some or all of them, so the first announcement sends
+    /// them all again.
+    resumed: bool,
     /// Realtime: the newest wrench. Lockstep: the wrench answering this tick, once it came.
     latest_force: [f64; 4],
     pending_force: Option<[f64; 4]>,
@@ -201,6 +205,10 @@ pub enum Turn {
     /// Send this tick's state (again) and wait for its wrench: the mission clock just
     /// started, or no wrench came in time.
     SendState,
+    /// Send all of this tick's messages again, as after a step, and wait for its wrench:
+    /// the sim resumed from its checkpoint, and its predecessor may have been killed before
+    /// they all went out.
+    SendTick,
 }
 
 impl Sim {
@@ -216,6 +224,7 @@ impl Sim {
             clock,
             started: false,
             announce: false,
+            resumed: false,
             latest_force: [0.0; 4],
             pending_force: None,
             recorded: None,
@@ -273,7 +282,11 @@ impl Sim {
             return Turn::Idle;
         }
         if std::mem::take(&mut self.announce) {
-            return Turn::SendState;
+            return if std::mem::take(&mut self.resumed) {
+                Turn::SendTick
+            } else {
+                Turn::SendState
+            };
         }
         match self.clock {
             ClockMode::Lockstep => {
@@ -370,6 +383,7 @@ impl Durable for Sim {
         }
         self.tick = saved.tick;
         self.camera_pitch = saved.camera_pitch;
+        self.resumed = true;
         tracing::info!(tick = self.tick, "resumed from the last sim's state");
         Ok(())
     }
@@ -478,4 +492,45 @@ fn cable_tether(args: &Args, anchor: Vector3<f64>, length: f64) -> Result<CableT
         anchor,
         attach,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    fn started(mut sim: Sim) -> Sim {
+        let start = GraphCommand {
+            command: GraphCommand::COMMAND_START,
+            ..GraphCommand::zeroed()
+        };
+        assert!(!sim.on_command(&start));
+        sim
+    }
+
+    fn fresh() -> Sim {
+        Sim::from_args(&Args::parse_from(["react-sim"]), ClockMode::Lockstep).unwrap()
+    }
+
+    #[test]
+    fn a_resumed_sim_sends_all_of_its_tick_again_and_a_fresh_one_only_its_state() {
+        let mut flown = started(fresh());
+        assert_eq!(flown.turn(WakeReason::Messages), Turn::SendState);
+        flown.on_wrench(&Wrench {
+            stamp: Stamp::new(1, 0, flown.tick),
+            ..Wrench::zeroed()
+        });
+        assert_eq!(flown.turn(WakeReason::Messages), Turn::Stepped);
+
+        let mut resumed = fresh();
+        resumed.restore(flown.saved()).unwrap();
+        assert_eq!(resumed.tick, flown.tick);
+        let mut resumed = started(resumed);
+        assert_eq!(resumed.turn(WakeReason::Messages), Turn::SendTick);
+        assert_eq!(
+            resumed.turn(WakeReason::Deadline),
+            Turn::SendState,
+            "a wrench late again is asked for with the state alone"
+        );
+    }
 }

@@ -11,13 +11,14 @@ use std::time::Instant;
 
 use clap::Parser;
 use react_sim::node::{Args, RESEND_AFTER, Sim, Turn};
+use shared_types::bus::Publisher;
 use shared_types::checkpoint::Persistence;
 use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::{
     CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, PLANNER_REFERENCE, ROV_STATE, SIM_COVERAGE,
     SIM_TETHER_TRUTH,
 };
-use shared_types::{Bus, ClockMode, Flow};
+use shared_types::{Bus, BusError, ClockMode, Coverage, Flow, RovState, TetherPath};
 
 fn main() -> ExitCode {
     run_main("react-sim", || {
@@ -32,6 +33,11 @@ fn main() -> ExitCode {
         let states = bus.publisher(&ROV_STATE)?;
         let coverage = bus.publisher(&SIM_COVERAGE)?;
         let truth = bus.publisher(&SIM_TETHER_TRUTH)?;
+        let outputs = Outputs {
+            states: &states,
+            coverage: &coverage,
+            truth: &truth,
+        };
         let mut event_loop = bus.event_loop().wake_on(&commands);
         event_loop = event_loop.wake_on(&wrenches).wake_on(&recorder);
         if let Some(dt) = sim.realtime_step() {
@@ -57,16 +63,11 @@ fn main() -> ExitCode {
                 Turn::Idle => return Ok(Flow::Continue),
                 Turn::Wait => {}
                 Turn::SendState => states.send(&sim.message())?,
+                Turn::SendTick => outputs.send_tick(&sim)?,
                 Turn::Stepped => {
                     sim.check_cable()?;
                     persistence.save(&sim)?;
-                    states.send(&sim.message())?;
-                    if let Some(c) = sim.coverage() {
-                        coverage.send(&c)?;
-                    }
-                    if sim.world.tether.is_some() || sim.world.cable.is_some() {
-                        truth.send_with(|path| sim.fill_truth(path))?;
-                    }
+                    outputs.send_tick(&sim)?;
                 }
             }
             if sim.clock() == ClockMode::Lockstep {
@@ -76,4 +77,25 @@ fn main() -> ExitCode {
         })?;
         Ok(())
     })
+}
+
+/// What a step produces goes out on these.
+struct Outputs<'a> {
+    states: &'a Publisher<RovState>,
+    coverage: &'a Publisher<Coverage>,
+    truth: &'a Publisher<TetherPath>,
+}
+
+impl Outputs<'_> {
+    /// The tick's state, coverage and true tether.
+    fn send_tick(&self, sim: &Sim) -> Result<(), BusError> {
+        self.states.send(&sim.message())?;
+        if let Some(c) = sim.coverage() {
+            self.coverage.send(&c)?;
+        }
+        if sim.world.tether.is_some() || sim.world.cable.is_some() {
+            self.truth.send_with(|path| sim.fill_truth(path))?;
+        }
+        Ok(())
+    }
 }
