@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 use react_sdf::sdf::DistanceField;
 
 use crate::Error;
+use crate::capstan::{self, RestingNode};
 use crate::chain::{Chain, ChainSolver};
 use crate::contact::{Clear, Obstacles, Touch};
 use crate::params::{CableParams, Payout, WATER_DENSITY};
@@ -27,6 +28,14 @@ const GEOMETRIC: f64 = 2.0;
 /// carries, and friction holds only what the tension presses into the surface, so the two
 /// are iterated (Gauss–Seidel between them) for a wrap to hold the capstan ratio.
 pub const CONTACT_ITERATIONS: usize = 3;
+
+/// Projections per substep at most: the first with every resting node held, and one more
+/// after each time friction lets go of a run of them that it cannot hold.
+pub const RELEASES: usize = 8;
+
+/// A resting node sliding faster than this along its surface (m/s) is not held still at the
+/// start of a substep: it slides on, under kinetic friction, until it slows below it.
+pub const STICK_SPEED: f64 = 1e-5;
 
 /// The inertia of a winch's drum, as a mass on the cable's line (kg), and the drag of its
 /// bearings and gear (N·s/m): a small reel of the BlueROV2 class, which takes about 0.05 s to
@@ -129,7 +138,16 @@ pub struct Cable {
     contacts: usize,
     solver: ChainSolver,
     start: Vec<Vector3<f64>>,
+    /// Where each node's velocity and forces alone would take it over the substep.
+    predicted: Vec<Vector3<f64>>,
+    /// The outward normal of what each node rests on while static friction holds it still
+    /// over the substep.
+    resting: Vec<Option<Vector3<f64>>>,
     inverse_mass: Vec<f64>,
+    /// The inverse masses of the chain solve: 0 for the held ends and for nodes at rest.
+    chain_mass: Vec<f64>,
+    /// A run of resting nodes, for the friction check.
+    run: Vec<RestingNode>,
     compliance: Vec<f64>,
 }
 
@@ -196,14 +214,21 @@ impl Cable {
             contacts: 0,
             solver: ChainSolver::default(),
             start: nodes.clone(),
+            predicted: Vec::with_capacity(n),
+            resting: Vec::with_capacity(n),
             inverse_mass: vec![0.0; n],
+            chain_mass: Vec::with_capacity(n),
+            run: Vec::new(),
             compliance: vec![0.0; segments],
             positions: nodes,
         }
     }
 
-    /// A cable laid along `polyline`, as long as it is, in segments of at most the
-    /// parameters' segment length.
+    /// A cable laid along `polyline` without stress, in segments of at most the parameters'
+    /// segment length: its nodes equally spaced along the polyline, and each segment as long
+    /// as the chord between its nodes. Laid round a curve, it is thus a little shorter than
+    /// the polyline; segments as long as the arcs they cut would be compressed, and friction
+    /// would hold that compression in.
     pub fn laid_along(polyline: &[Vector3<f64>], params: CableParams) -> Result<Cable, Error> {
         params.check()?;
         if polyline.len() < 2 {
@@ -223,11 +248,12 @@ impl Cable {
         if segments > MAX_SEGMENTS {
             return Err(Error::Segments { segments });
         }
-        Ok(Self::along(
-            equally_spaced(polyline, segments),
-            length,
-            params,
-        ))
+        let nodes = equally_spaced(polyline, segments);
+        let mut cable = Self::along(nodes, length, params);
+        for (rest, pair) in cable.rest.iter_mut().zip(cable.positions.windows(2)) {
+            *rest = (pair[1] - pair[0]).norm().max(1e-9);
+        }
+        Ok(cable)
     }
 
     /// Advances the cable by `dt`, in substeps of at most [`MAX_SUBSTEP`].
@@ -273,7 +299,15 @@ impl Cable {
             self.touches
                 .extend(self.start.iter().map(|s| Touch::at(*s)));
             self.lambda.iter_mut().for_each(|l| *l = 0.0);
-            self.project(&obstacles, damping, drum);
+            self.hold_resting(&obstacles);
+            let first_segment = self.rest[0];
+            for attempt in 1.. {
+                self.project(&obstacles, damping, drum);
+                if attempt == RELEASES || self.release_slipping(&obstacles, h) == 0 {
+                    break;
+                }
+                self.restart_projection(first_segment);
+            }
             if self.drum_overran(h, first_rest) {
                 // The chain was solved on a drum that turned faster than it can. Its length
                 // is now held at what the drum can pay out, and the chain is projected
@@ -298,9 +332,106 @@ impl Cable {
         }
     }
 
+    /// Holds still every free node that starts the substep resting on the scene or the
+    /// seabed and not sliding, as static friction would: the chain is solved with it fixed,
+    /// and it is let go only if friction cannot hold its run ([`Cable::release_slipping`]). Friction
+    /// thus holds exactly what Coulomb's law says, from the tensions of the chain solve,
+    /// rather than only what a few rounds of pushing the node out add up to.
+    fn hold_resting<F: DistanceField>(&mut self, obstacles: &Obstacles<F>) {
+        self.predicted.clone_from(&self.positions);
+        self.chain_mass.clone_from(&self.inverse_mass);
+        self.resting.clear();
+        self.resting.resize(self.positions.len(), None);
+        for i in 0..self.positions.len() {
+            if self.inverse_mass[i] == 0.0 {
+                continue;
+            }
+            if let Some(normal) = obstacles.resting_normal(self.start[i], &mut self.clear[i]) {
+                let v = self.velocities[i];
+                if (v - normal * v.dot(&normal)).norm() > STICK_SPEED {
+                    continue;
+                }
+                self.resting[i] = Some(normal);
+                self.chain_mass[i] = 0.0;
+                self.positions[i] = self.start[i];
+            }
+        }
+    }
+
+    /// Lets go of every run of nodes held at rest that static friction cannot hold: a run
+    /// of consecutive resting nodes holds if the tensions at its two ends, from the chain
+    /// solve with it held, are within what friction passes along it ([`capstan`]), given
+    /// what else pulls each node (its prediction, against where it is held). Returns how
+    /// many runs were let go.
+    fn release_slipping<F: DistanceField>(&mut self, obstacles: &Obstacles<F>, h: f64) -> usize {
+        let last = self.positions.len() - 1;
+        let direction = |k: usize| -> Vector3<f64> {
+            (self.positions[k + 1] - self.positions[k])
+                .try_normalize(1e-12)
+                .unwrap_or_else(Vector3::zeros)
+        };
+        let tension = |k: usize| -self.lambda[k] / (h * h);
+        let mut released = 0;
+        let mut first = 0;
+        while first <= last {
+            if self.resting[first].is_none() {
+                first += 1;
+                continue;
+            }
+            let mut end = first;
+            while end < last && self.resting[end + 1].is_some() {
+                end += 1;
+            }
+            self.run.clear();
+            for i in first..=end {
+                self.run.push(RestingNode {
+                    inward: if i > 0 {
+                        direction(i - 1)
+                    } else {
+                        Vector3::zeros()
+                    },
+                    onward: if i < last {
+                        direction(i)
+                    } else {
+                        Vector3::zeros()
+                    },
+                    force: (self.predicted[i] - self.positions[i]) / (self.inverse_mass[i] * h * h),
+                    normal: self.resting[i].unwrap_or_else(Vector3::zeros),
+                });
+            }
+            let coming_in = if first > 0 { tension(first - 1) } else { 0.0 };
+            let going_on = if end < last { tension(end) } else { 0.0 };
+            if !capstan::run_holds(&self.run, coming_in, going_on, obstacles.friction_static) {
+                for i in first..=end {
+                    self.resting[i] = None;
+                    self.chain_mass[i] = self.inverse_mass[i];
+                }
+                released += 1;
+            }
+            first = end + 1;
+        }
+        released
+    }
+
+    /// Starts the substep's projection again from the prediction, with the held nodes
+    /// where they are held: what the last projection did was for nodes it held still that
+    /// it had to let go.
+    fn restart_projection(&mut self, first_segment: f64) {
+        for (i, p) in self.positions.iter_mut().enumerate() {
+            if self.resting[i].is_none() {
+                *p = self.predicted[i];
+            }
+        }
+        self.rest[0] = first_segment;
+        self.lambda.iter_mut().for_each(|l| *l = 0.0);
+        for (touch, start) in self.touches.iter_mut().zip(&self.start) {
+            *touch = Touch::at(*start);
+        }
+    }
+
     /// Projects the segments onto their lengths and the nodes out of the scene, in
-    /// [`CONTACT_ITERATIONS`] rounds at most (fewer when nothing touches), adding each
-    /// round's multipliers to the substep's.
+    /// [`CONTACT_ITERATIONS`] rounds at most (fewer when no node slides on anything), the
+    /// multipliers going on from round to round. Nodes held at rest stay where they are.
     fn project<F: DistanceField>(&mut self, obstacles: &Obstacles<F>, damping: f64, drum: f64) {
         let last = self.positions.len() - 1;
         for iteration in 0..CONTACT_ITERATIONS {
@@ -308,30 +439,28 @@ impl Cable {
                 &mut self.positions,
                 &mut Chain {
                     previous: &self.start,
-                    inverse_mass: &self.inverse_mass,
+                    inverse_mass: &self.chain_mass,
                     rest: &mut self.rest,
                     compliance: &self.compliance,
                     damping: if iteration == 0 { damping } else { 0.0 },
                     drum,
+                    lambda: &mut self.lambda,
                 },
             );
-            for (total, l) in self.lambda.iter_mut().zip(&self.solver.lambda) {
-                *total += l;
-            }
-            let mut touching = 0;
+            let mut sliding = 0;
             for i in 0..=last {
-                if self.inverse_mass[i] > 0.0
+                if self.chain_mass[i] > 0.0
                     && obstacles.resolve(
                         &mut self.positions[i],
                         &mut self.touches[i],
                         &mut self.clear[i],
                     )
                 {
-                    touching += 1;
+                    sliding += 1;
                 }
             }
-            self.contacts = touching;
-            if touching == 0 {
+            self.contacts = sliding + self.resting.iter().flatten().count();
+            if sliding == 0 {
                 break;
             }
         }

@@ -15,8 +15,6 @@ pub struct ChainSolver {
     eliminated: Vec<f64>,
     /// The change of each segment's Lagrange multiplier in the last pass.
     delta_lambda: Vec<f64>,
-    /// Each segment's Lagrange multiplier over the substep: −tension · dt².
-    pub lambda: Vec<f64>,
 }
 
 /// Passes of [`ChainSolver::project`] at most per substep.
@@ -28,7 +26,7 @@ pub const RESIDUAL: f64 = 1e-7;
 pub struct Chain<'a> {
     /// Positions at the start of the substep (for damping).
     pub previous: &'a [Vector3<f64>],
-    /// Inverse mass of every node (0 for a held one).
+    /// Inverse mass of every node (0 for a held one, and for one friction holds still).
     pub inverse_mass: &'a [f64],
     /// Rest length of every segment. The first changes too when it is paid out by a winch
     /// ([`Chain::drum`]).
@@ -41,11 +39,15 @@ pub struct Chain<'a> {
     /// first segment's tension turns (0: the length is fixed). Solving it with the chain
     /// keeps a stiff cable going taut on a reeling drum stable.
     pub drum: f64,
+    /// Each segment's Lagrange multiplier over the substep so far (−tension · dt²), which
+    /// the projection goes on from and adds to: projected again within a substep, a segment
+    /// between two held nodes keeps its tension instead of counting it twice.
+    pub lambda: &'a mut [f64],
 }
 
 impl ChainSolver {
     /// Moves `positions` so that every segment is projected onto its rest length (less its
-    /// elastic stretch), and leaves in [`ChainSolver::lambda`] what each segment pulled. The
+    /// elastic stretch), and adds to [`Chain::lambda`] what each segment pulled. The
     /// projection is a Newton step, repeated (at most [`MAX_PASSES`]) while a segment is
     /// left off its length.
     ///
@@ -57,7 +59,6 @@ impl ChainSolver {
     pub fn project(&mut self, positions: &mut [Vector3<f64>], chain: &mut Chain) {
         let segments = positions.len() - 1;
         self.resize(segments);
-        self.lambda.iter_mut().for_each(|l| *l = 0.0);
         for pass in 0..MAX_PASSES {
             let residual = self.pass(positions, chain, pass == 0);
             if residual < RESIDUAL {
@@ -87,7 +88,7 @@ impl ChainSolver {
                 (positions[k + 1] - chain.previous[k + 1]) - (positions[k] - chain.previous[k]);
             self.direction[k] = n;
             self.diagonal[k] = (1.0 + gamma) * (w[k] + w[k + 1]) + chain.compliance[k];
-            self.rhs[k] = -stretch - chain.compliance[k] * self.lambda[k] - gamma * n.dot(&moved);
+            self.rhs[k] = -stretch - chain.compliance[k] * chain.lambda[k] - gamma * n.dot(&moved);
         }
         if self.direction[0] != Vector3::zeros() {
             self.diagonal[0] += (1.0 + gamma) * chain.drum;
@@ -113,13 +114,13 @@ impl ChainSolver {
         }
         // The drum turns by what the first segment's constraint asks of its length.
         chain.rest[0] -= chain.drum * self.delta_lambda[0];
-        for (l, dl) in self.lambda.iter_mut().zip(&self.delta_lambda) {
+        for (l, dl) in chain.lambda.iter_mut().zip(&self.delta_lambda) {
             *l += dl;
         }
         let mut residual: f64 = 0.0;
         for k in 0..segments {
             let stretch = (positions[k + 1] - positions[k]).norm() - chain.rest[k];
-            residual = residual.max((stretch + chain.compliance[k] * self.lambda[k]).abs());
+            residual = residual.max((stretch + chain.compliance[k] * chain.lambda[k]).abs());
         }
         residual
     }
@@ -131,7 +132,6 @@ impl ChainSolver {
         self.rhs.resize(segments, 0.0);
         self.eliminated.resize(segments, 0.0);
         self.delta_lambda.resize(segments, 0.0);
-        self.lambda.resize(segments, 0.0);
     }
 
     /// The Thomas algorithm on the symmetric tridiagonal system (`diagonal`, with `upper`
@@ -174,6 +174,7 @@ mod tests {
         let w = [0.0, 1.0, 1.0, 1.0, 2.0];
         let mut rest = [1.0; 4];
         let compliance = [0.0; 4];
+        let mut lambda = [0.0; 4];
         let mut solver = ChainSolver::default();
         solver.project(
             &mut p,
@@ -184,6 +185,7 @@ mod tests {
                 compliance: &compliance,
                 damping: 0.0,
                 drum: 0.0,
+                lambda: &mut lambda,
             },
         );
         for k in 0..4 {
@@ -192,6 +194,6 @@ mod tests {
                 "segment {k}: {p:?}"
             );
         }
-        assert!(solver.lambda.iter().all(|l| *l < 0.0));
+        assert!(lambda.iter().all(|l| *l < 0.0));
     }
 }

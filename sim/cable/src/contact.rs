@@ -15,7 +15,36 @@ pub struct Obstacles<'a, F: DistanceField> {
     pub friction_kinetic: f64,
 }
 
+/// How far beyond its contact radius a node may start a substep and still be taken as
+/// resting on a surface (m): a node pushed out sits on the radius to within the field's
+/// interpolation, well inside this.
+pub const RESTING_SLOP: f64 = 1e-4;
+
 impl<F: DistanceField> Obstacles<'_, F> {
+    /// The outward normal of the surface a node at `p` rests on, if friction could hold it
+    /// there: the scene's, else the seabed's.
+    pub fn resting_normal(&self, p: Vector3<f64>, clear: &mut Clear) -> Option<Vector3<f64>> {
+        if self.friction_static == 0.0 {
+            return None;
+        }
+        let reach = self.radius + RESTING_SLOP;
+        if let Some(field) = self.field
+            && !clear.rules_out(p, reach)
+        {
+            let distance = field.distance(p);
+            *clear = Clear { at: p, distance };
+            if distance < reach
+                && let Some(normal) = field.gradient(p).try_normalize(1e-9)
+            {
+                return Some(normal);
+            }
+        }
+        match self.seabed {
+            Some(seabed) if p.z > seabed - reach => Some(-Vector3::z()),
+            _ => None,
+        }
+    }
+
     /// Pushes the node at `p` out of what it touches, then applies friction to its slide.
     /// `touch` carries what the substep's earlier rounds did to this node, so that over a
     /// substep friction stops at most μ times the whole normal impulse. Returns whether it

@@ -18,17 +18,23 @@
 //! explicit lumped-mass integrator, MoorDyn's kind, would need ≈20 µs steps for EA = 2·10⁵ N
 //! on 3 cm segments), and costs a few hundred nanoseconds per node.
 //!
-//! Friction is positional (Macklin et al. 2014): a node's slide over the surface during a
-//! substep is undone while it is shorter than μₛ times the depth the contact pushed the node
-//! out by, and shortened by μₖ times that depth otherwise. The depth is the normal impulse
-//! over the substep, so this is Coulomb's law. Contact and the chain solve are iterated a few
-//! rounds per substep, so that the normal impulse reflects the wrap's tension. No wrap holds
-//! past the capstan ratio e^{μθ}; not every ratio below it holds yet (`tests/closed_form.rs`).
+//! Friction has two parts. **Static:** a node that starts a substep resting on a surface and
+//! not sliding is held still through the chain solve, as a held end is, so that the tensions
+//! come out of the solve exactly as they are with it held. Then every run of consecutive
+//! held nodes is checked against Coulomb's law ([`capstan`]): it holds if some tensions
+//! inside it keep each node's reaction within its friction cone, which round a curve is the
+//! capstan ratio e^{μθ} (to within 1 % at the default segments, `tests/closed_form.rs`). A
+//! run that cannot hold is let go, and the substep's projection starts again. **Kinetic:**
+//! a node that slides is pushed out of the surface with friction as positions (Macklin et
+//! al. 2014): its slide over the substep is shortened by μₖ times the depth it was pushed
+//! out by, the normal impulse. Contact and the chain solve are iterated a few rounds per
+//! substep for that. A sliding node is held again once it has stopped.
 //!
 //! Each node's mass carries the geometric stiffness of its segments (see `cable.rs`), which
 //! keeps a taut chain of short links stable at 10 ms substeps.
 
 pub mod cable;
+pub mod capstan;
 pub mod chain;
 pub mod contact;
 mod error;

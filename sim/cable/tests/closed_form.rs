@@ -269,12 +269,12 @@ fn slide_of_wrap(theta: f64, mu: f64, low: f64, high: f64) -> f64 {
     (round_pipe(cable.nodes()[middle], radius) - before).abs()
 }
 
-/// Friction holds a quarter wrap whose ends pull 10 % apart, which slides without it, and no
-/// wrap past the capstan ratio e^{μθ}: Coulomb's bound. It does not yet hold every ratio up
-/// to e^{μθ}: from rest, a quarter wrap slips from 0.9–0.95 e^{μθ}, and a half wrap from
-/// 0.6 e^{μθ}.
+/// Coulomb's bound, the capstan ratio e^{μθ}: a wrap over the basin pipe holds its ends
+/// pulled 2 % under it apart (less than 1 cm of slip in 10 s) and slides when they pull 2 %
+/// over it, for a quarter and a half wrap and two frictions, at the default 3.3 cm
+/// segments; without friction it slides at once.
 #[test]
-fn friction_holds_a_wrap_below_the_capstan_ratio_and_none_past_it() {
+fn friction_holds_a_wrap_up_to_the_capstan_ratio_within_two_percent() {
     let frictionless = slide_of_wrap(PI, 0.0, 10.0, 11.0);
     assert!(
         frictionless > 0.01,
@@ -284,17 +284,15 @@ fn friction_holds_a_wrap_below_the_capstan_ratio_and_none_past_it() {
         for mu in [0.2, 0.4] {
             let capstan = (mu * theta).exp();
             let low = 10.0;
-            if theta < PI {
-                let held = slide_of_wrap(theta, mu, low, 1.1 * low);
-                assert!(
-                    held < 0.01,
-                    "θ {theta} μ {mu}: at 1.1 the wrap slid {held} m"
-                );
-            }
-            let past = slide_of_wrap(theta, mu, low, 1.05 * capstan * low);
+            let held = slide_of_wrap(theta, mu, low, 0.98 * capstan * low);
+            assert!(
+                held < 0.01,
+                "θ {theta} μ {mu}: at 0.98 e^μθ the wrap slid {held} m"
+            );
+            let past = slide_of_wrap(theta, mu, low, 1.02 * capstan * low);
             assert!(
                 past > 0.01,
-                "θ {theta} μ {mu}: at 1.05 e^μθ the wrap held ({past} m)"
+                "θ {theta} μ {mu}: at 1.02 e^μθ the wrap held ({past} m)"
             );
         }
     }
