@@ -212,6 +212,25 @@ impl TestGraph {
             .map(|(pid, _)| pid)
     }
 
+    /// Waits until the sim has saved the state of tick `tick` or a later one: the mission
+    /// runs, whatever the machine's load made of its start-up.
+    pub fn wait_until_sim_tick(&self, tick: u64, limit: Duration) {
+        let namespace = shared_types::Namespace::new(&self.id).unwrap();
+        let checkpoint = shared_types::checkpoint::Checkpoint::of(&namespace, "sim");
+        let saved_tick = || {
+            checkpoint
+                .load::<serde_json::Value>()
+                .ok()
+                .flatten()
+                .and_then(|state| state["tick"].as_u64())
+        };
+        assert!(
+            eventually(limit, || saved_tick().is_some_and(|t| t >= tick)),
+            "{}: the sim never got to tick {tick}",
+            self.id
+        );
+    }
+
     /// Waits until all seven processes of the pipe graph (six nodes and the recorder) run.
     pub fn wait_until_up(&self) {
         assert!(

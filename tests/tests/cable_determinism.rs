@@ -6,7 +6,6 @@
 use std::time::Duration;
 
 use react_e2e::*;
-use shared_types::checkpoint::Checkpoint;
 use shared_types::{GraphEvent, MissionStatus, PlainBytes, RovState, TetherPath, decode_node_id};
 
 /// The tick past which the sim is killed; the mission ends near tick 1,600.
@@ -29,20 +28,7 @@ fn fly(name: &str, kill_the_sim: bool) -> Flown {
         run.wait_until_up();
         // Killed once its saved state is a third of the way through the mission, the cable
         // under way round the pipe.
-        let namespace = shared_types::Namespace::new(&run.id).unwrap();
-        let checkpoint = Checkpoint::of(&namespace, "sim");
-        let saved_tick = || {
-            checkpoint
-                .load::<serde_json::Value>()
-                .ok()
-                .flatten()
-                .and_then(|state| state["tick"].as_u64())
-        };
-        assert!(
-            eventually(Duration::from_secs(120), || saved_tick()
-                .is_some_and(|t| t >= KILLED_AT)),
-            "{name}: the sim never got to tick {KILLED_AT}"
-        );
+        run.wait_until_sim_tick(KILLED_AT, Duration::from_secs(120));
         let sim = run.pid_of("sim").expect("the sim runs");
         send_signal(sim, libc::SIGKILL);
     }

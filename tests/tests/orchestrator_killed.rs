@@ -80,7 +80,8 @@ fn sigint_and_sigterm_stop_the_graph_cleanly() {
         let run = TestGraph::pipe(name, "realtime");
         let child = run.spawn(&[]);
         run.wait_until_up();
-        std::thread::sleep(Duration::from_secs(1));
+        // Stopped in mid-mission: 20 ticks in, a second of realtime.
+        run.wait_until_sim_tick(20, Duration::from_secs(60));
         send_signal(child.id(), signal);
         let out = wait_with_limit(child, Duration::from_secs(15));
         let stderr = String::from_utf8_lossy(&out.stderr);
