@@ -24,10 +24,11 @@ pub const MAX_SUBSTEP: f64 = 0.01;
 /// tension. Equilibria do not change, as the same mass scales the forces and the projection.
 const GEOMETRIC: f64 = 2.0;
 
-/// Rounds of segment projection and contact per substep: contact changes the tension a wrap
-/// carries, and friction holds only what the tension presses into the surface, so the two
-/// are iterated (Gauss–Seidel between them) for a wrap to hold the capstan ratio.
-pub const CONTACT_ITERATIONS: usize = 3;
+/// Rounds of segment projection and contact per substep while nodes slide on a surface:
+/// pushing a node out changes the tension its wrap carries, and kinetic friction acts on
+/// what that tension presses into the surface, so the two are iterated (Gauss–Seidel
+/// between them). Static friction needs no rounds: it holds nodes in the chain solve.
+pub const CONTACT_ITERATIONS: usize = 2;
 
 /// Projections per substep at most: the first with every resting node held, and one more
 /// after each time friction lets go of a run of them that it cannot hold.
@@ -674,6 +675,15 @@ impl Cable {
     fn accelerate(&mut self, h: f64, anchor: End, end: End, current: Vector3<f64>) {
         let n = self.positions.len();
         let p = &self.params;
+        // Drag per metre and per m/s, across the cable and along it.
+        let drag_across = 0.5 * WATER_DENSITY * p.diameter * p.drag_normal;
+        let drag_along =
+            0.5 * WATER_DENSITY * std::f64::consts::PI * p.diameter * p.drag_tangential;
+        let pull_at = |i: usize| match (i, anchor, end) {
+            (0, End::Pulled(pull), _) => pull,
+            (i, _, End::Pulled(pull)) if i == n - 1 => pull,
+            _ => Vector3::zeros(),
+        };
         for i in 0..n {
             let w = self.inverse_mass[i];
             if w == 0.0 {
@@ -682,31 +692,18 @@ impl Cable {
             let length = 0.5
                 * (if i > 0 { self.rest[i - 1] } else { 0.0 }
                     + if i + 1 < n { self.rest[i] } else { 0.0 });
-            let mut force = Vector3::new(0.0, 0.0, p.weight_per_m * length);
-            for (held, at) in [(anchor, 0), (end, n - 1)] {
-                if let End::Pulled(pull) = held
-                    && i == at
-                {
-                    force += pull;
-                }
-            }
+            let force = Vector3::new(0.0, 0.0, p.weight_per_m * length) + pull_at(i);
             let v = self.velocities[i] + force * (w * h);
             let tangent = (self.positions[(i + 1).min(n - 1)]
                 - self.positions[i.saturating_sub(1)])
             .try_normalize(1e-12)
             .unwrap_or_else(Vector3::zeros);
             let relative = v - current;
-            let along = tangent * relative.dot(&tangent);
+            let speed_along = relative.dot(&tangent);
+            let along = tangent * speed_along;
             let across = relative - along;
-            let k_across =
-                0.5 * WATER_DENSITY * p.diameter * length * p.drag_normal * across.norm();
-            let k_along = 0.5
-                * WATER_DENSITY
-                * std::f64::consts::PI
-                * p.diameter
-                * length
-                * p.drag_tangential
-                * along.norm();
+            let k_across = drag_across * length * across.norm();
+            let k_along = drag_along * length * speed_along.abs();
             self.velocities[i] =
                 current + across / (1.0 + h * k_across * w) + along / (1.0 + h * k_along * w);
         }

@@ -15,6 +15,8 @@ pub struct ChainSolver {
     eliminated: Vec<f64>,
     /// The change of each segment's Lagrange multiplier in the last pass.
     delta_lambda: Vec<f64>,
+    /// Each segment's length after the last pass, which the next pass starts from.
+    length: Vec<f64>,
 }
 
 /// Passes of [`ChainSolver::project`] at most per substep.
@@ -75,7 +77,8 @@ impl ChainSolver {
         let gamma = if first { chain.damping } else { 0.0 };
         for k in 0..segments {
             let d = positions[k + 1] - positions[k];
-            let length = d.norm();
+            // The lengths the last pass left are the lengths now: only a pass moves nodes.
+            let length = if first { d.norm() } else { self.length[k] };
             let stretch = length - chain.rest[k];
             if length < 1e-12 {
                 self.direction[k] = Vector3::zeros();
@@ -83,7 +86,7 @@ impl ChainSolver {
                 self.rhs[k] = 0.0;
                 continue;
             }
-            let n = d / length;
+            let n = d * length.recip();
             let moved =
                 (positions[k + 1] - chain.previous[k + 1]) - (positions[k] - chain.previous[k]);
             self.direction[k] = n;
@@ -119,7 +122,8 @@ impl ChainSolver {
         }
         let mut residual: f64 = 0.0;
         for k in 0..segments {
-            let stretch = (positions[k + 1] - positions[k]).norm() - chain.rest[k];
+            self.length[k] = (positions[k + 1] - positions[k]).norm();
+            let stretch = self.length[k] - chain.rest[k];
             residual = residual.max((stretch + chain.compliance[k] * chain.lambda[k]).abs());
         }
         residual
@@ -132,6 +136,7 @@ impl ChainSolver {
         self.rhs.resize(segments, 0.0);
         self.eliminated.resize(segments, 0.0);
         self.delta_lambda.resize(segments, 0.0);
+        self.length.resize(segments, 0.0);
     }
 
     /// The Thomas algorithm on the symmetric tridiagonal system (`diagonal`, with `upper`
@@ -140,13 +145,13 @@ impl ChainSolver {
         let (mut previous_c, mut previous_d) = (0.0, 0.0);
         for k in 0..segments {
             let lower = if k > 0 { self.upper[k - 1] } else { 0.0 };
-            let pivot = self.diagonal[k] - lower * previous_c;
+            let inverse_pivot = (self.diagonal[k] - lower * previous_c).recip();
             let c = if k + 1 < segments {
-                self.upper[k] / pivot
+                self.upper[k] * inverse_pivot
             } else {
                 0.0
             };
-            let d = (self.rhs[k] - lower * previous_d) / pivot;
+            let d = (self.rhs[k] - lower * previous_d) * inverse_pivot;
             self.eliminated[k] = c;
             self.rhs[k] = d;
             (previous_c, previous_d) = (c, d);

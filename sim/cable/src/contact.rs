@@ -120,7 +120,8 @@ impl Clear {
     };
 
     fn rules_out(&self, p: Vector3<f64>, radius: f64) -> bool {
-        (p - self.at).norm() * 3f64.sqrt() < self.distance - radius
+        let margin = self.distance - radius;
+        margin > 0.0 && 3.0 * (p - self.at).norm_squared() < margin * margin
     }
 }
 
