@@ -91,6 +91,11 @@ struct Flags {
     /// The cable's static friction at contacts [default: 0.3]; implies --cable.
     #[arg(long)]
     friction: Option<f64>,
+    /// Where the cable is attached on the vehicle, `X,Y,Z` from its centre in the body
+    /// frame (m; forward, right, down) [default: the centre]; implies --cable. Off the
+    /// centre its pull turns the vehicle too.
+    #[arg(long, allow_hyphen_values = true, value_parser = shared_types::service::parse_vec3)]
+    cable_attach: Option<[f64; 3]>,
     /// The physical tether length L_phys (m).
     #[arg(long)]
     tether_length: Option<f64>,
@@ -113,6 +118,7 @@ impl Flags {
             cable: self.cable,
             winch: self.winch,
             friction: self.friction,
+            cable_attach: self.cable_attach,
             tether_length: self.tether_length,
         }
     }

@@ -45,6 +45,9 @@ pub struct CableSetup {
     pub winch: bool,
     /// Static friction at contacts (kinetic is 0.8 of it).
     pub friction: f64,
+    /// Where the cable is attached on the vehicle, from its centre in the body frame (m;
+    /// forward, right, down): off the centre its pull turns the vehicle too.
+    pub attach: [f64; 3],
 }
 
 /// What a winch pays out at most when no L_phys is given: a BlueROV2 tether management
@@ -256,6 +259,9 @@ fn sim_args(experiment: &Experiment, home: [f64; 3], saved: &Saved) -> Vec<Strin
         if cable.winch {
             sim.push("--winch".into());
         }
+        if cable.attach != [0.0; 3] {
+            sim.push(format!("--cable-attach={}", point(cable.attach)));
+        }
     }
     sim
 }
@@ -285,6 +291,31 @@ mod tests {
             );
             assert!(react.parse::<toml::Table>().is_ok(), "{react}");
         }
+    }
+
+    #[test]
+    fn the_sim_gets_the_cable_and_its_attachment_only_when_set() {
+        let mut e = named("basin").unwrap();
+        let home = [0.0, -2.5, 1.5];
+        let saved = Saved::default();
+        assert!(!sim_args(&e, home, &saved).contains(&"--cable".to_string()));
+        e.cable = Some(CableSetup {
+            winch: false,
+            friction: 0.3,
+            attach: [0.0; 3],
+        });
+        let centred = sim_args(&e, home, &saved);
+        assert!(centred.contains(&"--cable".to_string()), "{centred:?}");
+        assert!(!centred.iter().any(|a| a.starts_with("--cable-attach")));
+        e.cable = Some(CableSetup {
+            attach: [-0.2, 0.0, 0.05],
+            ..e.cable.unwrap()
+        });
+        let behind = sim_args(&e, home, &saved);
+        assert!(
+            behind.contains(&"--cable-attach=-0.2,0,0.05".to_string()),
+            "{behind:?}"
+        );
     }
 
     #[test]

@@ -53,6 +53,9 @@ pub struct Overrides {
     pub winch: bool,
     /// The cable's static friction at contacts [default: 0.3].
     pub friction: Option<f64>,
+    /// Where the cable is attached on the vehicle, from its centre in the body frame
+    /// [default: the centre].
+    pub cable_attach: Option<[f64; 3]>,
     /// The physical tether length L_phys (m).
     pub tether_length: Option<f64>,
     /// Where the maps, surfaces and plans built for experiments are kept
@@ -125,7 +128,7 @@ fn physical_tether(e: &mut Experiment, args: &Overrides) -> Result<(), Error> {
         shared_types::service::require_positive("--tether-length", length)?;
         e.l_phys = Some(length);
     }
-    if !(args.cable || args.winch || args.friction.is_some()) {
+    if !(args.cable || args.winch || args.friction.is_some() || args.cable_attach.is_some()) {
         return Ok(());
     }
     let friction = args.friction.unwrap_or(0.3);
@@ -143,6 +146,7 @@ fn physical_tether(e: &mut Experiment, args: &Overrides) -> Result<(), Error> {
     e.cable = Some(builtin::CableSetup {
         winch: args.winch,
         friction,
+        attach: args.cable_attach.unwrap_or([0.0; 3]),
     });
     Ok(())
 }
@@ -338,6 +342,7 @@ fn metrics_json(
         "cable": experiment.cable.map(|c| serde_json::json!({
             "winch": c.winch,
             "friction": c.friction,
+            "attach": c.attach,
         })),
         "seed": experiment.seed,
         "home": home,

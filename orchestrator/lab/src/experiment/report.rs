@@ -29,9 +29,14 @@ pub fn markdown(
             .l_phys
             .map_or("unset".to_string(), |l| format!("{l} m")),
         experiment.cable.map_or(String::new(), |c| format!(
-            " (the physical cable{}, friction {})",
+            " (the physical cable{}, friction {}{})",
             if c.winch { " on a winch" } else { "" },
-            c.friction
+            c.friction,
+            if c.attach == [0.0; 3] {
+                String::new()
+            } else {
+                format!(", attached at {:?} m from the vehicle's centre", c.attach)
+            }
         )),
         experiment.seed
     );
