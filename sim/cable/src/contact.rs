@@ -18,7 +18,7 @@ pub struct Obstacles<'a, F: DistanceField> {
 /// How far beyond its contact radius a node may start a substep and still be taken as
 /// resting on a surface (m): a node pushed out sits on the radius to within the field's
 /// interpolation, well inside this.
-pub const RESTING_SLOP: f64 = 1e-4;
+pub const RESTING_SLOP: f64 = 1e-3;
 
 impl<F: DistanceField> Obstacles<'_, F> {
     /// The outward normal of the surface a node at `p` rests on, if friction could hold it

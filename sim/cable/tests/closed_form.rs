@@ -271,7 +271,7 @@ fn slide_of_wrap(theta: f64, mu: f64, low: f64, high: f64) -> f64 {
 
 /// Coulomb's bound, the capstan ratio e^{μθ}: a wrap over the basin pipe holds its ends
 /// pulled 2 % under it apart (less than 1 cm of slip in 10 s) and slides when they pull 2 %
-/// over it, for a quarter and a half wrap and two frictions, at the default 3.3 cm
+/// over it, for a quarter, a half and a whole wrap and two frictions, at the default 3.3 cm
 /// segments; without friction it slides at once.
 #[test]
 fn friction_holds_a_wrap_up_to_the_capstan_ratio_within_two_percent() {
@@ -280,7 +280,7 @@ fn friction_holds_a_wrap_up_to_the_capstan_ratio_within_two_percent() {
         frictionless > 0.01,
         "without friction a wrap pulled 10 % apart held ({frictionless} m)"
     );
-    for theta in [0.5 * PI, PI] {
+    for theta in [0.5 * PI, PI, 2.0 * PI] {
         for mu in [0.2, 0.4] {
             let capstan = (mu * theta).exp();
             let low = 10.0;
