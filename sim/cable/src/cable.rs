@@ -28,7 +28,7 @@ const GEOMETRIC: f64 = 2.0;
 /// pushing a node out changes the tension its wrap carries, and kinetic friction acts on
 /// what that tension presses into the surface, so the two are iterated (Gauss–Seidel
 /// between them). Static friction needs no rounds: it holds nodes in the chain solve.
-pub const CONTACT_ITERATIONS: usize = 2;
+pub const CONTACT_ITERATIONS: usize = 3;
 
 /// Projections per substep at most: the first with every resting node held, and one more
 /// after each time friction lets go of a run of them that it cannot hold.
