@@ -336,6 +336,11 @@ impl Sim {
         })
     }
 
+    /// Whether the world has a physical tether, whose true path goes out each tick.
+    pub fn has_physical_tether(&self) -> bool {
+        self.world.tether.is_some() || self.world.cable.is_some()
+    }
+
     /// The physical tether's true path after the last step, if there is one: the cable's
     /// nodes (every k-th when there are more than a message holds) and its length along them,
     /// or the stand-in's taut path.

@@ -1,24 +1,19 @@
-//! `react-sim`: the simulated vehicle. Publishes `rov/state` and steps on `control/wrench`,
-//! in lockstep or in realtime ([`react_sim::node`]).
-//!
-//! With `--scene`, the vehicle touches the scene (reported in `rov/state` flags, pushed back
-//! by contact forces) and its camera's coverage goes out on `sim/coverage`; with
-//! `--tether-length` too, the physical tether holds it back once taut at that length, and
-//! its true path goes out on `sim/tether_truth`.
+//! `react-sim`: the simulated vehicle, stepped on `control/wrench` in lockstep or realtime
+//! ([`react_sim::node`]): `rov/state`, the camera's coverage of a `--scene` on
+//! `sim/coverage`, and a physical tether's true path on `sim/tether_truth`.
 
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Parser;
 use react_sim::node::{Args, RESEND_AFTER, Sim, Turn};
-use shared_types::bus::Publisher;
 use shared_types::checkpoint::Persistence;
 use shared_types::service::{run_main, unless_only_checking};
 use shared_types::topics::{
     CONTROL_WRENCH, GRAPH_COMMAND, GRAPH_RECORDER, PLANNER_REFERENCE, ROV_STATE, SIM_COVERAGE,
     SIM_TETHER_TRUTH,
 };
-use shared_types::{Bus, BusError, ClockMode, Coverage, Flow, RovState, TetherPath};
+use shared_types::{Bus, BusError, ClockMode, Flow};
 
 fn main() -> ExitCode {
     run_main("react-sim", || {
@@ -33,10 +28,14 @@ fn main() -> ExitCode {
         let states = bus.publisher(&ROV_STATE)?;
         let coverage = bus.publisher(&SIM_COVERAGE)?;
         let truth = bus.publisher(&SIM_TETHER_TRUTH)?;
-        let outputs = Outputs {
-            states: &states,
-            coverage: &coverage,
-            truth: &truth,
+        // What a step produces: the tick's state, coverage and true tether.
+        let send_tick = |sim: &Sim| -> Result<(), BusError> {
+            states.send(&sim.message())?;
+            sim.coverage().map_or(Ok(()), |c| coverage.send(&c))?;
+            if sim.has_physical_tether() {
+                truth.send_with(|path| sim.fill_truth(path))?;
+            }
+            Ok(())
         };
         let mut event_loop = bus.event_loop().wake_on(&commands);
         event_loop = event_loop.wake_on(&wrenches).wake_on(&recorder);
@@ -63,11 +62,11 @@ fn main() -> ExitCode {
                 Turn::Idle => return Ok(Flow::Continue),
                 Turn::Wait => {}
                 Turn::SendState => states.send(&sim.message())?,
-                Turn::SendTick => outputs.send_tick(&sim)?,
+                Turn::SendTick => send_tick(&sim)?,
                 Turn::Stepped => {
                     sim.check_cable()?;
                     persistence.save(&sim)?;
-                    outputs.send_tick(&sim)?;
+                    send_tick(&sim)?;
                 }
             }
             if sim.clock() == ClockMode::Lockstep {
@@ -77,25 +76,4 @@ fn main() -> ExitCode {
         })?;
         Ok(())
     })
-}
-
-/// What a step produces goes out on these.
-struct Outputs<'a> {
-    states: &'a Publisher<RovState>,
-    coverage: &'a Publisher<Coverage>,
-    truth: &'a Publisher<TetherPath>,
-}
-
-impl Outputs<'_> {
-    /// The tick's state, coverage and true tether.
-    fn send_tick(&self, sim: &Sim) -> Result<(), BusError> {
-        self.states.send(&sim.message())?;
-        if let Some(c) = sim.coverage() {
-            self.coverage.send(&c)?;
-        }
-        if sim.world.tether.is_some() || sim.world.cable.is_some() {
-            self.truth.send_with(|path| sim.fill_truth(path))?;
-        }
-        Ok(())
-    }
 }
