@@ -189,13 +189,17 @@ fn a_cable_on_a_frictionless_seabed_carries_the_horizontal_tension() {
 /// The basin pipe (r = 0.35 m along x, centre (0, 0, 1.5)) sampled into a 2.5 cm grid, as a
 /// built map is.
 fn basin_pipe_map() -> SdfGrid {
-    let pipe = Pipe::BASIN;
+    pipe_map(Pipe::BASIN, 0.025)
+}
+
+/// `pipe` sampled into a grid of `voxel`.
+fn pipe_map(pipe: Pipe, voxel: f64) -> SdfGrid {
     SdfGrid::sample(
         &Bounds {
             min: [-1.5, -2.0, -0.5],
             max: [1.5, 2.0, 3.5],
         },
-        0.025,
+        voxel,
         |p| pipe.distance(p),
     )
 }
@@ -230,14 +234,18 @@ fn round_pipe(p: Vector3<f64>, radius: f64) -> f64 {
 /// How far the middle of the wrap slides round the pipe in 10 s with the ends pulled by `low` and
 /// `high` N, the higher pull ramped up from rest.
 fn slide_of_wrap(theta: f64, mu: f64, low: f64, high: f64) -> f64 {
-    let map = basin_pipe_map();
+    slide_of_wrap_on(Pipe::BASIN, 0.025, theta, mu, low, high)
+}
+
+/// [`slide_of_wrap`] over `pipe` (centred as the basin pipe) on a map of `voxel`.
+fn slide_of_wrap_on(pipe: Pipe, voxel: f64, theta: f64, mu: f64, low: f64, high: f64) -> f64 {
+    let map = pipe_map(pipe, voxel);
     let field = map.view();
     let params = CableParams {
         weight_per_m: 0.0,
         ..CableParams::default().with_friction(mu)
     };
-    let (polyline, out_a, out_b) =
-        wrap_over_pipe(theta, Pipe::BASIN.radius + params.contact_radius, 1.0);
+    let (polyline, out_a, out_b) = wrap_over_pipe(theta, pipe.radius + params.contact_radius, 1.0);
     let mut cable = Cable::laid_along(&polyline, params).unwrap();
     let middle = cable.nodes().len() / 2;
     let surroundings = Surroundings::scene(&field);
@@ -254,7 +262,7 @@ fn slide_of_wrap(theta: f64, mu: f64, low: f64, high: f64) -> f64 {
         );
     }
     let b = End::Pulled(out_b * high);
-    let radius = Pipe::BASIN.radius;
+    let radius = pipe.radius;
     let before = round_pipe(cable.nodes()[middle], radius);
     for i in 0..200 {
         cable.step(tick, a, b, &surroundings);
@@ -295,6 +303,29 @@ fn friction_holds_a_wrap_up_to_the_capstan_ratio_within_two_percent() {
                 "θ {theta} μ {mu}: at 1.02 e^μθ the wrap held ({past} m)"
             );
         }
+    }
+}
+
+/// The capstan on thin pipes, as FC-Planner's scan has at a tenth of its scale: r = 5 and
+/// 10 cm on a 5 cm map, where a 3.3 cm segment turns by up to 0.6 rad. Known to fail: a half
+/// wrap slides at 0.9 e^{μθ} there (`cargo test --release -p react-cable --test closed_form
+/// -- --ignored`), so friction on such pipes holds less than Coulomb's bound.
+#[test]
+#[ignore = "friction on pipes a few segments round does not yet hold the capstan ratio"]
+fn friction_holds_a_wrap_on_a_thin_pipe_up_to_the_capstan_ratio() {
+    for radius in [0.05, 0.1] {
+        let pipe = Pipe {
+            radius,
+            ..Pipe::BASIN
+        };
+        let capstan = (0.3 * PI).exp();
+        let held = slide_of_wrap_on(pipe, 0.05, PI, 0.3, 10.0, 0.9 * capstan * 10.0);
+        assert!(
+            held < 0.01,
+            "r {radius}: at 0.9 e^μθ the wrap slid {held} m"
+        );
+        let past = slide_of_wrap_on(pipe, 0.05, PI, 0.3, 10.0, 1.1 * capstan * 10.0);
+        assert!(past > 0.01, "r {radius}: at 1.1 e^μθ the wrap held");
     }
 }
 
