@@ -6,7 +6,9 @@
 use std::time::Duration;
 
 use react_e2e::*;
-use shared_types::{GraphEvent, MissionStatus, PlainBytes, RovState, TetherPath, decode_node_id};
+use shared_types::{
+    GraphEvent, MissionStatus, PlainBytes, RovState, Stamped, TetherPath, decode_node_id,
+};
 
 /// The tick past which the sim is killed; the mission ends near tick 1,600.
 const KILLED_AT: u64 = 450;
@@ -67,29 +69,26 @@ fn fly(name: &str, kill_the_sim: bool) -> Flown {
         .expect("the mission ended")
         .stamp
         .cause_seq;
-    let mut states = rec.decode::<RovState>("rov/state");
-    states.dedup_by_key(|s| s.stamp.seq);
-    let mut cables = rec.decode::<TetherPath>("sim/tether_truth");
-    cables.dedup_by_key(|c| c.stamp.seq);
     Flown {
         done,
-        states: states
-            .into_iter()
-            .filter(|s| s.stamp.seq <= done)
-            .map(|mut s| {
-                s.stamp.send_time_ns = 0;
-                s.as_bytes().to_vec()
-            })
-            .collect(),
-        cables: cables
-            .into_iter()
-            .filter(|c| c.stamp.seq <= done)
-            .map(|mut c| {
-                c.stamp.send_time_ns = 0;
-                c.as_bytes().to_vec()
-            })
-            .collect(),
+        states: sent_until::<RovState>(&rec, "rov/state", done),
+        cables: sent_until::<TetherPath>(&rec, "sim/tether_truth", done),
     }
+}
+
+/// Every message of `topic` up to the tick `done`, once each, as bytes with the wall-clock
+/// send time cleared.
+fn sent_until<T: PlainBytes + Stamped>(rec: &Recording, topic: &str, done: u64) -> Vec<Vec<u8>> {
+    let mut messages = rec.decode::<T>(topic);
+    messages.dedup_by_key(|m| m.stamp().seq);
+    messages
+        .into_iter()
+        .filter(|m| m.stamp().seq <= done)
+        .map(|mut m| {
+            m.stamp_mut().send_time_ns = 0;
+            m.as_bytes().to_vec()
+        })
+        .collect()
 }
 
 #[test]
