@@ -71,6 +71,11 @@ pub(super) fn create_publisher(
 }
 
 impl MapPublisher {
+    /// The origin subscribers see on this publisher's grids.
+    pub fn id(&self) -> u128 {
+        self.port.id().value()
+    }
+
     /// Sends a grid of `header.voxel_count()` values, written in place by `fill` (which gets
     /// the zero-initialised slice in shared memory).
     pub fn send_with(

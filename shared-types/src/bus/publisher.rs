@@ -177,4 +177,9 @@ impl<T: Message> Publisher<T> {
     pub fn topic(&self) -> &'static str {
         self.topic
     }
+
+    /// The origin subscribers see on this publisher's messages.
+    pub fn id(&self) -> u128 {
+        self.port.id().value()
+    }
 }

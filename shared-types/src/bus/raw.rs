@@ -23,6 +23,9 @@ pub trait RawSubscriber: WakeSource {
 /// Sends exact message bytes on a topic.
 pub trait RawPublisher: ServesHistory {
     fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError>;
+    /// The id a subscriber sees as the origin of this publisher's messages
+    /// ([`RawSubscriber::drain`]): what lets a bridge tell its own sends from the graph's.
+    fn id(&self) -> u128;
 }
 
 type OpenSubscriber =
@@ -39,6 +42,16 @@ pub struct AnyTopic {
 }
 
 impl AnyTopic {
+    /// Whether a late subscriber is handed the last message(s) sent.
+    pub fn latched(&self) -> bool {
+        self.qos.history > 0
+    }
+
+    /// How many publishers the topic allows at once.
+    pub fn max_publishers(&self) -> usize {
+        self.qos.max_publishers
+    }
+
     pub fn subscribe(&self, bus: &Bus) -> Result<Box<dyn RawSubscriber>, BusError> {
         (self.subscribe)(bus, self.name, self.qos)
     }
@@ -63,6 +76,10 @@ impl<T: Message> RawPublisher for Publisher<T> {
     fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError> {
         Publisher::send_bytes(self, bytes)
     }
+
+    fn id(&self) -> u128 {
+        Publisher::id(self)
+    }
 }
 
 impl RawSubscriber for MapSubscriber {
@@ -85,6 +102,10 @@ impl RawPublisher for MapPublisher {
         let (header, values) = decode_map_message(bytes)
             .map_err(|e| BusError::new("message size", topics::MAP_SDF.name, e))?;
         self.send_exact(&header, |grid| grid.copy_from_slice(&values))
+    }
+
+    fn id(&self) -> u128 {
+        MapPublisher::id(self)
     }
 }
 
