@@ -1,0 +1,382 @@
+//! Moving messages between this host's iceoryx2 bus and Zenoh, byte for byte.
+//!
+//! - [`Export`]: a topic published on this host and read on another; each message goes out
+//!   under its key with its [`Envelope`]. A latched topic's last message is also kept and
+//!   served to late joiners through a queryable on the same key.
+//! - [`Imports`]: topics read on this host and published on another, received on a thread of
+//!   their own (it blocks on Zenoh's channel, the main thread on the iceoryx2 WaitSet) and
+//!   sent on this host's bus as they were sent on theirs, stamp included.
+
+use std::cell::Cell;
+use std::collections::HashSet;
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use shared_types::bus::raw::{AnyTopic, RawPublisher, RawSubscriber, find_topic};
+use shared_types::topics::MAP_SDF;
+use shared_types::{Bus, Namespace};
+use zenoh::Wait;
+use zenoh::qos::{CongestionControl, Priority};
+
+use crate::envelope::{ENVELOPE_BYTES, Envelope, layout_digest, pack, unpack};
+use crate::link::key;
+use crate::{Dedup, Error};
+
+/// The ids of the publishers the receiving thread sends on: their messages are not
+/// exported (sending them back would echo them forever).
+pub type Own = Arc<Mutex<HashSet<u128>>>;
+
+/// A message as it travels: its bytes on the wire and its envelope.
+type Wire = (Vec<u8>, [u8; ENVELOPE_BYTES]);
+
+fn topic(name: &str) -> Result<AnyTopic, Error> {
+    find_topic(name).ok_or_else(|| Error::UnknownTopic {
+        topic: name.to_string(),
+    })
+}
+
+/// The map is large and rare: it crosses compressed and behind the streams.
+fn is_map(topic: &AnyTopic) -> bool {
+    topic.name == MAP_SDF.name
+}
+
+/// One topic going out.
+pub struct Export {
+    topic: AnyTopic,
+    subscriber: Box<dyn RawSubscriber>,
+    publisher: zenoh::pubsub::Publisher<'static>,
+    layout: u64,
+    incarnation: u64,
+    seq: Cell<u64>,
+    /// Latched topics: the last message, for late joiners.
+    latest: Option<Arc<Mutex<Option<Wire>>>>,
+}
+
+impl Export {
+    pub fn open(
+        bus: &Bus,
+        session: &zenoh::Session,
+        run_id: &str,
+        name: &str,
+        incarnation: u64,
+    ) -> Result<Export, Error> {
+        let topic = topic(name)?;
+        let subscriber = topic.subscribe(bus)?;
+        let key = key(run_id, name);
+        let priority = if is_map(&topic) {
+            Priority::DataLow
+        } else {
+            Priority::RealTime
+        };
+        let publisher = session
+            .declare_publisher(key.clone())
+            .congestion_control(CongestionControl::Block)
+            .priority(priority)
+            .express(!is_map(&topic))
+            .wait()
+            .map_err(|e| Error::zenoh(format!("publisher {key}"), e))?;
+        let latest = topic
+            .latched()
+            .then(|| serve_latest(session, key))
+            .transpose()?;
+        Ok(Export {
+            layout: layout_digest(&topic),
+            topic,
+            subscriber,
+            publisher,
+            incarnation,
+            seq: Cell::new(0),
+            latest,
+        })
+    }
+
+    pub fn subscriber(&self) -> &dyn RawSubscriber {
+        &*self.subscriber
+    }
+
+    /// Sends every queued message but those that `own` publishers of this bridge sent
+    /// (imported ones: sending them back would echo them forever). Returns the count sent.
+    pub fn forward(&self, own: &Own) -> Result<usize, Error> {
+        let mut outgoing = Vec::new();
+        let own = own.lock().expect("never poisoned").clone();
+        self.subscriber.drain(&mut |origin, bytes| {
+            if !own.contains(&origin) {
+                outgoing.push((origin, bytes.to_vec()));
+            }
+        })?;
+        for (origin, bytes) in &outgoing {
+            self.seq.set(self.seq.get() + 1);
+            let envelope = Envelope {
+                layout: self.layout,
+                incarnation: self.incarnation,
+                seq: self.seq.get(),
+                size: bytes.len() as u32,
+                compressed: is_map(&self.topic),
+                origin: *origin,
+            };
+            let wire = (pack(envelope.compressed, bytes)?, envelope.encode());
+            self.publisher
+                .put(wire.0.clone())
+                .attachment(wire.1.to_vec())
+                .wait()
+                .map_err(|e| Error::zenoh(format!("put {}", self.topic.name), e))?;
+            if let Some(latest) = &self.latest {
+                *latest.lock().expect("never poisoned: no panics hold it") = Some(wire);
+            }
+        }
+        Ok(outgoing.len())
+    }
+}
+
+/// Answers queries on `key` with the last message sent on it, from a thread of its own
+/// that ends with the session.
+fn serve_latest(session: &zenoh::Session, key: String) -> Result<Arc<Mutex<Option<Wire>>>, Error> {
+    let latest: Arc<Mutex<Option<Wire>>> = Arc::default();
+    let queryable = session
+        .declare_queryable(key.clone())
+        .wait()
+        .map_err(|e| Error::zenoh(format!("queryable {key}"), e))?;
+    let served = Arc::clone(&latest);
+    std::thread::Builder::new()
+        .name(format!("latest {key}"))
+        .spawn(move || {
+            while let Ok(query) = queryable.recv() {
+                let wire = served.lock().expect("never poisoned").clone();
+                if let Some((payload, envelope)) = wire {
+                    let reply = query
+                        .reply(query.key_expr().clone(), payload)
+                        .attachment(envelope.to_vec())
+                        .wait();
+                    if let Err(e) = reply {
+                        tracing::warn!(key = %key, "answering a late joiner: {e}");
+                    }
+                }
+            }
+        })
+        .map_err(|e| Error::Receiver(e.to_string()))?;
+    Ok(latest)
+}
+
+/// A message received from Zenoh for the topic at `index` of the imports.
+struct Arrival {
+    index: usize,
+    payload: Vec<u8>,
+    attachment: Option<Vec<u8>>,
+}
+
+impl Arrival {
+    fn of(index: usize, sample: &zenoh::sample::Sample) -> Arrival {
+        Arrival {
+            index,
+            payload: sample.payload().to_bytes().into_owned(),
+            attachment: sample.attachment().map(|a| a.to_bytes().into_owned()),
+        }
+    }
+}
+
+/// The topics coming in, received on their own thread.
+pub struct Imports {
+    thread: Option<std::thread::JoinHandle<Result<(), Error>>>,
+    stop: Arc<std::sync::atomic::AtomicBool>,
+    pub own: Own,
+}
+
+/// How often late-joiner answers for latched topics not yet received are asked for again,
+/// and how long a latched publisher's late subscribers may wait to be served.
+const LATCHED_RETRY: Duration = Duration::from_secs(1);
+const SERVE_EVERY: Duration = Duration::from_millis(50);
+
+impl Imports {
+    /// Starts receiving `names` of run `run_id` into `namespace` as iceoryx2 node `node_id`.
+    pub fn start(
+        session: &zenoh::Session,
+        run_id: &str,
+        namespace: &Namespace,
+        node_id: &str,
+        names: &[String],
+    ) -> Result<Imports, Error> {
+        let (ready_tx, ready_rx) = mpsc::channel();
+        let own = Own::default();
+        let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let receiver = Receiver {
+            session: session.clone(),
+            run_id: run_id.to_string(),
+            namespace: namespace.clone(),
+            node_id: node_id.to_string(),
+            names: names.to_vec(),
+            stop: Arc::clone(&stop),
+            own: Arc::clone(&own),
+        };
+        let thread = std::thread::Builder::new()
+            .name("imports".into())
+            .spawn(move || receiver.run(ready_tx))
+            .map_err(|e| Error::Receiver(e.to_string()))?;
+        let mut imports = Imports {
+            thread: Some(thread),
+            stop,
+            own,
+        };
+        match ready_rx.recv() {
+            Ok(()) => {}
+            // The thread failed before its publishers were up: its error says why.
+            Err(_) => {
+                return Err(imports.finish().err().unwrap_or(Error::Receiver(
+                    "it ended before opening its publishers".into(),
+                )));
+            }
+        }
+        Ok(imports)
+    }
+
+    /// Whether the receiving thread has stopped (with an error: it runs until told to stop).
+    pub fn has_stopped(&self) -> bool {
+        self.thread.as_ref().is_none_or(|t| t.is_finished())
+    }
+
+    /// Stops the thread and returns how it ended.
+    pub fn finish(&mut self) -> Result<(), Error> {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err(Error::Receiver("it panicked".into())),
+            None => Ok(()),
+        }
+    }
+}
+
+struct Receiver {
+    session: zenoh::Session,
+    run_id: String,
+    namespace: Namespace,
+    node_id: String,
+    names: Vec<String>,
+    stop: Arc<std::sync::atomic::AtomicBool>,
+    own: Own,
+}
+
+/// One imported topic on this host's bus.
+struct Inbound {
+    topic: AnyTopic,
+    /// The publisher of the topic; of a topic many publish, one per sender on the other
+    /// host, by the sender's id, made as each is first heard.
+    publisher: Box<dyn RawPublisher>,
+    per_sender: Option<std::collections::HashMap<u128, Box<dyn RawPublisher>>>,
+    layout: u64,
+    dedup: Dedup,
+    /// Latched topics: when a late-joiner answer was last asked for; `None` once one came.
+    asked: Option<Instant>,
+}
+
+impl Receiver {
+    fn run(self, ready: mpsc::Sender<()>) -> Result<(), Error> {
+        // iceoryx2 ports belong to the thread that made them: this thread has its own node.
+        let bus = Bus::open(&self.node_id, &self.namespace)?;
+        let mut inbound = Vec::with_capacity(self.names.len());
+        for name in &self.names {
+            let topic = topic(name)?;
+            inbound.push(Inbound {
+                publisher: topic.publish(&bus)?,
+                per_sender: (topic.max_publishers() > MANY_PUBLISHERS).then(Default::default),
+                layout: layout_digest(&topic),
+                dedup: Dedup::default(),
+                asked: topic.latched().then(|| Instant::now() - LATCHED_RETRY),
+                topic,
+            });
+        }
+        self.own
+            .lock()
+            .expect("never poisoned")
+            .extend(inbound.iter().map(|i| i.publisher.id()));
+        let _ = ready.send(());
+        let (tx, rx) = mpsc::channel::<Arrival>();
+        let mut subscribers = Vec::with_capacity(inbound.len());
+        for (index, port) in inbound.iter().enumerate() {
+            let tx = tx.clone();
+            let key = key(&self.run_id, port.topic.name);
+            let subscriber = self
+                .session
+                .declare_subscriber(key.clone())
+                .callback(move |sample| {
+                    let _ = tx.send(Arrival::of(index, &sample));
+                })
+                .wait()
+                .map_err(|e| Error::zenoh(format!("subscriber {key}"), e))?;
+            subscribers.push(subscriber);
+        }
+        let mut last_serve = Instant::now();
+        while !self.stop.load(std::sync::atomic::Ordering::Relaxed) {
+            self.ask_latched(&mut inbound, &tx)?;
+            match rx.recv_timeout(SERVE_EVERY) {
+                Ok(arrival) => deliver(&mut inbound[arrival.index], &arrival, &bus, &self.own)?,
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Err(mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+            if last_serve.elapsed() >= SERVE_EVERY {
+                for port in &inbound {
+                    port.publisher.serve()?;
+                }
+                last_serve = Instant::now();
+            }
+        }
+        drop(subscribers);
+        Ok(())
+    }
+
+    /// Asks the other host for the last message of each latched topic not yet received.
+    fn ask_latched(
+        &self,
+        inbound: &mut [Inbound],
+        tx: &mpsc::Sender<Arrival>,
+    ) -> Result<(), Error> {
+        for (index, port) in inbound.iter_mut().enumerate() {
+            let Some(asked) = port.asked else { continue };
+            if asked.elapsed() < LATCHED_RETRY {
+                continue;
+            }
+            port.asked = Some(Instant::now());
+            let tx = tx.clone();
+            let key = key(&self.run_id, port.topic.name);
+            self.session
+                .get(key.clone())
+                .timeout(LATCHED_RETRY)
+                .callback(move |reply| {
+                    if let Ok(sample) = reply.result() {
+                        let _ = tx.send(Arrival::of(index, sample));
+                    }
+                })
+                .wait()
+                .map_err(|e| Error::zenoh(format!("get {key}"), e))?;
+        }
+        Ok(())
+    }
+}
+
+/// Topics that allow more publishers than this are sent on by one publisher per sender.
+const MANY_PUBLISHERS: usize = 8;
+
+/// Checks one arrival and sends it on this host's bus, unless it was delivered already.
+fn deliver(port: &mut Inbound, arrival: &Arrival, bus: &Bus, own: &Own) -> Result<(), Error> {
+    let envelope = Envelope::decode(
+        port.topic.name,
+        arrival.attachment.as_deref().unwrap_or_default(),
+    )?;
+    let bytes = unpack(&port.topic, port.layout, &envelope, &arrival.payload)?;
+    if !port.dedup.is_new(&envelope) {
+        return Ok(());
+    }
+    port.asked = None;
+    let publisher = match &mut port.per_sender {
+        None => &port.publisher,
+        Some(senders) => match senders.entry(envelope.origin) {
+            std::collections::hash_map::Entry::Occupied(entry) => entry.into_mut(),
+            std::collections::hash_map::Entry::Vacant(entry) => {
+                let publisher = port.topic.publish(bus)?;
+                own.lock().expect("never poisoned").insert(publisher.id());
+                entry.insert(publisher)
+            }
+        },
+    };
+    publisher.send_bytes(&bytes)?;
+    Ok(())
+}

@@ -1,0 +1,52 @@
+//! The Zenoh session between hosts, configured from the graph's endpoints alone: peer mode,
+//! no multicast scouting (a tether's Ethernet is a point-to-point link, and scouting would
+//! reach other runs on the same network), and TCP only.
+
+use zenoh::Wait;
+
+use crate::Error;
+
+/// Where this host's bridge listens and which bridges it dials.
+#[derive(Debug, Clone, Default)]
+pub struct Endpoints {
+    /// E.g. `tcp/0.0.0.0:7447`.
+    pub listen: Vec<String>,
+    /// E.g. `tcp/192.168.2.2:7447`.
+    pub connect: Vec<String>,
+}
+
+/// Opens the session. A peer that dials keeps retrying in the background, so the two hosts
+/// may start in either order.
+pub fn open(endpoints: &Endpoints) -> Result<zenoh::Session, Error> {
+    let mut config = zenoh::Config::default();
+    let set = |config: &mut zenoh::Config, key: &str, value: String| {
+        config
+            .insert_json5(key, &value)
+            .map_err(|e| Error::zenoh(format!("config {key} = {value}"), e))
+    };
+    set(&mut config, "mode", "\"peer\"".into())?;
+    set(&mut config, "scouting/multicast/enabled", "false".into())?;
+    set(
+        &mut config,
+        "listen/endpoints",
+        json_list(&endpoints.listen),
+    )?;
+    set(
+        &mut config,
+        "connect/endpoints",
+        json_list(&endpoints.connect),
+    )?;
+    zenoh::open(config)
+        .wait()
+        .map_err(|e| Error::zenoh("opening the session", e))
+}
+
+fn json_list(items: &[String]) -> String {
+    serde_json::to_string(items).expect("strings always serialise")
+}
+
+/// The key of `topic` in run `run_id`: `react/<run>/<topic>`. The host is not part of it:
+/// both hosts of a run meet on the same keys.
+pub fn key(run_id: &str, topic: &str) -> String {
+    format!("react/{run_id}/{topic}")
+}
