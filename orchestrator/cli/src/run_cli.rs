@@ -23,6 +23,10 @@ pub struct RunArgs {
     /// Run id (namespace) to use instead of a fresh one.
     #[arg(long)]
     pub run_id: Option<String>,
+    /// In a graph that spans hosts: run only this host's nodes, and a bridge to the others
+    /// over Zenoh. Every host is given the same --run-id; the owner host records.
+    #[arg(long, requires = "run_id")]
+    pub host: Option<String>,
     /// Print the run's summary as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -68,6 +72,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         record,
         no_record,
         run_id,
+        host,
         json,
         live,
         chaos,
@@ -90,6 +95,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         record_path: record,
         no_record,
         run_id,
+        host,
         live,
         chaos: chaos
             .map(|seed| chaos_options(seed, chaos_interval, chaos_stall, chaos_faults))

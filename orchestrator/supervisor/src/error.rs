@@ -35,6 +35,10 @@ pub enum Error {
     },
     #[error("{}: the graph has no [[node]]", .path.display())]
     NoNodes { path: PathBuf },
+    #[error("{}: {why}", .path.display())]
+    Hosts { path: PathBuf, why: String },
+    #[error("--host needs --run-id: both hosts of a run must be given the same one")]
+    HostWithoutRunId,
     #[error("{}: graph.name '{name}' is empty", .path.display())]
     EmptyName { path: PathBuf, name: String },
     #[error(

@@ -17,8 +17,38 @@ pub struct Graph {
     pub settings: GraphSettings,
     pub nodes: Vec<NodeSpec>,
     pub record: Option<RecordSpec>,
+    /// The computers the graph spans (`[[host]]`); none for a graph on one machine.
+    pub hosts: Vec<HostSpec>,
     /// The file, or `builtin:NAME` for a built-in graph.
     pub path: PathBuf,
+}
+
+/// One computer of a graph that spans several (`[[host]]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HostSpec {
+    pub name: String,
+    /// The host that owns the mission: it starts it, ends it and records it. Exactly one.
+    #[serde(default)]
+    pub owner: bool,
+    /// Zenoh endpoints this host's bridge listens on, e.g. `tcp/0.0.0.0:7447`.
+    #[serde(default)]
+    pub listen: Vec<String>,
+    /// Zenoh endpoints of the other hosts' bridges this one dials, e.g. `tcp/192.168.2.2:7447`.
+    #[serde(default)]
+    pub connect: Vec<String>,
+}
+
+impl Graph {
+    /// The host called `name`.
+    pub fn host(&self, name: &str) -> Option<&HostSpec> {
+        self.hosts.iter().find(|h| h.name == name)
+    }
+
+    /// The host that owns the mission, if the graph spans hosts.
+    pub fn owner(&self) -> Option<&HostSpec> {
+        self.hosts.iter().find(|h| h.owner)
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -109,6 +139,12 @@ struct RawNode {
     liveness_ms: u64,
     #[serde(default = "default_required")]
     required: bool,
+    /// The `[[host]]` this node runs on, in a graph that spans hosts.
+    host: Option<String>,
+    /// The topics the node publishes and reads, for programs `react` does not know (a
+    /// foreign service): what decides which topics cross between hosts.
+    publishes: Option<Vec<String>>,
+    subscribes: Option<Vec<String>>,
 }
 
 fn default_liveness_ms() -> u64 {
@@ -130,6 +166,11 @@ pub struct NodeSpec {
     pub liveness_ms: u64,
     /// If the supervisor gives up on this node, the whole graph stops with an error.
     pub required: bool,
+    /// The host it runs on, in a graph that spans hosts.
+    pub host: Option<String>,
+    /// The topics it publishes and reads, when the graph file says.
+    pub publishes: Option<Vec<String>>,
+    pub subscribes: Option<Vec<String>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -153,6 +194,8 @@ struct RawGraph {
     #[serde(default, rename = "node")]
     nodes: Vec<RawNode>,
     record: Option<RecordSpec>,
+    #[serde(default, rename = "host")]
+    hosts: Vec<HostSpec>,
 }
 
 /// Graphs built into `react`, runnable by name.
@@ -249,14 +292,20 @@ pub fn parse(path: &Path, source: &str, sibling_dir: &Path) -> Result<Graph, Err
             restart: node.restart,
             liveness_ms: node.liveness_ms,
             required: node.required,
+            host: node.host,
+            publishes: node.publishes,
+            subscribes: node.subscribes,
         });
     }
-    Ok(Graph {
+    let graph = Graph {
         settings: raw.graph,
         nodes,
         record: raw.record,
+        hosts: raw.hosts,
         path: path.to_path_buf(),
-    })
+    };
+    crate::hosts::check(&graph)?;
+    Ok(graph)
 }
 
 /// Checks a node's id (its form, that it is not reserved and not in `seen` yet, and adds it
@@ -277,7 +326,7 @@ fn check_node(path: &Path, node: &RawNode, seen: &mut HashSet<String>) -> Result
             max: shared_types::NODE_ID_BYTES,
         });
     }
-    if node.id == "react" || node.id == "recorder" {
+    if node.id == "react" || node.id == "recorder" || node.id == crate::hosts::BRIDGE_ID {
         return Err(Error::ReservedNodeId {
             path: file(),
             id: id(),

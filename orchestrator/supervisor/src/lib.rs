@@ -10,6 +10,7 @@ pub mod chaos;
 pub mod cleanup;
 mod error;
 pub mod graph;
+pub mod hosts;
 mod node;
 pub mod process;
 
@@ -49,12 +50,16 @@ pub struct RunOptions {
     pub live: Option<u16>,
     /// Inject faults (`--chaos`).
     pub chaos: Option<ChaosOptions>,
+    /// Run only this host's nodes of a graph that spans hosts, and its bridge (`--host`).
+    pub host: Option<String>,
 }
 
 /// Why a run ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Outcome {
     MissionDone,
+    /// The host that owns the mission stopped it (on the other hosts of a graph).
+    OwnerStopped,
     DurationElapsed,
     Signal,
     AllExited,
@@ -77,11 +82,9 @@ pub struct RunReport {
 
 /// Runs `graph` to its end. Errors are problems found before anything started.
 pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, Error> {
-    let namespace = match &options.run_id {
-        Some(id) => Namespace::new(id)?,
-        None => fresh_namespace(&graph.settings.name),
-    };
-    let recording = if options.no_record {
+    let placement = Placement::of(graph, options)?;
+    let namespace = placement.namespace.clone();
+    let recording = if options.no_record || !placement.owner {
         None
     } else {
         options.record_path.clone().or_else(|| {
@@ -114,12 +117,15 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, Error> {
             options.live,
         )?));
     }
-    nodes.extend(graph.nodes.iter().cloned().map(Managed::new));
+    // Another host cannot know whether the owner was told not to record: the owner is taken
+    // to record whatever its graph file records.
+    nodes.extend(placement.nodes(graph, graph.record.is_some())?);
 
     let faults;
     let outcome = {
         let bus = Bus::open("react", &namespace)?;
         let mut supervisor = Supervisor::new(&bus, &context, graph, nodes, options.duration)?;
+        supervisor.owner = placement.owner;
         supervisor.chaos = options.chaos.map(Chaos::new);
         let outcome = supervisor.supervise();
         supervisor.shutdown(&outcome);
@@ -156,6 +162,9 @@ struct Supervisor<'a> {
     duration: Option<Duration>,
     event_seq: u64,
     chaos: Option<Chaos>,
+    /// Whether this `react` owns the mission: on the other hosts of a graph it follows the
+    /// owner's commands instead of giving its own.
+    owner: bool,
 }
 
 impl<'a> Supervisor<'a> {
@@ -179,6 +188,7 @@ impl<'a> Supervisor<'a> {
             duration,
             event_seq: 0,
             chaos: None,
+            owner: true,
         })
     }
 
@@ -196,6 +206,9 @@ impl<'a> Supervisor<'a> {
             }
         }
         for index in workers {
+            if self.nodes[index].remote {
+                continue;
+            }
             if let Err(e) = self.start(index) {
                 return Outcome::Failed(e.to_string());
             }
@@ -206,8 +219,17 @@ impl<'a> Supervisor<'a> {
             Ok(status) => status,
             Err(e) => return Outcome::Failed(e.to_string()),
         };
+        let owner_commands = match bus.subscriber(&GRAPH_COMMAND) {
+            Ok(commands) => commands,
+            Err(e) => return Outcome::Failed(e.to_string()),
+        };
         let exit = bus.event_loop().wake_on(&status).tick_every(TICK).run(|_| {
-            outcome = self.step(&status);
+            let followed = if self.owner {
+                None
+            } else {
+                self.follow_owner(&owner_commands)
+            };
+            outcome = followed.or_else(|| self.step(&status));
             Ok(if outcome.is_some() {
                 Flow::Stop
             } else {
@@ -236,7 +258,7 @@ impl<'a> Supervisor<'a> {
         if self.mission_started.is_some() {
             self.inject_fault(now);
         }
-        if self.mission_started.is_none() {
+        if self.mission_started.is_none() && self.owner {
             if self
                 .nodes
                 .iter()
@@ -348,6 +370,31 @@ impl<'a> Supervisor<'a> {
         Ok(())
     }
 
+    /// On a host that does not own the mission: the owner's START starts the mission clock
+    /// here, its STOP ends the run.
+    fn follow_owner(
+        &mut self,
+        commands: &shared_types::bus::Subscriber<GraphCommand>,
+    ) -> Option<Outcome> {
+        loop {
+            match commands.receive() {
+                Ok(Some(sample)) if sample.payload().command == GraphCommand::COMMAND_START => {
+                    if self.mission_started.is_none() {
+                        self.mission_started = Some(Instant::now());
+                        tracing::info!("the owner started the mission");
+                        self.event(None, GraphEvent::KIND_MISSION_STARTED, 0, 0);
+                    }
+                }
+                Ok(Some(sample)) if sample.payload().command == GraphCommand::COMMAND_STOP => {
+                    return Some(Outcome::OwnerStopped);
+                }
+                Ok(Some(_)) => {}
+                Ok(None) => return None,
+                Err(e) => return Some(Outcome::Failed(e.to_string())),
+            }
+        }
+    }
+
     fn read_heartbeats(&mut self, now: Instant) {
         while let Ok(Some(beat)) = self.heartbeats.receive() {
             let id = decode_node_id(&beat.node_id);
@@ -355,8 +402,9 @@ impl<'a> Supervisor<'a> {
                 continue;
             };
             let node = &mut self.nodes[index];
-            // A heartbeat of a process that was already replaced says nothing.
-            if node.pid() != Some(beat.pid) {
+            // A heartbeat of a process that was already replaced says nothing. Another
+            // host's nodes are known by their heartbeats alone.
+            if !node.remote && node.pid() != Some(beat.pid) {
                 continue;
             }
             node.last_heartbeat = Some(now);
@@ -541,6 +589,65 @@ impl<'a> Supervisor<'a> {
     }
 }
 
+/// Where this `react` runs the graph: all of it, or one host's share of it.
+struct Placement {
+    namespace: Namespace,
+    /// `--host`: this host's name and the run id both hosts share.
+    host: Option<(String, String)>,
+    owner: bool,
+}
+
+impl Placement {
+    fn of(graph: &Graph, options: &RunOptions) -> Result<Placement, Error> {
+        let Some(host) = &options.host else {
+            let namespace = match &options.run_id {
+                Some(id) => Namespace::new(id)?,
+                None => fresh_namespace(&graph.settings.name),
+            };
+            return Ok(Placement {
+                namespace,
+                host: None,
+                owner: true,
+            });
+        };
+        let spec = hosts::named_host(graph, host)?;
+        let run_id = options.run_id.clone().ok_or(Error::HostWithoutRunId)?;
+        // Two hosts started on one machine share no shared memory: each has a namespace of
+        // its own, and they meet only through their bridges.
+        let namespace = Namespace::new(&format!("{run_id}-{host}"))?;
+        Ok(Placement {
+            namespace,
+            owner: spec.owner,
+            host: Some((host.clone(), run_id)),
+        })
+    }
+
+    /// The nodes this `react` supervises: its host's, its bridge, and on the owner the other
+    /// hosts' nodes as remote ones, whose readiness the mission waits for.
+    fn nodes(&self, graph: &Graph, records: bool) -> Result<Vec<Managed>, Error> {
+        let Some((host, run_id)) = &self.host else {
+            return Ok(graph.nodes.iter().cloned().map(Managed::new).collect());
+        };
+        let exe = std::env::current_exe().map_err(|source| Error::CurrentExe { source })?;
+        let sibling_dir = exe.parent().unwrap_or(std::path::Path::new("."));
+        let mut nodes = vec![Managed::new(hosts::bridge_spec(
+            graph,
+            host,
+            run_id,
+            records,
+            sibling_dir,
+        )?)];
+        for node in &graph.nodes {
+            if node.host.as_deref() == Some(host) {
+                nodes.push(Managed::new(node.clone()));
+            } else if self.owner {
+                nodes.push(Managed::remote(node.clone()));
+            }
+        }
+        Ok(nodes)
+    }
+}
+
 fn recorder_spec(
     graph: &Graph,
     namespace: &Namespace,
@@ -581,6 +688,9 @@ fn recorder_spec(
         },
         liveness_ms: 5000,
         required: true,
+        host: None,
+        publishes: None,
+        subscribes: None,
     })
 }
 

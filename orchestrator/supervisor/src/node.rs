@@ -31,6 +31,9 @@ pub struct Managed {
     /// The process was killed for missing its liveness deadline: a failure, whatever its
     /// exit status says.
     pub killed_as_hung: bool,
+    /// A node of another host: its own `react` runs it; this one only waits for it to be
+    /// ready before starting the mission.
+    pub remote: bool,
 }
 
 impl Managed {
@@ -46,6 +49,15 @@ impl Managed {
             restarts: 0,
             restart_at: None,
             killed_as_hung: false,
+            remote: false,
+        }
+    }
+
+    /// A node another host runs, known here from its heartbeats alone.
+    pub fn remote(spec: NodeSpec) -> Self {
+        Managed {
+            remote: true,
+            ..Managed::new(spec)
         }
     }
 
