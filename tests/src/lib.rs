@@ -357,6 +357,32 @@ impl Recording {
             .map(|m| T::from_bytes(&m.data).unwrap_or_else(|| panic!("{topic}: wrong size")))
             .collect()
     }
+
+    /// The tick whose state the planner declared the mission done on.
+    pub fn done_tick(&self) -> u64 {
+        self.decode::<shared_types::MissionStatus>("mission/status")
+            .iter()
+            .find(|s| s.phase == shared_types::MissionStatus::PHASE_DONE)
+            .expect("the mission ended")
+            .stamp
+            .cause_seq
+    }
+
+    /// The states up to tick `last`, once each, as bytes with the send time (wall clock)
+    /// cleared: what two lockstep runs of one graph and seed agree on to the bit.
+    pub fn states_until(&self, last: u64) -> Vec<Vec<u8>> {
+        use shared_types::PlainBytes;
+        let mut states = self.decode::<shared_types::RovState>("rov/state");
+        states.dedup_by_key(|s| s.stamp.seq);
+        states
+            .into_iter()
+            .filter(|s| s.stamp.seq <= last)
+            .map(|mut s| {
+                s.stamp.send_time_ns = 0;
+                s.as_bytes().to_vec()
+            })
+            .collect()
+    }
 }
 
 /// The built-in pipe graph with a different clock, rewritten for a test.

@@ -6,7 +6,7 @@
 //! is the same state twice.)
 
 use react_e2e::*;
-use shared_types::{Coverage, MissionStatus, PlainBytes, RovState};
+use shared_types::Coverage;
 
 fn mission(name: &str, dir: &TempDir) -> Recording {
     let id = run_id(name);
@@ -28,37 +28,13 @@ fn mission(name: &str, dir: &TempDir) -> Recording {
     Recording::read(&record)
 }
 
-/// The tick whose state the planner declared the mission done on.
-fn done_tick(rec: &Recording) -> u64 {
-    rec.decode::<MissionStatus>("mission/status")
-        .iter()
-        .find(|s| s.phase == MissionStatus::PHASE_DONE)
-        .expect("the mission ended")
-        .stamp
-        .cause_seq
-}
-
-/// The states up to `last`, once each, as bytes with the send time (wall clock) cleared.
-fn states(rec: &Recording, last: u64) -> Vec<Vec<u8>> {
-    let mut states = rec.decode::<RovState>("rov/state");
-    states.dedup_by_key(|s| s.stamp.seq);
-    states
-        .into_iter()
-        .filter(|s| s.stamp.seq <= last)
-        .map(|mut s| {
-            s.stamp.send_time_ns = 0;
-            s.as_bytes().to_vec()
-        })
-        .collect()
-}
-
 #[test]
 fn two_lockstep_runs_of_the_same_graph_and_seed_are_bit_identical() {
     let dir = TempDir::new("determinism");
     let (a, b) = (mission("det-a", &dir), mission("det-b", &dir));
-    let done = done_tick(&a);
-    assert_eq!(done, done_tick(&b), "the missions ended on different ticks");
-    let (sa, sb) = (states(&a, done), states(&b, done));
+    let done = a.done_tick();
+    assert_eq!(done, b.done_tick(), "the missions ended on different ticks");
+    let (sa, sb) = (a.states_until(done), b.states_until(done));
     assert!(sa.len() > 1000, "{} states", sa.len());
     assert_eq!(sa.len() as u64, done, "a tick is missing");
     assert_eq!(sa.len(), sb.len());

@@ -10,13 +10,14 @@ use syn::visit::Visit;
 use react_e2e::{files_below, repo_root};
 
 /// The service crates: one per process of the graph.
-const SERVICES: [(&str, &str); 6] = [
+const SERVICES: [(&str, &str); 7] = [
     ("react-mapping", "services/mapping"),
     ("react-tether", "services/tether"),
     ("react-replanner", "services/replanner"),
     ("react-control", "services/control"),
     ("react-coverage", "services/coverage"),
     ("react-sim", "sim"),
+    ("react-bridge", "services/bridge"),
 ];
 
 /// The names under `[dependencies]` of a manifest (not dev-dependencies: a test may run
@@ -57,6 +58,77 @@ fn every_service_binary_is_a_thin_main() {
                 entry.path().display()
             );
         }
+    }
+}
+
+/// The topics a service binary opens, read off its source: `publisher(&ROV_STATE)` and
+/// the like, the map's ports by their own names.
+fn opened_topics(source: &str) -> (Vec<String>, Vec<String>) {
+    let constant_to_name = |constant: &str| -> String {
+        shared_types::bus::raw::all_topics()
+            .iter()
+            .map(|t| t.name)
+            .find(|name| name.to_uppercase().replace('/', "_") == constant)
+            .unwrap_or_else(|| panic!("{constant} is not a topic of the table"))
+            .to_string()
+    };
+    let after = |call: &str| -> Vec<String> {
+        source
+            .match_indices(call)
+            .map(|(at, _)| {
+                let rest = &source[at + call.len()..];
+                let end = rest
+                    .find(|c: char| !(c.is_ascii_uppercase() || c == '_'))
+                    .unwrap_or(rest.len());
+                constant_to_name(&rest[..end])
+            })
+            .collect()
+    };
+    let mut publishes = after("publisher(&");
+    let mut subscribes = after("subscriber(&");
+    if source.contains("map_publisher(") {
+        publishes.push("map/sdf".into());
+    }
+    if source.contains("map_subscriber(") {
+        subscribes.push("map/sdf".into());
+    }
+    for list in [&mut publishes, &mut subscribes] {
+        list.sort();
+        list.dedup();
+    }
+    (publishes, subscribes)
+}
+
+#[test]
+fn the_topics_react_routes_between_hosts_are_the_ones_each_service_opens() {
+    for (name, dir) in SERVICES {
+        let source =
+            std::fs::read_to_string(repo_root().join(dir).join(format!("src/bin/{name}.rs")))
+                .unwrap();
+        let known = react_supervisor::hosts::known_ports(name)
+            .unwrap_or_else(|| panic!("{name} is not in the table of hosts.rs"));
+        let sorted = |list: &[&str], skip: &str| {
+            let mut list: Vec<String> = list
+                .iter()
+                .filter(|t| **t != skip)
+                .map(|t| t.to_string())
+                .collect();
+            list.sort();
+            list
+        };
+        let (publishes, subscribes) = opened_topics(&source);
+        if name == "react-bridge" {
+            // Its topics are its arguments.
+            assert!(publishes.is_empty() && subscribes.is_empty());
+            continue;
+        }
+        // Heartbeats are sent by the bus of every node, not opened in its main.
+        assert_eq!(
+            sorted(&known.publishes, "graph/heartbeat"),
+            publishes,
+            "{name}"
+        );
+        assert_eq!(sorted(&known.subscribes, ""), subscribes, "{name}");
     }
 }
 
