@@ -366,6 +366,48 @@ pub fn decode_node_id(bytes: &[u8; NODE_ID_BYTES]) -> String {
     String::from_utf8_lossy(&bytes[..end]).into_owned()
 }
 
+fixed_layout! {
+    #[layout(type_name = "react::ClockOffset", size = 360, align = 8)]
+    /// `graph/clock`: another host's monotonic clock against this host's, as this host's
+    /// bridge measures it from its own pings (NTP-style: the remote time at the midpoint of
+    /// the round trip). Never forwarded: each host's recording holds its own view.
+    pub struct ClockOffset {
+        pub stamp: Stamp,
+        /// The peer's clock minus this host's (ns), from the ping with the shortest round trip
+        /// of the last few.
+        pub offset_ns: i64,
+        /// That ping's round trip (ns): the offset is known within half of it.
+        pub rtt_ns: u64,
+        /// Pings the estimate was chosen from.
+        pub pings: u32,
+        pub _pad0: [u8; 4],
+        /// The peer host's name, UTF-8, zero-padded.
+        pub peer: [u8; NODE_ID_BYTES],
+        /// The topics this host receives from the peer, comma-separated, zero-padded: their
+        /// send times are on the peer's clock.
+        pub imported: [u8; CLOCK_TOPICS_BYTES],
+    }
+}
+
+/// Room for the names of the topics [`ClockOffset::imported`] lists.
+pub const CLOCK_TOPICS_BYTES: usize = 256;
+
+impl ClockOffset {
+    /// The topics whose send times are on the peer's clock.
+    pub fn imported_topics(&self) -> Vec<String> {
+        let end = self
+            .imported
+            .iter()
+            .position(|&b| b == 0)
+            .unwrap_or(self.imported.len());
+        String::from_utf8_lossy(&self.imported[..end])
+            .split(',')
+            .filter(|t| !t.is_empty())
+            .map(str::to_string)
+            .collect()
+    }
+}
+
 // Every message carries a `Stamp` as its field `stamp`.
 crate::stamp::impl_stamped!(
     RovState,
@@ -382,4 +424,5 @@ crate::stamp::impl_stamped!(
     GraphEvent,
     RecorderProgress,
     ObstaclePoints,
+    ClockOffset,
 );

@@ -36,8 +36,23 @@ impl Stamp {
     }
 }
 
+/// For tests of graphs that span hosts only: an offset (ns, may be negative) added to
+/// [`monotonic_ns`] in every process that has it, so that two hosts on one machine have
+/// clocks as far apart as two computers' and the bridges' estimate of it can be checked.
+pub const TEST_CLOCK_OFFSET_ENV: &str = "REACT_TEST_CLOCK_OFFSET_NS";
+
+fn test_clock_offset() -> i64 {
+    static OFFSET: std::sync::OnceLock<i64> = std::sync::OnceLock::new();
+    *OFFSET.get_or_init(|| {
+        std::env::var(TEST_CLOCK_OFFSET_ENV)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0)
+    })
+}
+
 /// Nanoseconds on `CLOCK_MONOTONIC`, which every process on the machine shares, so send times
-/// from different processes can be subtracted.
+/// from different processes can be subtracted (plus the test offset, if one is set).
 pub fn monotonic_ns() -> u64 {
     let mut ts = libc::timespec {
         tv_sec: 0,
@@ -45,7 +60,7 @@ pub fn monotonic_ns() -> u64 {
     };
     // SAFETY: `ts` is a valid, writable timespec; CLOCK_MONOTONIC is always available on Linux.
     unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+    (ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64).wrapping_add_signed(test_clock_offset())
 }
 
 /// Messages that start with a [`Stamp`].

@@ -124,6 +124,15 @@ topic_table! {
         }
     );
     GRAPH_RECORDER: RecorderProgress = ("graph/recorder", Qos::LATCHED);
+    /// Each bridge's estimate of the other host's clock, about once a second.
+    GRAPH_CLOCK: ClockOffset = (
+        "graph/clock",
+        Qos {
+            buffer: 16,
+            max_publishers: 4,
+            ..Qos::LATCHED
+        }
+    );
     /// Obstacle points to add to the map at runtime; the map is republished after each.
     MAP_POINTS: ObstaclePoints = (
         "map/points",

@@ -29,7 +29,7 @@ fn assert_tiles(layout: &TypeLayout) {
 #[test]
 fn every_topic_layout_tiles_its_type_and_has_a_react_type_name() {
     let topics = all_topics();
-    assert_eq!(topics.len(), 15);
+    assert_eq!(topics.len(), 16);
     for topic in topics {
         let layout = (topic.layout)();
         assert!(

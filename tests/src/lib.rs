@@ -25,6 +25,7 @@ pub fn bin_dir() -> PathBuf {
         "react-control",
         "react-coverage",
         "react-mapping",
+        "react-bridge",
     ] {
         assert!(
             dir.join(bin).exists(),

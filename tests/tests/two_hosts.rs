@@ -42,7 +42,7 @@ fn the_pipe_mission_split_across_two_hosts_flies_as_on_one() {
             "run",
             graph,
             "--run-id",
-            &run_id("two-one"),
+            &run_id("2h-one"),
             "--record",
             single.to_str().unwrap(),
             "--json",
@@ -51,7 +51,7 @@ fn the_pipe_mission_split_across_two_hosts_flies_as_on_one() {
     );
     assert_eq!(succeeded(&one, "single host")["outcome"], "MissionDone");
 
-    let id = run_id("two-split");
+    let id = run_id("2h-split");
     let topside_recording = dir.path().join("topside.mcap");
     let vehicle = spawn_react(&["run", graph, "--host", "vehicle", "--run-id", &id, "--json"]);
     let topside = spawn_react(&[
@@ -111,4 +111,229 @@ fn the_pipe_mission_split_across_two_hosts_flies_as_on_one() {
     for topic in topics {
         assert_eq!(topic["dropped"], 0, "{topic}");
     }
+}
+
+/// A client in another language, with no project code: `examples/two-hosts/watch_state.py`
+/// (eclipse-zenoh from PyPI, which `.ci/run` installs) asks the vehicle's bridge for the
+/// layout of `rov/state`, decodes the states with it alone, and reads what the topside
+/// records.
+#[test]
+fn a_python_zenoh_client_decodes_the_vehicles_state_from_its_layout_alone() {
+    use std::io::BufRead;
+    use std::process::{Command, Stdio};
+
+    let dir = TempDir::new("two-hosts-python");
+    let graph = example_graph(&dir);
+    let port = std::fs::read_to_string(&graph)
+        .unwrap()
+        .split("tcp/127.0.0.1:")
+        .nth(1)
+        .and_then(|rest| rest.split('"').next())
+        .unwrap()
+        .to_string();
+    let graph = graph.to_str().unwrap();
+    let id = run_id("2h-py");
+    let limit = Duration::from_secs(300);
+    let vehicle = spawn_react(&["run", graph, "--host", "vehicle", "--run-id", &id, "--json"]);
+
+    let mut client = Command::new("python3")
+        .arg(repo_root().join("examples/two-hosts/watch_state.py"))
+        .args(["--connect", &format!("tcp/127.0.0.1:{port}"), "--run", &id])
+        .args(["--count", "100"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3 is needed for this test");
+    let stderr = std::io::BufReader::new(client.stderr.take().unwrap());
+    let (mut said, mut subscribed) = (Vec::new(), false);
+    for line in stderr.lines() {
+        let line = line.unwrap();
+        if line == "subscribed" {
+            subscribed = true;
+            break;
+        }
+        said.push(line);
+    }
+    assert!(
+        subscribed,
+        "the client ended before subscribing: {said:?} (eclipse-zenoh is installed by .ci/run)"
+    );
+
+    let recording = dir.path().join("topside.mcap");
+    let topside = spawn_react(&[
+        "run",
+        graph,
+        "--host",
+        "topside",
+        "--run-id",
+        &id,
+        "--record",
+        recording.to_str().unwrap(),
+        "--json",
+    ]);
+    succeeded(&wait_with_limit(topside, limit), "topside");
+    succeeded(&wait_with_limit(vehicle, limit), "vehicle");
+    let out = wait_with_limit(client, Duration::from_secs(60));
+    assert!(out.status.success(), "the client failed: {:?}", out.status);
+
+    let recorded: std::collections::BTreeMap<u64, shared_types::RovState> =
+        Recording::read(&recording)
+            .decode::<shared_types::RovState>("rov/state")
+            .into_iter()
+            .map(|s| (s.stamp.seq, s))
+            .collect();
+    let decoded: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(decoded.len(), 100);
+    for state in &decoded {
+        let seq = state["stamp"]["seq"].as_u64().unwrap();
+        let truth = recorded
+            .get(&seq)
+            .unwrap_or_else(|| panic!("the client saw tick {seq}, the recording did not"));
+        let position: Vec<f64> = state["position"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(position, truth.position, "tick {seq}");
+        assert_eq!(state["yaw"].as_f64().unwrap(), truth.yaw, "tick {seq}");
+        assert_eq!(
+            state["stamp"]["send_time_ns"].as_u64().unwrap(),
+            truth.stamp.send_time_ns,
+            "tick {seq}: the bytes crossed as they were sent"
+        );
+    }
+}
+
+/// Two hosts on one machine share a clock, so the vehicle's is set 1 s ahead (a test-only
+/// option): the topside's bridge measures the offset from its pings within 0.5 ms, and
+/// `react profile` takes it out of the hops that cross, so they stay what they are.
+#[test]
+fn a_clock_offset_between_the_hosts_is_measured_and_taken_out_of_the_profile() {
+    let dir = TempDir::new("two-hosts-clock");
+    let graph = example_graph(&dir);
+    let graph = graph.to_str().unwrap();
+    let id = run_id("2h-clock");
+    let limit = Duration::from_secs(300);
+    let offset_ns: i64 = 1_000_000_000;
+    let recording = dir.path().join("topside.mcap");
+    let vehicle = spawn_react(&[
+        "run",
+        graph,
+        "--host",
+        "vehicle",
+        "--run-id",
+        &id,
+        "--json",
+        "--test-clock-offset-ns",
+        &offset_ns.to_string(),
+    ]);
+    let topside = spawn_react(&[
+        "run",
+        graph,
+        "--host",
+        "topside",
+        "--run-id",
+        &id,
+        "--record",
+        recording.to_str().unwrap(),
+        "--json",
+    ]);
+    succeeded(&wait_with_limit(topside, limit), "topside");
+    succeeded(&wait_with_limit(vehicle, limit), "vehicle");
+
+    let clocks = Recording::read(&recording).decode::<shared_types::ClockOffset>("graph/clock");
+    let last = clocks
+        .last()
+        .expect("the topside's bridge measured the vehicle's clock");
+    let error_ns = (last.offset_ns - offset_ns).abs();
+    assert!(
+        error_ns <= 500_000,
+        "offset {} ns, set {offset_ns} ns (round trip {} ns)",
+        last.offset_ns,
+        last.rtt_ns
+    );
+    assert_eq!(shared_types::decode_node_id(&last.peer), "vehicle");
+    assert!(last.imported_topics().contains(&"rov/state".to_string()));
+
+    let profile = succeeded(
+        &run_react(&["profile", recording.to_str().unwrap(), "--json"]),
+        "profile",
+    );
+    assert_eq!(profile["clock"]["peer"], "vehicle", "{profile}");
+    for hop in profile["hops"].as_array().unwrap() {
+        let p50 = hop["p50"].as_f64().unwrap();
+        // Without the correction the hops that cross would be about ±1 s; with it they are
+        // right within the offset's error (0.5 ms).
+        assert!(p50 > -500.0 && p50 < 100_000.0, "{hop}");
+    }
+}
+
+/// A host whose build lays a message out differently is refused: a peer (Python, with
+/// Zenoh alone) sends `planner/reference` under another layout's digest to a bridge that
+/// imports it, and the bridge stops with one line naming the topic.
+#[test]
+fn a_message_of_another_layout_is_refused_with_one_line_naming_the_topic() {
+    use std::process::{Command, Stdio};
+
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let id = run_id("2h-layout");
+    let bridge = Command::new(bin_dir().join("react-bridge"))
+        .args([
+            "--run-id",
+            &id,
+            "--import",
+            "planner/reference",
+            "--listen",
+            &endpoint,
+        ])
+        .env(shared_types::namespace::NAMESPACE_ENV, &id)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // An envelope like the bridge's own, but for a layout digest no build has.
+    let sender = format!(
+        r#"
+import json, struct, time, zenoh
+config = zenoh.Config()
+config.insert_json5("mode", '"peer"')
+config.insert_json5("connect/endpoints", json.dumps(["{endpoint}"]))
+config.insert_json5("listen/endpoints", "[]")
+config.insert_json5("scouting/multicast/enabled", "false")
+with zenoh.open(config) as session:
+    envelope = b"RXB1" + struct.pack("<IQQQI4x", 0, 1, 1, 1, 64) + bytes(16)
+    for seq in range(100):
+        session.put("react/{id}/planner/reference", bytes(64), attachment=envelope)
+        time.sleep(0.1)
+"#
+    );
+    let mut peer = Command::new("python3")
+        .args(["-c", &sender])
+        .stdout(Stdio::null())
+        .spawn()
+        .expect("python3 is needed for this test");
+    let out = wait_with_limit(bridge, Duration::from_secs(30));
+    let _ = peer.kill();
+    let _ = peer.wait();
+    let _ = shared_types::Namespace::new(&id).unwrap().sweep_files();
+    assert!(!out.status.success(), "the bridge took a foreign layout");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("react-bridge: error"))
+        .unwrap_or_else(|| panic!("no error line: {stderr}"));
+    assert!(
+        line.contains("topic 'planner/reference'") && line.contains("layout differs"),
+        "{line}"
+    );
 }

@@ -27,6 +27,10 @@ pub struct RunArgs {
     /// over Zenoh. Every host is given the same --run-id; the owner host records.
     #[arg(long, requires = "run_id")]
     pub host: Option<String>,
+    /// For tests of graphs on several hosts: add this many ns to the clock of every node
+    /// started here, as if this host's clock were that far off the other's.
+    #[arg(long, hide = true, allow_hyphen_values = true)]
+    pub test_clock_offset_ns: Option<i64>,
     /// Print the run's summary as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -73,6 +77,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         no_record,
         run_id,
         host,
+        test_clock_offset_ns,
         json,
         live,
         chaos,
@@ -96,6 +101,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         no_record,
         run_id,
         host,
+        test_clock_offset_ns,
         live,
         chaos: chaos
             .map(|seed| chaos_options(seed, chaos_interval, chaos_stall, chaos_faults))

@@ -11,8 +11,10 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-use shared_types::topics::{CONTROL_WRENCH, PLANNER_REFERENCE, ROV_STATE, TETHER_PATH};
-use shared_types::{PlannerReference, Stamp};
+use shared_types::topics::{
+    CONTROL_WRENCH, GRAPH_CLOCK, PLANNER_REFERENCE, ROV_STATE, TETHER_PATH,
+};
+use shared_types::{ClockOffset, PlannerReference, Stamp};
 
 use crate::Error;
 use crate::stats::Percentiles;
@@ -56,10 +58,49 @@ pub struct Tick {
     pub planning_ms: f64,
 }
 
+/// The other host's clock, for a recording of a graph that spans hosts: the send times of
+/// the topics that came from it are moved onto this host's clock before hops are taken.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClockCorrection {
+    pub peer: String,
+    /// The peer's clock minus the recording host's (ns), as its bridge last measured it.
+    pub offset_ns: i64,
+    pub rtt_ns: u64,
+    pub topics: Vec<String>,
+}
+
+impl ClockCorrection {
+    /// The last estimate in the recording, if it has one.
+    fn of(loaded: &Loaded) -> Option<ClockCorrection> {
+        let last = loaded
+            .messages
+            .iter()
+            .rev()
+            .filter(|m| m.topic == GRAPH_CLOCK.name)
+            .find_map(decode::<ClockOffset>)?;
+        Some(ClockCorrection {
+            peer: shared_types::decode_node_id(&last.peer),
+            offset_ns: last.offset_ns,
+            rtt_ns: last.rtt_ns,
+            topics: last.imported_topics(),
+        })
+    }
+
+    /// What to take from a send time of `topic` to put it on this host's clock (ns).
+    fn of_topic(correction: &Option<ClockCorrection>, topic: &str) -> f64 {
+        correction
+            .as_ref()
+            .filter(|c| c.topics.iter().any(|t| t == topic))
+            .map_or(0.0, |c| c.offset_ns as f64)
+    }
+}
+
 #[derive(Debug, Clone, Serialize)]
 pub struct Profile {
     /// Ticks found all the way through the chain.
     pub ticks: usize,
+    /// The other host's clock, when the recording's graph spanned hosts.
+    pub clock: Option<ClockCorrection>,
     pub hops: Vec<Figures>,
     pub end_to_end: Figures,
     pub slowest: Vec<Tick>,
@@ -93,6 +134,11 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, Error> {
     // Each topic's first message per cause (a restarted publisher may answer a state again).
     let mut sent: [HashMap<u64, Stamp>; 4] = Default::default();
     let mut references: HashMap<u64, PlannerReference> = HashMap::new();
+    let clock = ClockCorrection::of(loaded);
+    let shift: Vec<f64> = CHAIN
+        .iter()
+        .map(|t| ClockCorrection::of_topic(&clock, t))
+        .collect();
     for m in &loaded.messages {
         let Some(k) = CHAIN.iter().position(|t| *t == m.topic) else {
             continue;
@@ -120,7 +166,7 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, Error> {
         let Some(stamps) = chain.into_iter().collect::<Option<Vec<&Stamp>>>() else {
             continue;
         };
-        let at = |k: usize| stamps[k].send_time_ns as f64 * 1e-3;
+        let at = |k: usize| (stamps[k].send_time_ns as f64 - shift[k]) * 1e-3;
         let hops_us = [at(1) - at(0), at(2) - at(1), at(3) - at(2)];
         let reference = &references[&seq];
         ticks.push(Tick {
@@ -154,6 +200,7 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, Error> {
     by_latency.truncate(slowest);
     Ok(Profile {
         ticks: ticks.len(),
+        clock,
         hops,
         end_to_end,
         slowest: by_latency,
@@ -187,6 +234,15 @@ pub fn run(file: &Path, plot: Option<&Path>, slowest: usize, json: bool) -> Resu
         profile.ticks,
         CHAIN.join(" → ")
     );
+    if let Some(c) = &profile.clock {
+        println!(
+            "send times of {} moved onto this host's clock: {} is {:+.3} ms ahead (± {:.3} ms)",
+            c.topics.join(", "),
+            c.peer,
+            c.offset_ns as f64 * 1e-6,
+            c.rtt_ns as f64 * 0.5e-6
+        );
+    }
     println!(
         "{:<48} {:>10} {:>10} {:>10} {:>10}",
         "hop (µs)", "p50", "p99", "max", "mean"

@@ -65,7 +65,9 @@ pub fn known_ports(program: &str) -> Option<Ports> {
                 PLANNER_REFERENCE.name,
             ],
         ),
-        "react-bridge" => ports(&[], &[]),
+        // Its own topics only: what it forwards are its arguments, and its `graph/clock`
+        // describes its own host, so it never crosses.
+        "react-bridge" => ports(&[GRAPH_CLOCK.name], &[]),
         _ => return None,
     };
     known.publishes.push(heartbeat);
@@ -217,13 +219,16 @@ pub fn routes(graph: &Graph, host: &str, records: bool) -> Routes {
     let read_here = uses(true, |p| &p.subscribes);
     let published_elsewhere = uses(false, |p| &p.publishes);
     let read_elsewhere = uses(false, |p| &p.subscribes);
+    let crosses = |t: &&&str| **t != GRAPH_CLOCK.name;
     Routes {
         export: published_here
             .intersection(&read_elsewhere)
+            .filter(crosses)
             .map(|t| t.to_string())
             .collect(),
         import: read_here
             .intersection(&published_elsewhere)
+            .filter(crosses)
             .map(|t| t.to_string())
             .collect(),
     }
@@ -254,7 +259,12 @@ pub fn bridge_spec(
     let spec = named_host(graph, host)?;
     let program = sibling_dir.join("react-bridge");
     let routes = routes(graph, host, records);
-    let mut args = vec!["--run-id".to_string(), run_id.to_string()];
+    let mut args = vec![
+        "--run-id".to_string(),
+        run_id.to_string(),
+        "--host".to_string(),
+        host.to_string(),
+    ];
     if !routes.export.is_empty() {
         args.extend(["--export".to_string(), routes.export.join(",")]);
     }

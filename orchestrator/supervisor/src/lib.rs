@@ -52,6 +52,9 @@ pub struct RunOptions {
     pub chaos: Option<ChaosOptions>,
     /// Run only this host's nodes of a graph that spans hosts, and its bridge (`--host`).
     pub host: Option<String>,
+    /// For tests only: an offset (ns) added to the monotonic clock of every node started
+    /// here, as if this host's clock were that far from the others'.
+    pub test_clock_offset_ns: Option<i64>,
 }
 
 /// Why a run ended.
@@ -120,6 +123,14 @@ pub fn run(graph: &Graph, options: &RunOptions) -> Result<RunReport, Error> {
     // Another host cannot know whether the owner was told not to record: the owner is taken
     // to record whatever its graph file records.
     nodes.extend(placement.nodes(graph, graph.record.is_some())?);
+    if let Some(offset) = options.test_clock_offset_ns {
+        for node in nodes.iter_mut().filter(|n| !n.remote) {
+            node.spec.env.insert(
+                shared_types::stamp::TEST_CLOCK_OFFSET_ENV.to_string(),
+                offset.to_string(),
+            );
+        }
+    }
 
     let faults;
     let outcome = {
@@ -224,12 +235,13 @@ impl<'a> Supervisor<'a> {
             Err(e) => return Outcome::Failed(e.to_string()),
         };
         let exit = bus.event_loop().wake_on(&status).tick_every(TICK).run(|_| {
-            let followed = if self.owner {
-                None
-            } else {
-                self.follow_owner(&owner_commands)
-            };
-            outcome = followed.or_else(|| self.step(&status));
+            // The mission's own end first: the owner's STOP that follows it may have
+            // arrived in the same wake-up.
+            outcome = self.step(&status).or_else(|| {
+                (!self.owner)
+                    .then(|| self.follow_owner(&owner_commands))
+                    .flatten()
+            });
             Ok(if outcome.is_some() {
                 Flow::Stop
             } else {

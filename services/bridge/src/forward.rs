@@ -14,13 +14,14 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use shared_types::bus::raw::{AnyTopic, RawPublisher, RawSubscriber, find_topic};
-use shared_types::topics::MAP_SDF;
-use shared_types::{Bus, Namespace};
+use shared_types::topics::{GRAPH_CLOCK, MAP_SDF};
+use shared_types::{Bus, ClockOffset, Namespace};
 use zenoh::Wait;
 use zenoh::qos::{CongestionControl, Priority};
 
+use crate::clock;
 use crate::envelope::{ENVELOPE_BYTES, Envelope, layout_digest, pack, unpack};
-use crate::link::key;
+use crate::link::{key, layout_key};
 use crate::{Dedup, Error};
 
 /// The ids of the publishers the receiving thread sends on: their messages are not
@@ -80,6 +81,13 @@ impl Export {
             .latched()
             .then(|| serve_latest(session, key))
             .transpose()?;
+        let layout_json =
+            serde_json::to_vec(&(topic.layout)()).expect("a layout always serialises");
+        serve(
+            session,
+            layout_key(run_id, name),
+            Arc::new(Mutex::new(Some((layout_json, [0; ENVELOPE_BYTES])))),
+        )?;
         Ok(Export {
             layout: layout_digest(&topic),
             topic,
@@ -133,29 +141,39 @@ impl Export {
 /// that ends with the session.
 fn serve_latest(session: &zenoh::Session, key: String) -> Result<Arc<Mutex<Option<Wire>>>, Error> {
     let latest: Arc<Mutex<Option<Wire>>> = Arc::default();
+    serve(session, key, Arc::clone(&latest))?;
+    Ok(latest)
+}
+
+/// Answers queries on `key` with what `answer` holds when asked (nothing while it is
+/// empty), from a thread of its own that ends with the session.
+fn serve(
+    session: &zenoh::Session,
+    key: String,
+    answer: Arc<Mutex<Option<Wire>>>,
+) -> Result<(), Error> {
     let queryable = session
         .declare_queryable(key.clone())
         .wait()
         .map_err(|e| Error::zenoh(format!("queryable {key}"), e))?;
-    let served = Arc::clone(&latest);
     std::thread::Builder::new()
-        .name(format!("latest {key}"))
+        .name(format!("answers {key}"))
         .spawn(move || {
             while let Ok(query) = queryable.recv() {
-                let wire = served.lock().expect("never poisoned").clone();
+                let wire = answer.lock().expect("never poisoned").clone();
                 if let Some((payload, envelope)) = wire {
                     let reply = query
                         .reply(query.key_expr().clone(), payload)
                         .attachment(envelope.to_vec())
                         .wait();
                     if let Err(e) = reply {
-                        tracing::warn!(key = %key, "answering a late joiner: {e}");
+                        tracing::warn!(key = %key, "answering a query: {e}");
                     }
                 }
             }
         })
         .map_err(|e| Error::Receiver(e.to_string()))?;
-    Ok(latest)
+    Ok(())
 }
 
 /// A message received from Zenoh for the topic at `index` of the imports.
@@ -188,13 +206,16 @@ const LATCHED_RETRY: Duration = Duration::from_secs(1);
 const SERVE_EVERY: Duration = Duration::from_millis(50);
 
 impl Imports {
-    /// Starts receiving `names` of run `run_id` into `namespace` as iceoryx2 node `node_id`.
+    /// Starts receiving `names` of run `run_id` into `namespace` as iceoryx2 node `node_id`;
+    /// with this host's name, also pings the other hosts and publishes their clocks'
+    /// offsets on `graph/clock`.
     pub fn start(
         session: &zenoh::Session,
         run_id: &str,
         namespace: &Namespace,
         node_id: &str,
         names: &[String],
+        host: Option<&str>,
     ) -> Result<Imports, Error> {
         let (ready_tx, ready_rx) = mpsc::channel();
         let own = Own::default();
@@ -205,6 +226,7 @@ impl Imports {
             namespace: namespace.clone(),
             node_id: node_id.to_string(),
             names: names.to_vec(),
+            host: host.map(str::to_string),
             stop: Arc::clone(&stop),
             own: Arc::clone(&own),
         };
@@ -251,8 +273,15 @@ struct Receiver {
     namespace: Namespace,
     node_id: String,
     names: Vec<String>,
+    host: Option<String>,
     stop: Arc<std::sync::atomic::AtomicBool>,
     own: Own,
+}
+
+/// What the receiving thread waits for.
+enum Inbox {
+    Arrival(Arrival),
+    Pong(clock::Pong),
 }
 
 /// One imported topic on this host's bus.
@@ -289,26 +318,24 @@ impl Receiver {
             .expect("never poisoned")
             .extend(inbound.iter().map(|i| i.publisher.id()));
         let _ = ready.send(());
-        let (tx, rx) = mpsc::channel::<Arrival>();
-        let mut subscribers = Vec::with_capacity(inbound.len());
-        for (index, port) in inbound.iter().enumerate() {
-            let tx = tx.clone();
-            let key = key(&self.run_id, port.topic.name);
-            let subscriber = self
-                .session
-                .declare_subscriber(key.clone())
-                .callback(move |sample| {
-                    let _ = tx.send(Arrival::of(index, &sample));
-                })
-                .wait()
-                .map_err(|e| Error::zenoh(format!("subscriber {key}"), e))?;
-            subscribers.push(subscriber);
-        }
+        let (tx, rx) = mpsc::channel::<Inbox>();
+        let subscribers = self.subscribe(&inbound, &tx)?;
+        let mut clocks = self.clocks(&bus, &inbound)?;
         let mut last_serve = Instant::now();
         while !self.stop.load(std::sync::atomic::Ordering::Relaxed) {
             self.ask_latched(&mut inbound, &tx)?;
+            if let Some(clocks) = &mut clocks {
+                clocks.ping_if_due(&self.session, &self.run_id, &tx)?;
+            }
             match rx.recv_timeout(SERVE_EVERY) {
-                Ok(arrival) => deliver(&mut inbound[arrival.index], &arrival, &bus, &self.own)?,
+                Ok(Inbox::Arrival(arrival)) => {
+                    deliver(&mut inbound[arrival.index], &arrival, &bus, &self.own)?
+                }
+                Ok(Inbox::Pong(pong)) => {
+                    if let Some(clocks) = &mut clocks {
+                        clocks.on_pong(&pong)?;
+                    }
+                }
                 Err(mpsc::RecvTimeoutError::Timeout) => {}
                 Err(mpsc::RecvTimeoutError::Disconnected) => break,
             }
@@ -324,11 +351,48 @@ impl Receiver {
     }
 
     /// Asks the other host for the last message of each latched topic not yet received.
-    fn ask_latched(
+    /// One Zenoh subscriber per imported topic, each passing what arrives to `tx`.
+    fn subscribe(
         &self,
-        inbound: &mut [Inbound],
-        tx: &mpsc::Sender<Arrival>,
-    ) -> Result<(), Error> {
+        inbound: &[Inbound],
+        tx: &mpsc::Sender<Inbox>,
+    ) -> Result<Vec<zenoh::pubsub::Subscriber<()>>, Error> {
+        let mut subscribers = Vec::with_capacity(inbound.len());
+        for (index, port) in inbound.iter().enumerate() {
+            let tx = tx.clone();
+            let key = key(&self.run_id, port.topic.name);
+            let subscriber = self
+                .session
+                .declare_subscriber(key.clone())
+                .callback(move |sample| {
+                    let _ = tx.send(Inbox::Arrival(Arrival::of(index, &sample)));
+                })
+                .wait()
+                .map_err(|e| Error::zenoh(format!("subscriber {key}"), e))?;
+            subscribers.push(subscriber);
+        }
+        Ok(subscribers)
+    }
+
+    /// With this host's name: its clock answered to the others, and their offsets measured.
+    fn clocks(&self, bus: &Bus, inbound: &[Inbound]) -> Result<Option<Clocks>, Error> {
+        let Some(host) = &self.host else {
+            return Ok(None);
+        };
+        clock::answer(&self.session, &self.run_id, host)?;
+        let names: Vec<&str> = inbound.iter().map(|i| i.topic.name).collect();
+        Ok(Some(Clocks {
+            host: host.clone(),
+            publisher: bus.publisher(&GRAPH_CLOCK)?,
+            imported: names.join(","),
+            peers: Default::default(),
+            next_ping: Instant::now(),
+            sent: 0,
+        }))
+    }
+
+    /// Asks the other host for the last message of each latched topic not yet received.
+    fn ask_latched(&self, inbound: &mut [Inbound], tx: &mpsc::Sender<Inbox>) -> Result<(), Error> {
         for (index, port) in inbound.iter_mut().enumerate() {
             let Some(asked) = port.asked else { continue };
             if asked.elapsed() < LATCHED_RETRY {
@@ -342,12 +406,68 @@ impl Receiver {
                 .timeout(LATCHED_RETRY)
                 .callback(move |reply| {
                     if let Ok(sample) = reply.result() {
-                        let _ = tx.send(Arrival::of(index, sample));
+                        let _ = tx.send(Inbox::Arrival(Arrival::of(index, sample)));
                     }
                 })
                 .wait()
                 .map_err(|e| Error::zenoh(format!("get {key}"), e))?;
         }
+        Ok(())
+    }
+}
+
+/// The other hosts' clocks, as this host's bridge measures them.
+struct Clocks {
+    host: String,
+    publisher: shared_types::bus::Publisher<ClockOffset>,
+    imported: String,
+    peers: std::collections::BTreeMap<String, clock::Estimate>,
+    next_ping: Instant,
+    sent: u64,
+}
+
+impl Clocks {
+    fn ping_if_due(
+        &mut self,
+        session: &zenoh::Session,
+        run_id: &str,
+        tx: &mpsc::Sender<Inbox>,
+    ) -> Result<(), Error> {
+        if Instant::now() < self.next_ping {
+            return Ok(());
+        }
+        let warming = self.peers.values().all(|e| !e.warmed_up());
+        self.next_ping = Instant::now()
+            + if warming {
+                clock::FIRST_PINGS
+            } else {
+                clock::PINGS
+            };
+        let tx = tx.clone();
+        clock::ping(session, run_id, &self.host, move |pong| {
+            let _ = tx.send(Inbox::Pong(pong));
+        })
+    }
+
+    /// Adds a ping to its peer's estimate and publishes the estimate.
+    fn on_pong(&mut self, pong: &clock::Pong) -> Result<(), Error> {
+        let estimate = self.peers.entry(pong.peer.clone()).or_default();
+        estimate.add(pong);
+        let Some((offset_ns, rtt_ns)) = estimate.best() else {
+            return Ok(());
+        };
+        self.sent += 1;
+        let pings = estimate.pings();
+        let (imported, peer) = (&self.imported, &pong.peer);
+        self.publisher.send_with(|m| {
+            m.stamp = shared_types::Stamp::new(self.sent, 0, 0);
+            m.offset_ns = offset_ns;
+            m.rtt_ns = rtt_ns;
+            m.pings = pings;
+            m.peer = shared_types::encode_node_id(peer);
+            let n = imported.len().min(m.imported.len());
+            m.imported[..n].copy_from_slice(&imported.as_bytes()[..n]);
+        })?;
         Ok(())
     }
 }

@@ -7,6 +7,7 @@
 //! reads). Messages keep their exact fixed-layout bytes, stamp included; each travels
 //! with an [`Envelope`] that lets the receiving host refuse a layout it does not share.
 
+pub mod clock;
 mod envelope;
 mod error;
 mod forward;
@@ -38,6 +39,10 @@ pub struct Args {
     /// Zenoh endpoints of the other hosts' bridges, e.g. `tcp/192.168.2.2:7447`.
     #[arg(long)]
     pub connect: Vec<String>,
+    /// This host's name: its clock is answered to the other hosts, and theirs measured
+    /// against it and published on `graph/clock`.
+    #[arg(long)]
+    pub host: Option<String>,
 }
 
 /// One host's bridge: its Zenoh session, the topics it sends and the thread that receives.
@@ -62,6 +67,7 @@ impl Bridge {
             bus.namespace(),
             &receiver_id,
             &args.imports,
+            args.host.as_deref(),
         )?;
         let incarnation = incarnation();
         let exports = args

@@ -45,6 +45,13 @@ fn json_list(items: &[String]) -> String {
     serde_json::to_string(items).expect("strings always serialise")
 }
 
+/// The key on which a host's bridge answers with the layout of `topic` it sends, as JSON
+/// (the `TypeLayout` the recorder writes as the MCAP schema): what a client in another
+/// language needs to decode the topic, and nothing else.
+pub fn layout_key(run_id: &str, topic: &str) -> String {
+    format!("react/{run_id}/_layout/{topic}")
+}
+
 /// The key of `topic` in run `run_id`: `react/<run>/<topic>`. The host is not part of it:
 /// both hosts of a run meet on the same keys.
 pub fn key(run_id: &str, topic: &str) -> String {

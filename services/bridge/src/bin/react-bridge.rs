@@ -27,9 +27,9 @@ fn main() -> ExitCode {
             bridge.forward()?;
             Ok(Flow::Continue)
         });
-        let closed = bridge.close();
+        // The receiving thread's own error says more than the loop's "it stopped".
+        bridge.close()?;
         forwarded?;
-        closed?;
         Ok(())
     })
 }
