@@ -68,6 +68,25 @@ fn the_bus_and_idle_benchmarks_measure_live_graphs() {
 }
 
 #[test]
+fn the_bridge_benchmark_measures_two_live_bridges() {
+    let bridge = bench(
+        &["bridge", "--samples", "50", "--seconds", "1"],
+        Duration::from_secs(120),
+    );
+    assert_eq!(bridge["truth_sent"], 20, "{bridge}");
+    assert_eq!(bridge["truth_received"], 20, "{bridge}");
+    assert_eq!(bridge["map_bytes"].as_u64().unwrap() % 4, 0, "{bridge}");
+    assert!(
+        bridge["map_bytes"].as_u64().unwrap() > 15_000_000,
+        "{bridge}"
+    );
+    assert!(
+        bridge["state_hop_us"]["p50"].as_f64().unwrap() > 0.0,
+        "{bridge}"
+    );
+}
+
+#[test]
 fn the_model_benchmarks_run_on_short_settings() {
     let tether = bench(&["tether"], Duration::from_secs(300));
     assert!(tether.is_object(), "{tether}");

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use react_lab::bench::{
-    cable, camera, coverage, idle, latency, path, recovery, sdf, sim, soak, tether,
+    bridge, cable, camera, coverage, idle, latency, path, recovery, sdf, sim, soak, tether,
 };
 
 #[derive(clap::Subcommand, Debug)]
@@ -16,6 +16,19 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 20_000)]
         samples: usize,
         /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The link between two hosts on one machine: two bridges over Zenoh on loopback TCP,
+    /// a `rov/state` hop through both, `sim/tether_truth` at 20 Hz, and a 16 MB map to a
+    /// bridge that joins late.
+    Bridge {
+        /// `rov/state` hops timed.
+        #[arg(long, default_value_t = 2000)]
+        samples: usize,
+        /// How long `sim/tether_truth` streams (s).
+        #[arg(long, default_value_t = 10.0)]
+        seconds: f64,
         #[arg(long)]
         json: bool,
     },
@@ -127,6 +140,11 @@ pub fn run(what: BenchCommand) -> anyhow::Result<ExitCode> {
     match what {
         BenchCommand::Bus { samples, json } => latency::run(samples, json),
         BenchCommand::Idle { seconds, json } => idle::run(seconds, json),
+        BenchCommand::Bridge {
+            samples,
+            seconds,
+            json,
+        } => bridge::run(samples, seconds, json),
         BenchCommand::Tether {
             reversal: true,
             track,

@@ -19,7 +19,7 @@ use std::cell::Cell;
 use iceoryx2::prelude::*;
 
 pub use error::BusError;
-pub use event_loop::{EventLoop, Exit, Flow, LoopError, Wake, WakeReason};
+pub use event_loop::{EventLoop, Exit, Flow, LoopError, Wake, WakeReason, WakeSource};
 pub use map::{MapPublisher, MapSubscriber, MapView, decode_map_message, encode_map_message};
 pub use publisher::Publisher;
 pub use subscriber::Subscriber;

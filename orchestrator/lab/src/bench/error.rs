@@ -55,6 +55,10 @@ pub enum BenchError {
     #[error("bench camera: {what}")]
     CameraSetting { what: String },
 
+    /// A bridge of `bench bridge` that exited, a message that did not cross, or a figure
+    /// that cannot be true.
+    #[error("bench bridge: {what}; no figure")]
+    BridgeFailed { what: String },
     /// `--samples` of `bench bus` too few to fill its blocks.
     #[error("--samples {samples}: at least {needed} are needed")]
     TooFewSamples { samples: usize, needed: usize },

@@ -1,6 +1,7 @@
 //! `react bench`: measurements that go into `docs/benchmarks.md`, each printed with the
 //! command that produced it. Timing lives here, never in tests.
 
+pub mod bridge;
 pub mod cable;
 pub mod camera;
 pub mod coverage;
