@@ -11,6 +11,8 @@ use std::time::Duration;
 
 use shared_types::monotonic_ns;
 use zenoh::Wait;
+use zenoh::query::ConsolidationMode;
+use zenoh::sample::Locality;
 
 use crate::Error;
 
@@ -105,6 +107,10 @@ pub fn ping(
     let sent = monotonic_ns();
     session
         .get(clock_key(run_id, "*"))
+        // Each answer as it comes, and none from this host: a reply held back until the
+        // others are in would be timed late.
+        .consolidation(ConsolidationMode::None)
+        .allowed_destination(Locality::Remote)
         .timeout(PINGS)
         .callback(move |reply| {
             let received = monotonic_ns();

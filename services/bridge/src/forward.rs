@@ -18,6 +18,7 @@ use shared_types::topics::{GRAPH_CLOCK, MAP_SDF};
 use shared_types::{Bus, ClockOffset, Namespace};
 use zenoh::Wait;
 use zenoh::qos::{CongestionControl, Priority};
+use zenoh::sample::Locality;
 
 use crate::clock;
 use crate::envelope::{ENVELOPE_BYTES, Envelope, layout_digest, pack, unpack};
@@ -75,6 +76,8 @@ impl Export {
             .congestion_control(CongestionControl::Block)
             .priority(priority)
             .express(!is_map(&topic))
+            // Only to other hosts: this bridge's own subscribers would take it back.
+            .allowed_destination(Locality::Remote)
             .wait()
             .map_err(|e| Error::zenoh(format!("publisher {key}"), e))?;
         let latest = topic
@@ -103,13 +106,18 @@ impl Export {
         &*self.subscriber
     }
 
+    pub fn topic(&self) -> &'static str {
+        self.topic.name
+    }
+
     /// Sends every queued message but those that `own` publishers of this bridge sent
     /// (imported ones: sending them back would echo them forever). Returns the count sent.
     pub fn forward(&self, own: &Own) -> Result<usize, Error> {
         let mut outgoing = Vec::new();
-        let own = own.lock().expect("never poisoned").clone();
         self.subscriber.drain(&mut |origin, bytes| {
-            if !own.contains(&origin) {
+            // Read as each message is: a publisher the receiving thread has just made for a
+            // new sender is already in the set.
+            if !own.lock().expect("never poisoned").contains(&origin) {
                 outgoing.push((origin, bytes.to_vec()));
             }
         })?;
@@ -364,6 +372,7 @@ impl Receiver {
             let subscriber = self
                 .session
                 .declare_subscriber(key.clone())
+                .allowed_origin(Locality::Remote)
                 .callback(move |sample| {
                     let _ = tx.send(Inbox::Arrival(Arrival::of(index, &sample)));
                 })
@@ -403,6 +412,7 @@ impl Receiver {
             let key = key(&self.run_id, port.topic.name);
             self.session
                 .get(key.clone())
+                .allowed_destination(Locality::Remote)
                 .timeout(LATCHED_RETRY)
                 .callback(move |reply| {
                     if let Ok(sample) = reply.result() {

@@ -70,11 +70,14 @@ impl Bridge {
             args.host.as_deref(),
         )?;
         let incarnation = incarnation();
-        let exports = args
+        let mut exports: Vec<Export> = args
             .export
             .iter()
             .map(|name| Export::open(bus, &session, &args.run_id, name, incarnation))
             .collect::<Result<_, _>>()?;
+        // Commands last in every pass: the owner's STOP follows the mission's end, and must
+        // not overtake it to the other host.
+        exports.sort_by_key(|e| e.topic() == shared_types::topics::GRAPH_COMMAND.name);
         Ok(Bridge {
             exports,
             imports,
@@ -99,11 +102,9 @@ impl Bridge {
         drop(self.exports);
         // Closed here, not at exit: zenoh's runtime cannot close a session while the process
         // tears down its thread-locals.
-        self.session
-            .close()
-            .wait()
-            .map_err(|e| Error::zenoh("closing the session", e))?;
-        received
+        let closed = self.session.close().wait();
+        received?;
+        closed.map_err(|e| Error::zenoh("closing the session", e))
     }
 }
 

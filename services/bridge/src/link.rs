@@ -1,6 +1,7 @@
 //! The Zenoh session between hosts, configured from the graph's endpoints alone: peer mode,
-//! no multicast scouting (a tether's Ethernet is a point-to-point link, and scouting would
-//! reach other runs on the same network), and TCP only.
+//! TCP only, and multicast scouting off (a tether's Ethernet is a point-to-point link, and
+//! multicast would reach other runs on the same network); the peers dial the endpoints
+//! the graph gives.
 
 use zenoh::Wait;
 

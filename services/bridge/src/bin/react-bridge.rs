@@ -27,8 +27,11 @@ fn main() -> ExitCode {
             bridge.forward()?;
             Ok(Flow::Continue)
         });
+        // What arrived with the signal still goes out: the owner's STOP among it.
+        let flushed = bridge.forward();
         // The receiving thread's own error says more than the loop's "it stopped".
         bridge.close()?;
+        flushed?;
         forwarded?;
         Ok(())
     })
