@@ -151,6 +151,14 @@ pub fn check(graph: &Graph) -> Result<(), Error> {
             return Err(bad(format!("host '{}' is declared twice", host.name)));
         }
     }
+    if graph.hosts.len() != 2 {
+        // A vehicle and a topside: each topic has one sending bridge, which is what the
+        // bridges' once-only delivery counts on.
+        return Err(bad(format!(
+            "a graph spans exactly two hosts; this one declares {}",
+            graph.hosts.len()
+        )));
+    }
     let owners = graph.hosts.iter().filter(|h| h.owner).count();
     if owners != 1 {
         return Err(bad(format!(
@@ -403,6 +411,10 @@ mod tests {
             (
                 "[[host]]\nname = \"vehicle\"\n",
                 "host 'vehicle' is declared twice",
+            ),
+            (
+                "[[host]]\nname = \"boat\"\n",
+                "a graph spans exactly two hosts; this one declares 3",
             ),
         ];
         for (extra, expected) in cases {

@@ -577,10 +577,12 @@ impl<'a> Supervisor<'a> {
             ..GraphCommand::zeroed()
         });
         let grace = Duration::from_millis(self.graph.settings.grace_ms);
+        // The bridge goes with the recorder, after the rest: the STOP just sent must still
+        // cross to the other host.
         let (recorder, workers): (Vec<&mut Managed>, Vec<&mut Managed>) = self
             .nodes
             .iter_mut()
-            .partition(|n| n.spec.id == node::RECORDER_ID);
+            .partition(|n| n.spec.id == node::RECORDER_ID || n.spec.id == hosts::BRIDGE_ID);
         let mut children: Vec<&mut std::process::Child> = workers
             .into_iter()
             .filter_map(|n| n.child.as_mut())
