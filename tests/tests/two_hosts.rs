@@ -176,12 +176,13 @@ fn a_python_zenoh_client_decodes_the_vehicles_state_from_its_layout_alone() {
     let out = wait_with_limit(client, Duration::from_secs(60));
     assert!(out.status.success(), "the client failed: {:?}", out.status);
 
-    let recorded: std::collections::BTreeMap<u64, shared_types::RovState> =
-        Recording::read(&recording)
-            .decode::<shared_types::RovState>("rov/state")
-            .into_iter()
-            .map(|s| (s.stamp.seq, s))
-            .collect();
+    // Every copy of each state: a state the sim sent again (a late wrench) is a second copy
+    // with its own send time, and the client may have seen either.
+    let mut recorded: std::collections::BTreeMap<u64, Vec<shared_types::RovState>> =
+        Default::default();
+    for state in Recording::read(&recording).decode::<shared_types::RovState>("rov/state") {
+        recorded.entry(state.stamp.seq).or_default().push(state);
+    }
     let decoded: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
@@ -189,7 +190,7 @@ fn a_python_zenoh_client_decodes_the_vehicles_state_from_its_layout_alone() {
     assert_eq!(decoded.len(), 100);
     for state in &decoded {
         let seq = state["stamp"]["seq"].as_u64().unwrap();
-        let truth = recorded
+        let copies = recorded
             .get(&seq)
             .unwrap_or_else(|| panic!("the client saw tick {seq}, the recording did not"));
         let position: Vec<f64> = state["position"]
@@ -198,13 +199,13 @@ fn a_python_zenoh_client_decodes_the_vehicles_state_from_its_layout_alone() {
             .iter()
             .map(|v| v.as_f64().unwrap())
             .collect();
+        let send_time = state["stamp"]["send_time_ns"].as_u64().unwrap();
+        let truth = copies
+            .iter()
+            .find(|c| c.stamp.send_time_ns == send_time)
+            .unwrap_or_else(|| panic!("tick {seq}: no recorded copy sent at {send_time} ns"));
         assert_eq!(position, truth.position, "tick {seq}");
         assert_eq!(state["yaw"].as_f64().unwrap(), truth.yaw, "tick {seq}");
-        assert_eq!(
-            state["stamp"]["send_time_ns"].as_u64().unwrap(),
-            truth.stamp.send_time_ns,
-            "tick {seq}: the bytes crossed as they were sent"
-        );
     }
 }
 
