@@ -28,6 +28,33 @@ fn succeeded(out: &std::process::Output, who: &str) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{who}: {e}"))
 }
 
+/// The vehicle's `react` of run `id`, with `extra` arguments.
+fn start_vehicle(graph: &str, id: &str, extra: &[&str]) -> std::process::Child {
+    let mut args = vec!["run", graph, "--host", "vehicle", "--run-id", id, "--json"];
+    args.extend_from_slice(extra);
+    spawn_react(&args)
+}
+
+/// The topside's `react` of run `id`, recording to `recording`.
+fn start_topside(graph: &str, id: &str, recording: &std::path::Path) -> std::process::Child {
+    spawn_react(&[
+        "run",
+        graph,
+        "--host",
+        "topside",
+        "--run-id",
+        id,
+        "--record",
+        recording.to_str().unwrap(),
+        "--json",
+    ])
+}
+
+/// Waits for a host's `react` and returns its report; it must have succeeded.
+fn finished(child: std::process::Child, who: &str) -> serde_json::Value {
+    succeeded(&wait_with_limit(child, Duration::from_secs(300)), who)
+}
+
 #[test]
 fn the_pipe_mission_split_across_two_hosts_flies_as_on_one() {
     let dir = TempDir::new("two-hosts");
@@ -53,20 +80,9 @@ fn the_pipe_mission_split_across_two_hosts_flies_as_on_one() {
 
     let id = run_id("2h-split");
     let topside_recording = dir.path().join("topside.mcap");
-    let vehicle = spawn_react(&["run", graph, "--host", "vehicle", "--run-id", &id, "--json"]);
-    let topside = spawn_react(&[
-        "run",
-        graph,
-        "--host",
-        "topside",
-        "--run-id",
-        &id,
-        "--record",
-        topside_recording.to_str().unwrap(),
-        "--json",
-    ]);
-    let topside = succeeded(&wait_with_limit(topside, limit), "topside");
-    let vehicle = succeeded(&wait_with_limit(vehicle, limit), "vehicle");
+    let vehicle = start_vehicle(graph, &id, &[]);
+    let topside = finished(start_topside(graph, &id, &topside_recording), "topside");
+    let vehicle = finished(vehicle, "vehicle");
     assert_eq!(topside["outcome"], "MissionDone");
     assert_eq!(vehicle["outcome"], "MissionDone");
     // Each host had a namespace of its own: the two shared no shared memory.
@@ -133,8 +149,7 @@ fn a_python_zenoh_client_decodes_the_vehicles_state_from_its_layout_alone() {
         .to_string();
     let graph = graph.to_str().unwrap();
     let id = run_id("2h-py");
-    let limit = Duration::from_secs(300);
-    let vehicle = spawn_react(&["run", graph, "--host", "vehicle", "--run-id", &id, "--json"]);
+    let vehicle = start_vehicle(graph, &id, &[]);
 
     let mut client = Command::new("python3")
         .arg(repo_root().join("examples/two-hosts/watch_state.py"))
@@ -160,19 +175,8 @@ fn a_python_zenoh_client_decodes_the_vehicles_state_from_its_layout_alone() {
     );
 
     let recording = dir.path().join("topside.mcap");
-    let topside = spawn_react(&[
-        "run",
-        graph,
-        "--host",
-        "topside",
-        "--run-id",
-        &id,
-        "--record",
-        recording.to_str().unwrap(),
-        "--json",
-    ]);
-    succeeded(&wait_with_limit(topside, limit), "topside");
-    succeeded(&wait_with_limit(vehicle, limit), "vehicle");
+    finished(start_topside(graph, &id, &recording), "topside");
+    finished(vehicle, "vehicle");
     let out = wait_with_limit(client, Duration::from_secs(60));
     assert!(out.status.success(), "the client failed: {:?}", out.status);
 
@@ -218,33 +222,12 @@ fn a_clock_offset_between_the_hosts_is_measured_and_taken_out_of_the_profile() {
     let graph = example_graph(&dir);
     let graph = graph.to_str().unwrap();
     let id = run_id("2h-clock");
-    let limit = Duration::from_secs(300);
     let offset_ns: i64 = 1_000_000_000;
     let recording = dir.path().join("topside.mcap");
-    let vehicle = spawn_react(&[
-        "run",
-        graph,
-        "--host",
-        "vehicle",
-        "--run-id",
-        &id,
-        "--json",
-        "--test-clock-offset-ns",
-        &offset_ns.to_string(),
-    ]);
-    let topside = spawn_react(&[
-        "run",
-        graph,
-        "--host",
-        "topside",
-        "--run-id",
-        &id,
-        "--record",
-        recording.to_str().unwrap(),
-        "--json",
-    ]);
-    succeeded(&wait_with_limit(topside, limit), "topside");
-    succeeded(&wait_with_limit(vehicle, limit), "vehicle");
+    let offset = offset_ns.to_string();
+    let vehicle = start_vehicle(graph, &id, &["--test-clock-offset-ns", &offset]);
+    finished(start_topside(graph, &id, &recording), "topside");
+    finished(vehicle, "vehicle");
 
     let clocks = Recording::read(&recording).decode::<shared_types::ClockOffset>("graph/clock");
     let last = clocks
