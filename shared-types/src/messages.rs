@@ -335,6 +335,13 @@ impl GraphEvent {
     /// `react run --chaos` killed (SIGKILL) or stalled (SIGSTOP) the node on purpose;
     /// `exit_status` holds the signal number.
     pub const KIND_FAULT_INJECTED: u32 = 9;
+    /// The controller's failsafe: `planner/reference` went stale, so the vehicle holds
+    /// station.
+    pub const KIND_FAILSAFE_HOLD: u32 = 10;
+    /// Stale past the second deadline: the vehicle goes home along its last tether.
+    pub const KIND_FAILSAFE_HOME: u32 = 11;
+    /// References came again: the vehicle follows the planner from where it stopped.
+    pub const KIND_FAILSAFE_RESUMED: u32 = 12;
 }
 
 fixed_layout! {

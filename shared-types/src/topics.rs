@@ -116,10 +116,12 @@ topic_table! {
     GRAPH_HEARTBEAT: NodeHeartbeat = ("graph/heartbeat", Qos::HEARTBEAT);
     GRAPH_COMMAND: GraphCommand = ("graph/command", Qos::LATCHED);
     /// Lifecycle events; the history lets the recorder, which starts first, see its own start.
+    /// Published by `react`, by the controller's failsafe, and by a bridge from another host.
     GRAPH_EVENTS: GraphEvent = (
         "graph/events",
         Qos {
             history: 16,
+            max_publishers: 4,
             ..Qos::STREAM
         }
     );

@@ -53,8 +53,8 @@ pub fn known_ports(program: &str) -> Option<Ports> {
             ],
         ),
         "react-control" => ports(
-            &[CONTROL_WRENCH.name],
-            &[PLANNER_REFERENCE.name, ROV_STATE.name],
+            &[CONTROL_WRENCH.name, GRAPH_EVENTS.name],
+            &[PLANNER_REFERENCE.name, ROV_STATE.name, TETHER_PATH.name],
         ),
         "react-sim" => ports(
             &[ROV_STATE.name, SIM_COVERAGE.name, SIM_TETHER_TRUTH.name],
@@ -350,7 +350,8 @@ mod tests {
                 "graph/command",
                 "graph/recorder",
                 "mission/status",
-                "planner/reference"
+                "planner/reference",
+                "tether/path"
             ]
         );
         // Everything the vehicle publishes is recorded on the topside.

@@ -7,14 +7,14 @@
 //!   their own (it blocks on Zenoh's channel, the main thread on the iceoryx2 WaitSet) and
 //!   sent on this host's bus as they were sent on theirs, stamp included.
 
-use std::cell::Cell;
-use std::collections::HashSet;
+use std::cell::{Cell, RefCell};
+use std::collections::{HashSet, VecDeque};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use shared_types::bus::raw::{AnyTopic, RawPublisher, RawSubscriber, find_topic};
-use shared_types::topics::{GRAPH_CLOCK, MAP_SDF};
+use shared_types::topics::{GRAPH_CLOCK, GRAPH_EVENTS, MAP_SDF};
 use shared_types::{Bus, ClockOffset, Namespace};
 use zenoh::Wait;
 use zenoh::qos::{CongestionControl, Priority};
@@ -38,10 +38,15 @@ fn topic(name: &str) -> Result<AnyTopic, Error> {
     })
 }
 
-/// The map is large and rare: it crosses compressed and behind the streams.
+/// The map is large and rare: it crosses behind the streams.
 fn is_map(topic: &AnyTopic) -> bool {
     topic.name == MAP_SDF.name
 }
+
+/// Messages from this size on cross compressed: the map, and the tethers, whose fixed
+/// layout is mostly unused node slots. A 53 kB tether at 20 Hz would take 8.5 Mbit/s of a
+/// tether modem's 20.
+const COMPRESS_FROM_BYTES: usize = 4096;
 
 /// One topic going out.
 pub struct Export {
@@ -53,6 +58,19 @@ pub struct Export {
     seq: Cell<u64>,
     /// Latched topics: the last message, for late joiners.
     latest: Option<Arc<Mutex<Option<Wire>>>>,
+    /// The event log: what it could not send while no other host listened, oldest first.
+    backlog: Option<RefCell<VecDeque<Wire>>>,
+}
+
+/// Events held for a host that is not there, at most: a link down for minutes, with a
+/// node restarting every second, stays within it.
+const BACKLOG_LIMIT: usize = 4096;
+
+/// The graph's events are a log, not a stream: an event from a host whose link is down
+/// (a restart, the failsafe holding station) must still reach the recording when it
+/// returns. A state that old would only mislead, so streams are not held back.
+fn keeps_backlog(topic: &AnyTopic) -> bool {
+    topic.name == GRAPH_EVENTS.name
 }
 
 impl Export {
@@ -93,6 +111,7 @@ impl Export {
         )?;
         Ok(Export {
             layout: layout_digest(&topic),
+            backlog: keeps_backlog(&topic).then(|| RefCell::new(VecDeque::new())),
             topic,
             subscriber,
             publisher,
@@ -128,20 +147,61 @@ impl Export {
                 incarnation: self.incarnation,
                 seq: self.seq.get(),
                 size: bytes.len() as u32,
-                compressed: is_map(&self.topic),
+                compressed: bytes.len() >= COMPRESS_FROM_BYTES,
                 origin: *origin,
             };
             let wire = (pack(envelope.compressed, bytes)?, envelope.encode());
-            self.publisher
-                .put(wire.0.clone())
-                .attachment(wire.1.to_vec())
-                .wait()
-                .map_err(|e| Error::zenoh(format!("put {}", self.topic.name), e))?;
+            match &self.backlog {
+                Some(backlog) => {
+                    let mut backlog = backlog.borrow_mut();
+                    if backlog.len() == BACKLOG_LIMIT {
+                        tracing::warn!(
+                            topic = self.topic.name,
+                            "backlog full: dropping the oldest"
+                        );
+                        backlog.pop_front();
+                    }
+                    backlog.push_back(wire.clone());
+                }
+                None => self.put(&wire)?,
+            }
             if let Some(latest) = &self.latest {
                 *latest.lock().expect("never poisoned: no panics hold it") = Some(wire);
             }
         }
+        self.send_backlog()?;
         Ok(outgoing.len())
+    }
+
+    /// Sends the backlog once another host listens.
+    fn send_backlog(&self) -> Result<(), Error> {
+        let Some(backlog) = &self.backlog else {
+            return Ok(());
+        };
+        let mut backlog = backlog.borrow_mut();
+        if backlog.is_empty() {
+            return Ok(());
+        }
+        let listened = self
+            .publisher
+            .matching_status()
+            .wait()
+            .map_err(|e| Error::zenoh(format!("matching {}", self.topic.name), e))?
+            .matching();
+        if listened {
+            for wire in backlog.drain(..) {
+                self.put(&wire)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn put(&self, wire: &Wire) -> Result<(), Error> {
+        self.publisher
+            .put(wire.0.clone())
+            .attachment(wire.1.to_vec())
+            .wait()
+            .map_err(|e| Error::zenoh(format!("put {}", self.topic.name), e))
     }
 }
 
@@ -301,9 +361,16 @@ struct Inbound {
     per_sender: Option<std::collections::HashMap<u128, Box<dyn RawPublisher>>>,
     layout: u64,
     dedup: Dedup,
+    /// The event log: the messages delivered already, by sender and content. A restarted
+    /// bridge on the other host sends the history it finds again, and that history holds
+    /// what its predecessor sent as well as what happened while no bridge ran.
+    delivered: Option<HashSet<(u128, u64)>>,
     /// Latched topics: when a late-joiner answer was last asked for; `None` once one came.
     asked: Option<Instant>,
 }
+
+/// Events remembered as delivered, at most; far more than a mission's.
+const DELIVERED_LIMIT: usize = 1 << 16;
 
 impl Receiver {
     fn run(self, ready: mpsc::Sender<()>) -> Result<(), Error> {
@@ -317,6 +384,7 @@ impl Receiver {
                 per_sender: (topic.max_publishers() > MANY_PUBLISHERS).then(Default::default),
                 layout: layout_digest(&topic),
                 dedup: Dedup::default(),
+                delivered: keeps_backlog(&topic).then(HashSet::new),
                 asked: topic.latched().then(|| Instant::now() - LATCHED_RETRY),
                 topic,
             });
@@ -494,6 +562,18 @@ fn deliver(port: &mut Inbound, arrival: &Arrival, bus: &Bus, own: &Own) -> Resul
     let bytes = unpack(&port.topic, port.layout, &envelope, &arrival.payload)?;
     if !port.dedup.is_new(&envelope) {
         return Ok(());
+    }
+    if let Some(delivered) = &mut port.delivered {
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        std::hash::Hash::hash(&bytes[..], &mut hasher);
+        if delivered.len() == DELIVERED_LIMIT {
+            delivered.clear();
+        }
+        // Every event's bytes hold its send time: equal bytes from one sender are the
+        // same event.
+        if !delivered.insert((envelope.origin, std::hash::Hasher::finish(&hasher))) {
+            return Ok(());
+        }
     }
     port.asked = None;
     let publisher = match &mut port.per_sender {

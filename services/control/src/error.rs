@@ -9,6 +9,10 @@ pub enum Error {
     Shared(#[from] shared_types::Error),
     #[error("MPC horizon {horizon} and step {dt} s are unusable")]
     UnusableMpc { horizon: usize, dt: f64 },
+    #[error("--home-offset must be zero or more, not {value}")]
+    NegativeOffset { value: f64 },
+    #[error("--home-after-s must be longer than --hold-after-ms")]
+    HomeBeforeHold,
     #[error("not a wrench")]
     NotAWrench,
     #[error("the warm start is not finite or longer than the horizon")]

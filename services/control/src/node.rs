@@ -12,9 +12,13 @@ use react_vehicle::{Params, VehicleState};
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Durable;
 use shared_types::service::{LastAnswer, require_positive};
-use shared_types::{ClockMode, PlainBytes, PlannerReference, RovState, Stamp, Wrench};
+use shared_types::{
+    ClockMode, GraphEvent, PlainBytes, PlannerReference, RovState, Stamp, TetherPath, Wrench,
+    encode_node_id,
+};
 
 use crate::Error;
+use crate::failsafe::{Failsafe, FailsafeConfig, Step};
 use crate::mpc::{Mpc, MpcConfig, Status, approach};
 use crate::pd::{self, Gains};
 
@@ -27,6 +31,16 @@ pub struct Args {
     /// Cruise speed towards the planner's reference (m/s).
     #[arg(long, default_value_t = 0.5)]
     pub speed: f64,
+    /// Hold station once `planner/reference` is older than this (ms of mission time), as
+    /// when the link to the topside is down.
+    #[arg(long, default_value_t = 500)]
+    pub hold_after_ms: u64,
+    /// Go home along the last tether once `planner/reference` is older than this (s).
+    #[arg(long, default_value_t = 30.0)]
+    pub home_after_s: f64,
+    /// How far outside the tether's bends the way home passes (m).
+    #[arg(long, default_value_t = 0.15)]
+    pub home_offset: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -58,6 +72,9 @@ pub struct ControlNode {
     reference: Option<PlannerReference>,
     last: LastAnswer<Wrench>,
     seq: u64,
+    failsafe: Failsafe,
+    /// Steps not yet published, with the state (sequence, mission time) they came at.
+    failsafe_steps: Vec<(Step, u64, u64)>,
 }
 
 /// What the checkpoint holds.
@@ -74,6 +91,24 @@ pub struct Saved {
 impl ControlNode {
     pub fn new(args: &Args, clock: ClockMode) -> Result<ControlNode, Error> {
         require_positive("--speed", args.speed)?;
+        require_positive("--hold-after-ms", args.hold_after_ms as f64)?;
+        require_positive("--home-after-s", args.home_after_s)?;
+        if !(args.home_offset >= 0.0 && args.home_offset.is_finite()) {
+            return Err(Error::NegativeOffset {
+                value: args.home_offset,
+            });
+        }
+        let hold_after_ns = args.hold_after_ms.saturating_mul(1_000_000);
+        let home_after_ns = (args.home_after_s * 1e9) as u64;
+        if home_after_ns <= hold_after_ns {
+            return Err(Error::HomeBeforeHold);
+        }
+        let failsafe = Failsafe::new(FailsafeConfig {
+            hold_after_ns,
+            home_after_ns,
+            home_offset: args.home_offset,
+            ..FailsafeConfig::default()
+        });
         let params = Params::BLUEROV2;
         Ok(ControlNode {
             controller: args.controller,
@@ -87,16 +122,70 @@ impl ControlNode {
             reference: None,
             last: LastAnswer::default(),
             seq: 0,
+            failsafe,
+            failsafe_steps: Vec::new(),
         })
     }
 
+    /// A new vehicle state: the failsafe escalates if the reference has gone stale.
     pub fn on_state(&mut self, state: &RovState) {
         self.state = Some(*state);
         self.fresh_state = true;
+        let step = self
+            .failsafe
+            .on_state(state.stamp.mission_time_ns, state.position, state.yaw);
+        self.note(step);
     }
 
+    /// A reference from the planner: the vehicle follows it again if it was on its own.
     pub fn on_reference(&mut self, reference: &PlannerReference) {
         self.reference = Some(*reference);
+        let step = self.failsafe.on_reference();
+        self.note(step);
+    }
+
+    fn note(&mut self, step: Option<Step>) {
+        let Some(step) = step else { return };
+        let (seq, mission_time_ns) = self
+            .state
+            .map_or((0, 0), |s| (s.stamp.seq, s.stamp.mission_time_ns));
+        match step {
+            Step::Hold => tracing::warn!(seq, "planner/reference is stale: holding station"),
+            Step::Home => tracing::warn!(
+                seq,
+                "planner/reference is stale for long: going home along the last tether"
+            ),
+            Step::Resume => tracing::info!(seq, "planner/reference is back: following the planner"),
+        }
+        self.failsafe_steps.push((step, seq, mission_time_ns));
+    }
+
+    /// The failsafe's steps since the last call, as `graph/events` from node `node_id`.
+    pub fn failsafe_events(&mut self, node_id: &str) -> Vec<GraphEvent> {
+        self.failsafe_steps
+            .drain(..)
+            .map(|(step, seq, mission_time_ns)| GraphEvent {
+                stamp: Stamp::new(seq, mission_time_ns, seq),
+                node_id: encode_node_id(node_id),
+                kind: match step {
+                    Step::Hold => GraphEvent::KIND_FAILSAFE_HOLD,
+                    Step::Home => GraphEvent::KIND_FAILSAFE_HOME,
+                    Step::Resume => GraphEvent::KIND_FAILSAFE_RESUMED,
+                },
+                pid: std::process::id(),
+                ..GraphEvent::zeroed()
+            })
+            .collect()
+    }
+
+    /// The topside's tether: the vehicle's way home if the link is lost for long.
+    pub fn on_tether(&mut self, tether: &TetherPath) {
+        let count = (tether.node_count as usize).min(tether.nodes.len());
+        self.failsafe.on_tether(
+            tether.nodes[..count]
+                .iter()
+                .map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]),
+        );
     }
 
     /// The wrench for the newest state, once the reference that answers it has come.
@@ -141,17 +230,21 @@ impl ControlNode {
             eta: Vector4::new(s.position[0], s.position[1], s.position[2], s.yaw),
             nu: Vector4::new(s.velocity[0], s.velocity[1], s.velocity[2], s.yaw_rate),
         };
-        let target = Vector3::from(r.position);
+        let (target, yaw) = self
+            .failsafe
+            .target(s.position)
+            .unwrap_or((r.position, r.yaw));
+        let target = Vector3::from(target);
         match self.controller {
             Controller::Pd => (
-                pd::command(&self.params, &self.gains, &vehicle, target, r.yaw),
+                pd::command(&self.params, &self.gains, &vehicle, target, yaw),
                 0,
             ),
             Controller::Mpc => {
                 let reference = approach(
                     vehicle.position(),
                     target,
-                    r.yaw,
+                    yaw,
                     self.speed,
                     self.mpc.config(),
                 );

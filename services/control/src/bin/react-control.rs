@@ -1,7 +1,8 @@
 //! `react-control`: for every `rov/state`, once the `planner/reference` that answers it has
 //! arrived, publishes `control/wrench` with the state's sequence as `cause_seq`. The MPC's
 //! warm start and the last wrench are saved before each wrench goes out
-//! ([`react_control::node`]).
+//! ([`react_control::node`]). It keeps the newest `tether/path` as the way home, and
+//! publishes each step of its failsafe on `graph/events` ([`react_control::failsafe`]).
 
 use std::process::ExitCode;
 
@@ -9,7 +10,9 @@ use clap::Parser;
 use react_control::node::{Answer, Args, ControlNode};
 use shared_types::checkpoint::Persistence;
 use shared_types::service::{run_main, unless_only_checking};
-use shared_types::topics::{CONTROL_WRENCH, PLANNER_REFERENCE, ROV_STATE};
+use shared_types::topics::{
+    CONTROL_WRENCH, GRAPH_EVENTS, PLANNER_REFERENCE, ROV_STATE, TETHER_PATH,
+};
 use shared_types::{Bus, ClockMode, Flow};
 
 fn main() -> ExitCode {
@@ -19,7 +22,9 @@ fn main() -> ExitCode {
         let bus = Bus::from_env("control")?;
         let states = bus.subscriber(&ROV_STATE)?;
         let references = bus.subscriber(&PLANNER_REFERENCE)?;
+        let tethers = bus.subscriber(&TETHER_PATH)?;
         let wrenches = bus.publisher(&CONTROL_WRENCH)?;
+        let events = bus.publisher(&GRAPH_EVENTS)?;
         let persistence = Persistence::if_supervised(bus.namespace(), bus.node_id());
         persistence.resume(&mut node)?;
         bus.set_ready()?;
@@ -27,11 +32,17 @@ fn main() -> ExitCode {
             .wake_on(&states)
             .wake_on(&references)
             .run(|_| {
+                while let Some(t) = tethers.receive_valid()? {
+                    node.on_tether(&t);
+                }
                 while let Some(s) = states.receive_valid()? {
                     node.on_state(&s);
                 }
                 while let Some(r) = references.receive_valid()? {
                     node.on_reference(&r);
+                }
+                for event in node.failsafe_events(bus.node_id()) {
+                    events.send(&event)?;
                 }
                 match node.answer() {
                     Answer::Wait => {}
