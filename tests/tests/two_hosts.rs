@@ -321,3 +321,87 @@ with zenoh.open(config) as session:
         "{line}"
     );
 }
+
+/// The example graph on the wall clock, as a vehicle flies: in lockstep the world stops
+/// while the link is down, so there is nothing for the failsafe to do.
+fn realtime_graph(dir: &TempDir) -> std::path::PathBuf {
+    let graph = example_graph(dir);
+    let text = std::fs::read_to_string(&graph).unwrap();
+    assert!(text.contains(r#"clock = "lockstep""#));
+    dir.write(
+        "graph.toml",
+        &text.replace(r#"clock = "lockstep""#, r#"clock = "realtime""#),
+    )
+}
+
+/// The events of `node` of kind `kind`, in the order recorded.
+fn events_of(recording: &Recording, node: &str, kind: u32) -> Vec<shared_types::GraphEvent> {
+    recording
+        .decode::<shared_types::GraphEvent>("graph/events")
+        .into_iter()
+        .filter(|e| shared_types::decode_node_id(&e.node_id) == node && e.kind == kind)
+        .collect()
+}
+
+/// The vehicle's bridge killed mid-mission: the link is gone, so the controller holds
+/// station once the reference is 500 ms old; the vehicle's `react` restarts the bridge,
+/// references come again, and the mission completes. The topside's recording holds every
+/// step, including those from while the link was down.
+#[test]
+fn the_vehicle_holds_station_while_its_killed_bridge_is_restarted() {
+    use shared_types::GraphEvent;
+
+    let dir = TempDir::new("two-hosts-bridge-killed");
+    let graph = realtime_graph(&dir);
+    let graph = graph.to_str().unwrap();
+    let id = run_id("2h-kill");
+    let recording = dir.path().join("topside.mcap");
+    let vehicle = start_vehicle(graph, &id, &[]);
+    let topside = start_topside(graph, &id, &recording);
+    let namespace = format!("{id}-vehicle");
+    let bridge = || {
+        processes_of_run(&namespace)
+            .into_iter()
+            .find(|(_, node)| node == "bridge")
+            .map(|(pid, _)| pid)
+    };
+    // Well into the mission (about 70 s long), after its start-up.
+    std::thread::sleep(Duration::from_secs(25));
+    send_signal(bridge().expect("the vehicle's bridge runs"), libc::SIGKILL);
+    let topside = finished(topside, "topside");
+    let vehicle = finished(vehicle, "vehicle");
+    assert_eq!(topside["outcome"], "MissionDone");
+    assert_eq!(vehicle["outcome"], "MissionDone");
+    assert_eq!(vehicle["restarts"]["bridge"], 1, "{vehicle}");
+
+    let recorded = Recording::read(&recording);
+    let exited = events_of(&recorded, "bridge", GraphEvent::KIND_EXITED);
+    let [exited] = exited.as_slice() else {
+        panic!("{} exits of a bridge recorded", exited.len());
+    };
+    assert_eq!(exited.exit_status, -libc::SIGKILL);
+    let holds = events_of(&recorded, "control", GraphEvent::KIND_FAILSAFE_HOLD);
+    let resumed = events_of(&recorded, "control", GraphEvent::KIND_FAILSAFE_RESUMED);
+    assert_eq!((holds.len(), resumed.len()), (1, 1), "hold and resume once");
+    let secs = |e: &GraphEvent| e.stamp.mission_time_ns as f64 * 1e-9;
+    let (killed, held, back) = (secs(exited), secs(&holds[0]), secs(&resumed[0]));
+    // The deadline is 500 ms after the last reference, which came before the kill; the
+    // state that sees it comes within a tick (50 ms).
+    assert!(
+        held > killed && held <= killed + 0.55,
+        "killed at {killed} s, held at {held} s"
+    );
+    assert!(back > held, "resumed at {back} s, held at {held} s");
+    assert!(
+        events_of(&recorded, "control", GraphEvent::KIND_FAILSAFE_HOME).is_empty(),
+        "a restart is shorter than the second deadline"
+    );
+    // Each event once: the restarted bridge's history is not recorded twice.
+    let started = events_of(&recorded, "sim", GraphEvent::KIND_STARTED);
+    assert_eq!(
+        started.len(),
+        1,
+        "the sim's start recorded {} times",
+        started.len()
+    );
+}
