@@ -2,6 +2,7 @@
 //! with a time limit, finding a run's processes, and reading recordings.
 
 pub mod fuzz;
+pub mod link;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

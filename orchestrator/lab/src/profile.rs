@@ -20,6 +20,7 @@ use crate::Error;
 use crate::stats::Percentiles;
 use react_recording::mcap_read::Loaded;
 use react_recording::recorded::decode;
+use react_recording::recorder::format::WALL_MINUS_MONOTONIC;
 
 /// The chain, in order.
 pub const CHAIN: [&str; 4] = [
@@ -103,6 +104,9 @@ pub struct Profile {
     pub clock: Option<ClockCorrection>,
     pub hops: Vec<Figures>,
     pub end_to_end: Figures,
+    /// For a graph that spans hosts: each topic from the other host, from its send there to
+    /// its receipt by this host's recorder (the bridges and the link between them).
+    pub crossings: Vec<Figures>,
     pub slowest: Vec<Tick>,
     /// Every tick's end-to-end latency (µs), for the histogram.
     #[serde(skip)]
@@ -127,6 +131,59 @@ fn figures(name: &str, values: &[f64]) -> Figures {
         percentiles: Percentiles::of(&mut values.to_vec()),
         mean,
     }
+}
+
+/// How long each message of the other host's topics took to reach this host's recorder
+/// (µs): its receipt (wall clock, moved onto the monotonic one) less its send time there
+/// (moved onto this host's clock). The graph's own topics (heartbeats, events) are left
+/// out: events wait for a link that is down, and are late on purpose.
+fn crossings(loaded: &Loaded, clock: Option<&ClockCorrection>) -> Vec<Figures> {
+    let wall_minus_monotonic = loaded
+        .run
+        .get(WALL_MINUS_MONOTONIC)
+        .and_then(|v| v.parse::<i64>().ok());
+    let (Some(clock), Some(wall_minus_monotonic)) = (clock, wall_minus_monotonic) else {
+        return Vec::new();
+    };
+    let mut crossings = Vec::new();
+    for topic in clock.topics.iter().filter(|t| !t.starts_with("graph/")) {
+        let latencies: Vec<f64> = loaded
+            .messages
+            .iter()
+            .filter(|m| &m.topic == topic)
+            .filter_map(|m| {
+                let stamp = decode::<Stamp>(m)?;
+                let received = m.log_time as i64 - wall_minus_monotonic;
+                let sent = stamp.send_time_ns as i64 - clock.offset_ns;
+                Some((received - sent) as f64 * 1e-3)
+            })
+            .collect();
+        if !latencies.is_empty() {
+            let name = format!("{topic}: sent on {}, recorded here", clock.peer);
+            crossings.push(figures(&name, &latencies));
+        }
+    }
+    crossings
+}
+
+/// Each wrench's send time (µs, on this host's clock) and the state it answered, in order
+/// of time.
+fn wrenches_in_time(sent: &HashMap<u64, Stamp>, shift: f64) -> Vec<(f64, u64)> {
+    let mut wrenches: Vec<(f64, u64)> = sent
+        .iter()
+        .map(|(&cause, s)| ((s.send_time_ns as f64 - shift) * 1e-3, cause))
+        .collect();
+    wrenches.sort_by(|a, b| a.0.total_cmp(&b.0));
+    wrenches
+}
+
+/// When the wrench that first used the reference sent at `reference_at` went out: the first
+/// wrench after it that answers state `seq` or a later one. In lockstep that is the wrench
+/// of state `seq` itself; on the wall clock the controller answers each state with the
+/// newest reference it has, so the reference of state `seq` is first used for a later one.
+fn first_wrench_after(wrenches: &[(f64, u64)], reference_at: f64, seq: u64) -> Option<f64> {
+    let from = wrenches.partition_point(|w| w.0 < reference_at);
+    wrenches[from..].iter().find(|w| w.1 >= seq).map(|w| w.0)
 }
 
 /// Every tick's way through the chain, and its figures; `slowest` of the slowest ticks.
@@ -155,25 +212,24 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, Error> {
             references.entry(cause).or_insert(r);
         }
     }
+    let wrenches = wrenches_in_time(&sent[3], shift[3]);
     let mut ticks: Vec<Tick> = Vec::new();
     for (&seq, state) in &sent[0] {
-        let chain = [
-            Some(state),
-            sent[1].get(&seq),
-            sent[2].get(&seq),
-            sent[3].get(&seq),
-        ];
+        let chain = [Some(state), sent[1].get(&seq), sent[2].get(&seq)];
         let Some(stamps) = chain.into_iter().collect::<Option<Vec<&Stamp>>>() else {
             continue;
         };
         let at = |k: usize| (stamps[k].send_time_ns as f64 - shift[k]) * 1e-3;
-        let hops_us = [at(1) - at(0), at(2) - at(1), at(3) - at(2)];
+        let Some(wrench_at) = first_wrench_after(&wrenches, at(2), seq) else {
+            continue;
+        };
+        let hops_us = [at(1) - at(0), at(2) - at(1), wrench_at - at(2)];
         let reference = &references[&seq];
         ticks.push(Tick {
             state_seq: seq,
             mission_time_s: state.mission_time_ns as f64 * 1e-9,
             hops_us,
-            end_to_end_us: at(3) - at(0),
+            end_to_end_us: wrench_at - at(0),
             mode: mode_name(reference.mode),
             waypoint_index: reference.waypoint_index,
             planning_ms: reference.planning_time_ns as f64 * 1e-6,
@@ -200,6 +256,7 @@ pub fn profile(loaded: &Loaded, slowest: usize) -> Result<Profile, Error> {
     by_latency.truncate(slowest);
     Ok(Profile {
         ticks: ticks.len(),
+        crossings: crossings(loaded, clock.as_ref()),
         clock,
         hops,
         end_to_end,
@@ -248,6 +305,12 @@ pub fn run(file: &Path, plot: Option<&Path>, slowest: usize, json: bool) -> Resu
         "hop (µs)", "p50", "p99", "max", "mean"
     );
     for f in profile.hops.iter().chain([&profile.end_to_end]) {
+        println!(
+            "{:<48} {:>10.1} {:>10.1} {:>10.1} {:>10.1}",
+            f.name, f.percentiles.p50, f.percentiles.p99, f.percentiles.max, f.mean
+        );
+    }
+    for f in &profile.crossings {
         println!(
             "{:<48} {:>10.1} {:>10.1} {:>10.1} {:>10.1}",
             f.name, f.percentiles.p50, f.percentiles.p99, f.percentiles.max, f.mean

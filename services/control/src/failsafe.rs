@@ -28,7 +28,7 @@ impl Default for FailsafeConfig {
         FailsafeConfig {
             hold_after_ns: 500_000_000,
             home_after_ns: 30_000_000_000,
-            home_offset: 0.15,
+            home_offset: 0.2,
             reach_radius: 0.15,
         }
     }
@@ -223,7 +223,7 @@ mod tests {
         assert_eq!(yaw, 0.3);
         assert!(bend[0] < 0.0 && bend[1] > -1.0, "{bend:?}");
         let distance = ((bend[0]).powi(2) + (bend[1] + 1.0).powi(2)).sqrt();
-        assert!((distance - 0.15).abs() < 1e-9, "{distance}");
+        assert!((distance - 0.2).abs() < 1e-9, "{distance}");
         assert_eq!(f.target(bend), Some(([0.0, -3.0, 1.5], 0.3)));
         assert_eq!(f.target([0.0, -3.0, 1.5]), Some(([0.0, -3.0, 1.5], 0.3)));
         assert!(f.engaged());

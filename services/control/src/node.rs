@@ -38,8 +38,9 @@ pub struct Args {
     /// Go home along the last tether once `planner/reference` is older than this (s).
     #[arg(long, default_value_t = 30.0)]
     pub home_after_s: f64,
-    /// How far outside the tether's bends the way home passes (m).
-    #[arg(long, default_value_t = 0.15)]
+    /// How far outside the tether's bends the way home passes (m): at least the vehicle's
+    /// clearance less the tether's.
+    #[arg(long, default_value_t = 0.2)]
     pub home_offset: f64,
 }
 
@@ -75,6 +76,8 @@ pub struct ControlNode {
     failsafe: Failsafe,
     /// Steps not yet published, with the state (sequence, mission time) they came at.
     failsafe_steps: Vec<(Step, u64, u64)>,
+    /// Events published: their sequence numbers, which the recorder checks for gaps.
+    events_sent: u64,
 }
 
 /// What the checkpoint holds.
@@ -124,6 +127,7 @@ impl ControlNode {
             seq: 0,
             failsafe,
             failsafe_steps: Vec::new(),
+            events_sent: 0,
         })
     }
 
@@ -165,7 +169,14 @@ impl ControlNode {
         self.failsafe_steps
             .drain(..)
             .map(|(step, seq, mission_time_ns)| GraphEvent {
-                stamp: Stamp::new(seq, mission_time_ns, seq),
+                stamp: Stamp::new(
+                    {
+                        self.events_sent += 1;
+                        self.events_sent
+                    },
+                    mission_time_ns,
+                    seq,
+                ),
                 node_id: encode_node_id(node_id),
                 kind: match step {
                     Step::Hold => GraphEvent::KIND_FAILSAFE_HOLD,
@@ -178,14 +189,22 @@ impl ControlNode {
             .collect()
     }
 
-    /// The topside's tether: the vehicle's way home if the link is lost for long.
+    /// The topside's tether: the vehicle's way home if the link is lost for long. Only its
+    /// bends around obstacles are kept, with its two ends: the nodes between them lie on
+    /// straight spans, some of them closer to an obstacle than the vehicle may go.
     pub fn on_tether(&mut self, tether: &TetherPath) {
         let count = (tether.node_count as usize).min(tether.nodes.len());
-        self.failsafe.on_tether(
-            tether.nodes[..count]
-                .iter()
-                .map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]),
-        );
+        let contacts = (tether.contact_count as usize).min(tether.contacts.len());
+        let Some(last) = count.checked_sub(1) else {
+            return;
+        };
+        let bends = tether.contacts[..contacts]
+            .iter()
+            .map(|&k| k as usize)
+            .filter(|&k| k > 0 && k < last);
+        let kept = std::iter::once(0).chain(bends).chain(std::iter::once(last));
+        let node = |k: usize| tether.nodes[k].map(f64::from);
+        self.failsafe.on_tether(kept.map(node));
     }
 
     /// The wrench for the newest state, once the reference that answers it has come.

@@ -8,6 +8,10 @@ pub const SCHEMA_ENCODING: &str = "react.layout.v1+json";
 pub const MESSAGE_ENCODING: &str = "react.fixed-layout";
 /// Metadata record with the run's graph file, versions and seed.
 pub const RUN_METADATA: &str = "react.run";
+/// The run metadata's key for the wall clock minus the monotonic one at the recording's
+/// start (ns): a message's log time (wall clock, at receipt) less it is its receipt on the
+/// monotonic clock that send times use.
+pub const WALL_MINUS_MONOTONIC: &str = "wall_minus_monotonic_ns";
 /// Metadata record with what the recorder saw and what it lost.
 pub const RECORDER_METADATA: &str = "react.recorder";
 

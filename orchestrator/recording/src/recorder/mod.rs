@@ -144,6 +144,13 @@ fn print_counts(stats: &BTreeMap<&'static str, TopicStats>, output: &Path) {
     }
 }
 
+fn wall_minus_monotonic_ns() -> i64 {
+    let wall = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as i64);
+    wall - shared_types::monotonic_ns() as i64
+}
+
 fn run_metadata(options: &RecordOptions) -> BTreeMap<String, String> {
     let mut fields = BTreeMap::from([
         ("run_id".to_string(), options.namespace.run_id().to_string()),
@@ -152,6 +159,10 @@ fn run_metadata(options: &RecordOptions) -> BTreeMap<String, String> {
             env!("CARGO_PKG_VERSION").to_string(),
         ),
         ("iceoryx2_version".to_string(), "0.10.0".to_string()),
+        (
+            format::WALL_MINUS_MONOTONIC.to_string(),
+            wall_minus_monotonic_ns().to_string(),
+        ),
     ]);
     for (key, env) in [
         ("clock", shared_types::namespace::CLOCK_ENV),
