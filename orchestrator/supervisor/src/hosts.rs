@@ -54,7 +54,12 @@ pub fn known_ports(program: &str) -> Option<Ports> {
         ),
         "react-control" => ports(
             &[CONTROL_WRENCH.name, GRAPH_EVENTS.name],
-            &[PLANNER_REFERENCE.name, ROV_STATE.name, TETHER_PATH.name],
+            &[
+                MAP_SDF.name,
+                PLANNER_REFERENCE.name,
+                ROV_STATE.name,
+                TETHER_PATH.name,
+            ],
         ),
         "react-sim" => ports(
             &[ROV_STATE.name, SIM_COVERAGE.name, SIM_TETHER_TRUTH.name],
@@ -349,6 +354,7 @@ mod tests {
             [
                 "graph/command",
                 "graph/recorder",
+                "map/sdf",
                 "mission/status",
                 "planner/reference",
                 "tether/path"
@@ -369,8 +375,6 @@ mod tests {
         // What one host sends the other receives, and nothing else.
         assert_eq!(topside.export, vehicle.import);
         assert_eq!(topside.import, vehicle.export);
-        // The map stays on the topside, where all of its readers are.
-        assert!(!vehicle.import.iter().any(|t| t == "map/sdf"));
         // Without a recorder, only what the vehicle's nodes feed the topside's crosses.
         let unrecorded = routes(&graph, "vehicle", false);
         assert_eq!(unrecorded.export, ["graph/heartbeat", "rov/state"]);

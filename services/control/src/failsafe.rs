@@ -8,6 +8,7 @@
 //! is paused. In realtime the mission clock is the wall clock.
 
 use nalgebra::Vector3;
+use react_sdf::sdf::{DistanceField, push_out};
 
 /// When to escalate, and how to fly home.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +57,8 @@ enum Mode {
         way: Vec<[f64; 3]>,
         next: usize,
         yaw: f64,
+        /// Whether the way was moved clear of the map's surfaces yet.
+        cleared: bool,
     },
 }
 
@@ -113,7 +116,12 @@ impl Failsafe {
             }
             Mode::Hold { yaw, .. } if age > self.config.home_after_ns => {
                 let way = way_home(&self.tether, position, self.config.home_offset);
-                self.mode = Mode::Home { way, next: 0, yaw };
+                self.mode = Mode::Home {
+                    way,
+                    next: 0,
+                    yaw,
+                    cleared: false,
+                };
                 Some(Step::Home)
             }
             _ => None,
@@ -126,7 +134,7 @@ impl Failsafe {
         match &mut self.mode {
             Mode::Follow => None,
             Mode::Hold { station, yaw } => Some((*station, *yaw)),
-            Mode::Home { way, next, yaw } => {
+            Mode::Home { way, next, yaw, .. } => {
                 let here = Vector3::from(position);
                 while *next + 1 < way.len()
                     && (Vector3::from(way[*next]) - here).norm() <= self.config.reach_radius
@@ -135,6 +143,20 @@ impl Failsafe {
                 }
                 way.get(*next).map(|p| (*p, *yaw))
             }
+        }
+    }
+
+    /// Moves each point of the way home out to `clearance` from the map's surfaces, once:
+    /// the tether rests closer to the structure than the vehicle may fly.
+    pub fn clear_way_home(&mut self, field: &impl DistanceField, clearance: f64) {
+        if let Mode::Home { way, cleared, .. } = &mut self.mode
+            && !*cleared
+        {
+            for p in way.iter_mut() {
+                let out = push_out(field, Vector3::from(*p), clearance, 8);
+                *p = [out.x, out.y, out.z];
+            }
+            *cleared = true;
         }
     }
 
@@ -273,5 +295,41 @@ mod tests {
             }
         }
         assert_eq!(way.last(), Some(&[1.0, -3.0, 0.0]));
+    }
+
+    #[test]
+    fn with_a_map_the_way_home_keeps_the_vehicles_clearance() {
+        use react_sdf::sdf::Analytic;
+        // A pipe of radius 0.35 along x at z = 0; the tether wraps it at 0.55 (clearance
+        // 0.2), and the vehicle must keep 0.7 from it.
+        let pipe = Analytic {
+            distance: |p: Vector3<f64>| (p.y * p.y + p.z * p.z).sqrt() - 0.35,
+            resolution: 0.01,
+        };
+        let mut tether = vec![[0.0, -3.0, 0.0]];
+        tether.extend((0..=18).map(|k| {
+            let a = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 18.0;
+            [0.0, 0.55 * a.cos(), 0.55 * a.sin()]
+        }));
+        tether.push([0.0, -3.0, 0.6]);
+        let mut f = Failsafe::new(FailsafeConfig {
+            home_offset: 0.0,
+            ..config()
+        });
+        f.on_reference();
+        f.on_tether(tether);
+        f.on_state(600 * MS, [0.0, -3.0, 0.6], 0.0);
+        assert_eq!(
+            f.on_state(3_100 * MS, [0.0, -3.0, 0.6], 0.0),
+            Some(Step::Home)
+        );
+        f.clear_way_home(&pipe, 0.7);
+        let Mode::Home { way, .. } = &f.mode else {
+            panic!("not going home");
+        };
+        for p in way {
+            let r = (p[1] * p[1] + p[2] * p[2]).sqrt();
+            assert!(r >= 0.35 + 0.7 - 1e-6, "{p:?} is {r} from the axis");
+        }
     }
 }

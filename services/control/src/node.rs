@@ -8,6 +8,7 @@
 use std::time::Instant;
 
 use nalgebra::{Vector3, Vector4};
+use react_sdf::sdf::DistanceField;
 use react_vehicle::{Params, VehicleState};
 use serde::{Deserialize, Serialize};
 use shared_types::checkpoint::Durable;
@@ -42,6 +43,9 @@ pub struct Args {
     /// clearance less the tether's.
     #[arg(long, default_value_t = 0.2)]
     pub home_offset: f64,
+    /// With the map: the clearance the way home keeps from every surface (m).
+    #[arg(long, default_value_t = 0.35)]
+    pub home_clearance: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -74,6 +78,7 @@ pub struct ControlNode {
     last: LastAnswer<Wrench>,
     seq: u64,
     failsafe: Failsafe,
+    home_clearance: f64,
     /// Steps not yet published, with the state (sequence, mission time) they came at.
     failsafe_steps: Vec<(Step, u64, u64)>,
     /// Events published: their sequence numbers, which the recorder checks for gaps.
@@ -96,6 +101,7 @@ impl ControlNode {
         require_positive("--speed", args.speed)?;
         require_positive("--hold-after-ms", args.hold_after_ms as f64)?;
         require_positive("--home-after-s", args.home_after_s)?;
+        require_positive("--home-clearance", args.home_clearance)?;
         if !(args.home_offset >= 0.0 && args.home_offset.is_finite()) {
             return Err(Error::NegativeOffset {
                 value: args.home_offset,
@@ -126,6 +132,7 @@ impl ControlNode {
             last: LastAnswer::default(),
             seq: 0,
             failsafe,
+            home_clearance: args.home_clearance,
             failsafe_steps: Vec::new(),
             events_sent: 0,
         })
@@ -146,6 +153,11 @@ impl ControlNode {
         self.reference = Some(*reference);
         let step = self.failsafe.on_reference();
         self.note(step);
+    }
+
+    /// The map, where the vehicle has one: a way home is kept clear of its surfaces.
+    pub fn on_map(&mut self, field: &impl DistanceField) {
+        self.failsafe.clear_way_home(field, self.home_clearance);
     }
 
     fn note(&mut self, step: Option<Step>) {
