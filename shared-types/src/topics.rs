@@ -121,7 +121,8 @@ topic_table! {
         "graph/events",
         Qos {
             history: 16,
-            max_publishers: 4,
+            // A bridge sends each sender's events with a publisher of its own.
+            max_publishers: 16,
             ..Qos::STREAM
         }
     );

@@ -30,11 +30,13 @@ fn link(tag: &str) -> Option<Link> {
 /// The two-host example on the wall clock, its vehicle listening on the link.
 fn graph(dir: &TempDir, link: &Link) -> std::path::PathBuf {
     let text = std::fs::read_to_string(repo_root().join("examples/two-hosts/graph.toml")).unwrap();
-    let endpoint = format!("tcp/{}:{PORT}", link.vehicle_address);
+    // TCP for what must arrive, UDP beside it for the streams.
+    let address = link.vehicle_address;
+    let endpoints = format!(r#""tcp/{address}:{PORT}", "udp/{address}:{PORT}""#);
     let text = text
-        .replace("tcp/127.0.0.1:17447", &endpoint)
+        .replace(r#""tcp/127.0.0.1:17447""#, &endpoints)
         .replace(r#"clock = "lockstep""#, r#"clock = "realtime""#);
-    assert!(text.contains(&endpoint) && text.contains("realtime"));
+    assert!(text.matches(&endpoints).count() == 2 && text.contains("realtime"));
     dir.write("graph.toml", &text)
 }
 
@@ -67,8 +69,19 @@ fn succeeded(out: &std::process::Output, who: &str) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{who}: {e}"))
 }
 
+/// One mission over a link at a time: the link's figures are the link's, not the load of
+/// three missions sharing two cores.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// The split mission over the link, with `during` run while it flies.
 fn fly(tag: &str, during: impl FnOnce(&Link, &str)) -> Option<(Recording, serde_json::Value)> {
+    let _alone = one_at_a_time();
     let link = link(tag)?;
     let dir = TempDir::new(&format!("tether-link-{tag}"));
     let graph = graph(&dir, &link);
@@ -106,11 +119,34 @@ fn seconds(event: &GraphEvent) -> f64 {
 /// Well into the mission (about 70 s long), after its start-up.
 const INTO_THE_MISSION: Duration = Duration::from_secs(25);
 
+/// An obstacle point for the topside's map, well away from the mission: the map grows and
+/// is sent again to the vehicle, whose controller keeps it for its way home.
+fn grow_the_map(id: &str) {
+    let namespace = shared_types::Namespace::new(&format!("{id}-topside")).unwrap();
+    let bus = shared_types::Bus::open("test-points", &namespace).unwrap();
+    let points = bus.publisher(&shared_types::topics::MAP_POINTS).unwrap();
+    points
+        .send_with(|m: &mut shared_types::ObstaclePoints| {
+            m.stamp.seq = 1;
+            m.count = 1;
+            m.points[0] = [2.0, 0.0, 1.5];
+        })
+        .unwrap();
+    // A sample lives in its publisher's memory: kept until the mapping has read it.
+    std::thread::sleep(Duration::from_secs(2));
+}
+
 #[test]
 fn the_split_mission_completes_over_a_tether_like_link() {
-    let Some((recording, profile)) = fly("ok", |_, _| {}) else {
+    let during = |_: &Link, id: &str| {
+        std::thread::sleep(INTO_THE_MISSION);
+        grow_the_map(id);
+    };
+    let Some((recording, profile)) = fly("ok", during) else {
         return;
     };
+    let maps = recording.on("map/sdf");
+    assert_eq!(maps.len(), 2, "the map was not sent again");
     // The network hop: each state from its send on the vehicle to the topside's recorder.
     let crossings = profile["crossings"].as_array().expect("crossings");
     let state = crossings
@@ -123,6 +159,8 @@ fn the_split_mission_completes_over_a_tether_like_link() {
     );
     println!("rov/state across the link: p50 {p50:.0} µs, p99 {p99:.0} µs");
     assert!(p50 > 20_000.0 && p50 < 25_000.0, "{state}");
+    // Within 5 ms of the link's delay, the map crossing the same link included.
+    assert!(p99 < 25_000.0, "{state}");
     // Every hop of the chain is a real duration, the ones that cross about 20 ms or more.
     for hop in profile["hops"].as_array().unwrap() {
         assert!(hop["p50"].as_f64().unwrap() > 0.0, "{hop}");
@@ -168,6 +206,7 @@ fn a_link_cut_for_five_seconds_holds_station_until_it_returns() {
 /// topside, so the vehicle's own bus is recorded.
 #[test]
 fn a_link_cut_for_good_sends_the_vehicle_home_along_its_tether() {
+    let _alone = one_at_a_time();
     let Some(link) = link("home") else {
         return;
     };

@@ -15,9 +15,9 @@ use std::time::{Duration, Instant};
 
 use shared_types::bus::raw::{AnyTopic, RawPublisher, RawSubscriber, find_topic};
 use shared_types::topics::{GRAPH_CLOCK, GRAPH_EVENTS, MAP_SDF};
-use shared_types::{Bus, ClockOffset, Namespace};
+use shared_types::{Bus, ClockOffset, Namespace, PlainBytes, Stamp};
 use zenoh::Wait;
-use zenoh::qos::{CongestionControl, Priority};
+use zenoh::qos::{CongestionControl, Priority, Reliability};
 use zenoh::sample::Locality;
 
 use crate::clock;
@@ -43,6 +43,13 @@ fn is_map(topic: &AnyTopic) -> bool {
     topic.name == MAP_SDF.name
 }
 
+/// A stream's next message soon replaces one lost: over a UDP link, if the graph gives one,
+/// a lost packet costs that message alone. Latched topics and the event log are not
+/// replaced, so they stay reliable.
+fn is_stream(topic: &AnyTopic) -> bool {
+    !topic.latched() && !keeps_backlog(topic)
+}
+
 /// Messages from this size on cross compressed: the map, and the tethers, whose fixed
 /// layout is mostly unused node slots. A 53 kB tether at 20 Hz would take 8.5 Mbit/s of a
 /// tether modem's 20.
@@ -58,13 +65,39 @@ pub struct Export {
     seq: Cell<u64>,
     /// Latched topics: the last message, for late joiners.
     latest: Option<Arc<Mutex<Option<Wire>>>>,
-    /// The event log: what it could not send while no other host listened, oldest first.
-    backlog: Option<RefCell<VecDeque<Wire>>>,
+    /// The event log's topic: its unsent and recent events.
+    log: Option<RefCell<EventLog>>,
+}
+
+/// The events of the graph on their way to the other host. Those not sent wait while no
+/// other host listens; those sent are sent again every second for a while, since a message
+/// Zenoh took while the link was cut can be lost. The receiving bridge delivers each once.
+struct EventLog {
+    /// By send time: a new subscriber gets a publisher's history only with the publisher's
+    /// next event, and after it.
+    unsent: VecDeque<(u64, Wire)>,
+    /// When the newest unsent event came: they go out once none came for [`EVENTS_SETTLE`],
+    /// so that a history arriving behind a newer event goes out before it.
+    arrived_at: Instant,
+    recent: VecDeque<Wire>,
+    resent_at: Instant,
+}
+
+/// Which pass over the exports this is: the last, at exit, sends the unsent events without
+/// waiting for them to settle, since nothing comes after it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    Running,
+    Last,
 }
 
 /// Events held for a host that is not there, at most: a link down for minutes, with a
 /// node restarting every second, stays within it.
-const BACKLOG_LIMIT: usize = 4096;
+const UNSENT_LIMIT: usize = 4096;
+/// Events sent again, at most: the newest.
+const RECENT_LIMIT: usize = 64;
+const RESEND_EVERY: Duration = Duration::from_secs(1);
+const EVENTS_SETTLE: Duration = Duration::from_millis(50);
 
 /// The graph's events are a log, not a stream: an event from a host whose link is down
 /// (a restart, the failsafe holding station) must still reach the recording when it
@@ -94,6 +127,11 @@ impl Export {
             .congestion_control(CongestionControl::Block)
             .priority(priority)
             .express(!is_map(&topic))
+            .reliability(if is_stream(&topic) {
+                Reliability::BestEffort
+            } else {
+                Reliability::Reliable
+            })
             // Only to other hosts: this bridge's own subscribers would take it back.
             .allowed_destination(Locality::Remote)
             .wait()
@@ -111,7 +149,14 @@ impl Export {
         )?;
         Ok(Export {
             layout: layout_digest(&topic),
-            backlog: keeps_backlog(&topic).then(|| RefCell::new(VecDeque::new())),
+            log: keeps_backlog(&topic).then(|| {
+                RefCell::new(EventLog {
+                    unsent: VecDeque::new(),
+                    arrived_at: Instant::now(),
+                    recent: VecDeque::new(),
+                    resent_at: Instant::now(),
+                })
+            }),
             topic,
             subscriber,
             publisher,
@@ -131,7 +176,7 @@ impl Export {
 
     /// Sends every queued message but those that `own` publishers of this bridge sent
     /// (imported ones: sending them back would echo them forever). Returns the count sent.
-    pub fn forward(&self, own: &Own) -> Result<usize, Error> {
+    pub fn forward(&self, own: &Own, pass: Pass) -> Result<usize, Error> {
         let mut outgoing = Vec::new();
         self.subscriber.drain(&mut |origin, bytes| {
             // Read as each message is: a publisher the receiving thread has just made for a
@@ -151,17 +196,20 @@ impl Export {
                 origin: *origin,
             };
             let wire = (pack(envelope.compressed, bytes)?, envelope.encode());
-            match &self.backlog {
-                Some(backlog) => {
-                    let mut backlog = backlog.borrow_mut();
-                    if backlog.len() == BACKLOG_LIMIT {
+            match &self.log {
+                Some(log) => {
+                    let mut log = log.borrow_mut();
+                    if log.unsent.len() == UNSENT_LIMIT {
                         tracing::warn!(
                             topic = self.topic.name,
-                            "backlog full: dropping the oldest"
+                            "too many unsent: dropping the oldest"
                         );
-                        backlog.pop_front();
+                        log.unsent.pop_front();
                     }
-                    backlog.push_back(wire.clone());
+                    let sent_at = Stamp::from_bytes(&bytes[..std::mem::size_of::<Stamp>()])
+                        .map_or(0, |s| s.send_time_ns);
+                    log.unsent.push_back((sent_at, wire.clone()));
+                    log.arrived_at = Instant::now();
                 }
                 None => self.put(&wire)?,
             }
@@ -169,17 +217,21 @@ impl Export {
                 *latest.lock().expect("never poisoned: no panics hold it") = Some(wire);
             }
         }
-        self.send_backlog()?;
+        self.send_events(pass)?;
         Ok(outgoing.len())
     }
 
-    /// Sends the backlog once another host listens.
-    fn send_backlog(&self) -> Result<(), Error> {
-        let Some(backlog) = &self.backlog else {
+    /// Sends the unsent events once another host listens, and the recent ones again every
+    /// second.
+    fn send_events(&self, pass: Pass) -> Result<(), Error> {
+        let Some(log) = &self.log else {
             return Ok(());
         };
-        let mut backlog = backlog.borrow_mut();
-        if backlog.is_empty() {
+        let mut log = log.borrow_mut();
+        let resend = log.resent_at.elapsed() >= RESEND_EVERY && !log.recent.is_empty();
+        let settled = !log.unsent.is_empty()
+            && (pass == Pass::Last || log.arrived_at.elapsed() >= EVENTS_SETTLE);
+        if !settled && !resend {
             return Ok(());
         }
         let listened = self
@@ -188,10 +240,27 @@ impl Export {
             .wait()
             .map_err(|e| Error::zenoh(format!("matching {}", self.topic.name), e))?
             .matching();
-        if listened {
-            for wire in backlog.drain(..) {
-                self.put(&wire)?;
+        if !listened {
+            return Ok(());
+        }
+        if resend {
+            for wire in &log.recent {
+                self.put(wire)?;
             }
+            log.resent_at = Instant::now();
+        }
+        if !settled {
+            return Ok(());
+        }
+        log.unsent
+            .make_contiguous()
+            .sort_by_key(|(sent_at, _)| *sent_at);
+        while let Some((_, wire)) = log.unsent.pop_front() {
+            self.put(&wire)?;
+            if log.recent.len() == RECENT_LIMIT {
+                log.recent.pop_front();
+            }
+            log.recent.push_back(wire);
         }
         Ok(())
     }
@@ -361,9 +430,10 @@ struct Inbound {
     per_sender: Option<std::collections::HashMap<u128, Box<dyn RawPublisher>>>,
     layout: u64,
     dedup: Dedup,
-    /// The event log: the messages delivered already, by sender and content. A restarted
-    /// bridge on the other host sends the history it finds again, and that history holds
-    /// what its predecessor sent as well as what happened while no bridge ran.
+    /// The event log: the messages delivered already, by sender and content. The other
+    /// host's bridge sends recent events again, and a restarted one sends the history it
+    /// finds, which holds what its predecessor sent as well as what happened while no
+    /// bridge ran.
     delivered: Option<HashSet<(u128, u64)>>,
     /// Latched topics: when a late-joiner answer was last asked for; `None` once one came.
     asked: Option<Instant>,
@@ -381,7 +451,8 @@ impl Receiver {
             let topic = topic(name)?;
             inbound.push(Inbound {
                 publisher: topic.publish(&bus)?,
-                per_sender: (topic.max_publishers() > MANY_PUBLISHERS).then(Default::default),
+                per_sender: (topic.max_publishers() > MANY_PUBLISHERS || keeps_backlog(&topic))
+                    .then(Default::default),
                 layout: layout_digest(&topic),
                 dedup: Dedup::default(),
                 delivered: keeps_backlog(&topic).then(HashSet::new),
@@ -550,7 +621,9 @@ impl Clocks {
     }
 }
 
-/// Topics that allow more publishers than this are sent on by one publisher per sender.
+/// Topics that allow more publishers than this are sent on by one publisher per sender, as
+/// is the event log: a reader tells a sender's messages apart by publisher, and counts the
+/// gaps in each one's sequence numbers.
 const MANY_PUBLISHERS: usize = 8;
 
 /// Checks one arrival and sends it on this host's bus, unless it was delivered already.
@@ -560,7 +633,8 @@ fn deliver(port: &mut Inbound, arrival: &Arrival, bus: &Bus, own: &Own) -> Resul
         arrival.attachment.as_deref().unwrap_or_default(),
     )?;
     let bytes = unpack(&port.topic, port.layout, &envelope, &arrival.payload)?;
-    if !port.dedup.is_new(&envelope) {
+    // The event log is sent again on purpose, and told apart by content instead.
+    if port.delivered.is_none() && !port.dedup.is_new(&envelope) {
         return Ok(());
     }
     if let Some(delivered) = &mut port.delivered {

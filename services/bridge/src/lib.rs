@@ -17,7 +17,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 pub use envelope::{Dedup, ENVELOPE_BYTES, Envelope, layout_digest};
 pub use error::Error;
-pub use forward::{Export, Imports};
+pub use forward::{Export, Imports, Pass};
 use shared_types::Bus;
 
 /// The command line of `react-bridge`.
@@ -86,12 +86,12 @@ impl Bridge {
     }
 
     /// Sends what arrived on the exported topics; fails once the receiving thread has.
-    pub fn forward(&self) -> Result<(), Error> {
+    pub fn forward(&self, pass: Pass) -> Result<(), Error> {
         if self.imports.has_stopped() {
             return Err(Error::Receiver("it stopped".into()));
         }
         for export in &self.exports {
-            export.forward(&self.imports.own)?;
+            export.forward(&self.imports.own, pass)?;
         }
         Ok(())
     }

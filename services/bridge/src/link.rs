@@ -1,7 +1,9 @@
 //! The Zenoh session between hosts, configured from the graph's endpoints alone: peer mode,
-//! TCP only, and multicast scouting off (a tether's Ethernet is a point-to-point link, and
-//! multicast would reach other runs on the same network); the peers dial the endpoints
-//! the graph gives.
+//! and multicast scouting off (a tether's Ethernet is a point-to-point link, and multicast
+//! would reach other runs on the same network); the peers dial the endpoints the graph
+//! gives. A TCP endpoint carries everything; with a UDP endpoint beside it, the streams
+//! go over UDP, where a lost packet loses one message instead of holding back every later
+//! one until TCP has sent it again.
 
 use zenoh::Wait;
 
@@ -10,7 +12,7 @@ use crate::Error;
 /// Where this host's bridge listens and which bridges it dials.
 #[derive(Debug, Clone, Default)]
 pub struct Endpoints {
-    /// E.g. `tcp/0.0.0.0:7447`.
+    /// E.g. `tcp/0.0.0.0:7447`, and `udp/0.0.0.0:7447` for the streams.
     pub listen: Vec<String>,
     /// E.g. `tcp/192.168.2.2:7447`.
     pub connect: Vec<String>,
@@ -27,6 +29,9 @@ pub fn open(endpoints: &Endpoints) -> Result<zenoh::Session, Error> {
     };
     set(&mut config, "mode", "\"peer\"".into())?;
     set(&mut config, "scouting/multicast/enabled", "false".into())?;
+    // One TCP and one UDP link to the same peer form one transport: Zenoh sends each
+    // message on the link whose reliability matches its publisher's.
+    set(&mut config, "transport/unicast/max_links", "2".into())?;
     set(
         &mut config,
         "listen/endpoints",

@@ -34,7 +34,40 @@ pub struct TopicStats {
     /// Sequence numbers that never arrived: messages overwritten in a full queue.
     pub dropped: u64,
     #[serde(skip)]
-    last_seq: HashMap<u128, u64>,
+    seqs: HashMap<u128, Sequence>,
+}
+
+/// One publisher's sequence numbers so far: the newest, and the gaps not yet filled. A
+/// message can come late (a bridge sends an event log in the order its history reached
+/// it), and fills its gap when it does.
+#[derive(Debug, Clone, Default)]
+struct Sequence {
+    newest: u64,
+    missing: std::collections::BTreeSet<u64>,
+}
+
+/// Gaps remembered per publisher, at most; older ones stay counted as dropped.
+const MISSING_LIMIT: usize = 1024;
+
+impl Sequence {
+    /// Takes `seq` in; returns how the count of dropped messages changes.
+    fn take(&mut self, seq: u64) -> i64 {
+        if seq > self.newest {
+            let gap = seq - self.newest - 1;
+            if self.newest > 0 {
+                for missed in (self.newest + 1..seq).take(MISSING_LIMIT) {
+                    self.missing.insert(missed);
+                }
+                while self.missing.len() > MISSING_LIMIT {
+                    self.missing.pop_first();
+                }
+            }
+            let counted = if self.newest > 0 { gap as i64 } else { 0 };
+            self.newest = seq;
+            return counted;
+        }
+        if self.missing.remove(&seq) { -1 } else { 0 }
+    }
 }
 
 pub struct Recording {
@@ -157,11 +190,8 @@ impl Recording {
             .get_mut(topic)
             .expect("stats exist for every channel");
         stats.messages += 1;
-        if let Some(last) = stats.last_seq.insert(publisher, seq)
-            && seq > last + 1
-        {
-            stats.dropped += seq - last - 1;
-        }
+        let change = stats.seqs.entry(publisher).or_default().take(seq);
+        stats.dropped = stats.dropped.saturating_add_signed(change);
         let log_time = now_ns();
         self.writer.write_to_known_channel(
             &mcap::records::MessageHeader {
@@ -211,4 +241,27 @@ fn now_ns() -> u64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos() as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Sequence;
+
+    fn dropped(seqs: &[u64]) -> i64 {
+        let mut sequence = Sequence::default();
+        seqs.iter().map(|&s| sequence.take(s)).sum()
+    }
+
+    #[test]
+    fn gaps_count_as_dropped_until_a_late_message_fills_them() {
+        assert_eq!(dropped(&[1, 2, 3]), 0);
+        assert_eq!(dropped(&[1, 4]), 2);
+        assert_eq!(dropped(&[1, 4, 2]), 1, "2 came late");
+        assert_eq!(dropped(&[1, 4, 2, 3, 5]), 0);
+        // A history that reaches the recorder after a newer message, as a bridge may send it.
+        assert_eq!(dropped(&[5, 1, 2, 3, 4, 6]), 0);
+        // The same message twice (a state sent again) is neither new nor a filled gap.
+        assert_eq!(dropped(&[1, 2, 2, 3]), 0);
+        assert_eq!(dropped(&[3, 7, 7, 9]), 4);
+    }
 }

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::Parser;
-use react_bridge::{Args, Bridge};
+use react_bridge::{Args, Bridge, Pass};
 use shared_types::service::{run_main, unless_only_checking};
 use shared_types::{Bus, Flow};
 
@@ -24,11 +24,11 @@ fn main() -> ExitCode {
         }
         bus.set_ready()?;
         let forwarded = event_loop.run(|_| {
-            bridge.forward()?;
+            bridge.forward(Pass::Running)?;
             Ok(Flow::Continue)
         });
         // What arrived with the signal still goes out: the owner's STOP among it.
-        let flushed = bridge.forward();
+        let flushed = bridge.forward(Pass::Last);
         // The receiving thread's own error says more than the loop's "it stopped".
         bridge.close()?;
         flushed?;
