@@ -240,8 +240,9 @@ fn a_link_cut_for_five_seconds_holds_station_until_it_returns() {
 }
 
 /// The link cut for good: the vehicle holds station, goes home along the last tether the
-/// topside sent once the second deadline (30 s) passes, and unwinds it. Nothing reaches the
-/// topside, so the vehicle's own bus is recorded.
+/// topside sent once the second deadline (30 s) passes, and unwinds it, though its
+/// controller was killed and restarted in between. Nothing reaches the topside, so the
+/// vehicle's own bus is recorded.
 #[test]
 fn a_link_cut_for_good_sends_the_vehicle_home_along_its_tether() {
     let _alone = one_at_a_time();
@@ -264,8 +265,17 @@ fn a_link_cut_for_good_sends_the_vehicle_home_along_its_tether() {
         .unwrap();
     std::thread::sleep(INTO_THE_MISSION);
     link.set_cut(true);
+    // The controller crashes while it holds station: restarted by the vehicle's react, it
+    // must carry on from its checkpoint, with no topside to send it a tether again.
+    std::thread::sleep(Duration::from_secs(5));
+    let control = processes_of_run(&format!("{id}-vehicle"))
+        .into_iter()
+        .find(|(_, node)| node == "control")
+        .expect("the vehicle runs control")
+        .0;
+    send_signal(control, libc::SIGKILL);
     // 30 s to the second deadline, then the way home at cruise speed.
-    std::thread::sleep(Duration::from_secs(55));
+    std::thread::sleep(Duration::from_secs(50));
     for child in [&recorder, &vehicle, &topside] {
         send_signal(child.id(), libc::SIGINT);
     }
@@ -283,6 +293,10 @@ fn a_link_cut_for_good_sends_the_vehicle_home_along_its_tether() {
     let hold = events_of(&recording, "control", GraphEvent::KIND_FAILSAFE_HOLD);
     let home = events_of(&recording, "control", GraphEvent::KIND_FAILSAFE_HOME);
     assert_eq!((hold.len(), home.len()), (1, 1), "hold, then home");
+    assert!(
+        events_of(&recording, "control", GraphEvent::KIND_RESTARTING).len() == 1,
+        "the controller was not restarted"
+    );
     let waited = seconds(&home[0]) - seconds(&hold[0]);
     assert!(
         (waited - 29.5).abs() < 0.2,

@@ -17,4 +17,6 @@ pub enum Error {
     NotAWrench,
     #[error("the warm start is not finite or longer than the horizon")]
     BadWarmStart,
+    #[error("the failsafe's saved state has a position that is not finite")]
+    BadFailsafe,
 }

@@ -9,6 +9,7 @@
 
 use nalgebra::Vector3;
 use react_sdf::sdf::{DistanceField, push_out};
+use serde::{Deserialize, Serialize};
 
 /// When to escalate, and how to fly home.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +47,7 @@ pub enum Step {
     Resume,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 enum Mode {
     Follow,
     Hold {
@@ -70,9 +71,38 @@ pub struct Failsafe {
     /// Mission time at which the newest reference came; `None` before the first, when
     /// there is nothing to miss yet.
     reference_at_ns: Option<u64>,
+    /// The mission time of the state the newest reference answered: a reference no newer
+    /// (one a restarted controller gets again from its topic's history) is not news.
+    newest_reference_ns: Option<u64>,
     /// The last tether the topside sent, anchor first.
     tether: Vec<[f64; 3]>,
     mode: Mode,
+}
+
+/// What a restarted controller carries on from: one restarted while the link is down must
+/// still hold station, and still know the way home, with no topside to ask.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailsafeState {
+    now_ns: u64,
+    reference_at_ns: Option<u64>,
+    newest_reference_ns: Option<u64>,
+    tether: Vec<[f64; 3]>,
+    mode: Mode,
+}
+
+impl FailsafeState {
+    /// Whether every position is finite and the way home's next point is on it.
+    pub fn is_valid(&self) -> bool {
+        let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
+        let mode = match &self.mode {
+            Mode::Follow => true,
+            Mode::Hold { station, yaw } => finite(station) && yaw.is_finite(),
+            Mode::Home { way, next, yaw, .. } => {
+                *next < way.len() && way.iter().all(finite) && yaw.is_finite()
+            }
+        };
+        mode && self.tether.iter().all(finite)
+    }
 }
 
 impl Failsafe {
@@ -81,13 +111,22 @@ impl Failsafe {
             config,
             now_ns: 0,
             reference_at_ns: None,
+            newest_reference_ns: None,
             tether: Vec::new(),
             mode: Mode::Follow,
         }
     }
 
-    /// A new reference came: the planner is back, if it was gone.
-    pub fn on_reference(&mut self) -> Option<Step> {
+    /// A reference came, answering the state of mission time `answers_ns`: if it is newer
+    /// than any before, the planner is back, if it was gone.
+    pub fn on_reference(&mut self, answers_ns: u64) -> Option<Step> {
+        if self
+            .newest_reference_ns
+            .is_some_and(|newest| answers_ns <= newest)
+        {
+            return None;
+        }
+        self.newest_reference_ns = Some(answers_ns);
         self.reference_at_ns = Some(self.now_ns);
         if self.mode == Mode::Follow {
             return None;
@@ -160,6 +199,25 @@ impl Failsafe {
         }
     }
 
+    pub fn state(&self) -> FailsafeState {
+        FailsafeState {
+            now_ns: self.now_ns,
+            reference_at_ns: self.reference_at_ns,
+            newest_reference_ns: self.newest_reference_ns,
+            tether: self.tether.clone(),
+            mode: self.mode.clone(),
+        }
+    }
+
+    /// Carries on from a saved state, under this failsafe's own deadlines.
+    pub fn restore(&mut self, state: FailsafeState) {
+        self.now_ns = state.now_ns;
+        self.reference_at_ns = state.reference_at_ns;
+        self.newest_reference_ns = state.newest_reference_ns;
+        self.tether = state.tether;
+        self.mode = state.mode;
+    }
+
     /// Whether the vehicle is on its own.
     pub fn engaged(&self) -> bool {
         self.mode != Mode::Follow
@@ -219,12 +277,12 @@ mod tests {
     fn a_stale_reference_holds_station_past_the_first_deadline_and_goes_home_past_the_second() {
         let mut f = Failsafe::new(config());
         f.on_state(0, [0.0; 3], 0.0);
-        f.on_reference();
+        f.on_reference(0);
         f.on_tether([[0.0, -3.0, 1.5], [0.0, -1.0, 1.5], [1.0, 0.0, 1.5]]);
         // Fresh references every tick: nothing happens.
         for k in 1..=20 {
             assert_eq!(f.on_state(k * 50 * MS, [1.0, 0.0, 1.5], 0.3), None);
-            assert_eq!(f.on_reference(), None);
+            assert_eq!(f.on_reference(k * 50 * MS), None);
         }
         let last = 20 * 50 * MS;
         // Exactly at the deadline it still follows; just after, it holds where it is.
@@ -250,7 +308,7 @@ mod tests {
         assert_eq!(f.target([0.0, -3.0, 1.5]), Some(([0.0, -3.0, 1.5], 0.3)));
         assert!(f.engaged());
         // The link is back.
-        assert_eq!(f.on_reference(), Some(Step::Resume));
+        assert_eq!(f.on_reference(last + 3_050 * MS), Some(Step::Resume));
         assert_eq!(f.target([0.0, -3.0, 1.5]), None);
         assert!(!f.engaged());
     }
@@ -258,9 +316,12 @@ mod tests {
     #[test]
     fn a_new_reference_while_holding_resumes_and_rearms_the_deadlines() {
         let mut f = Failsafe::new(config());
-        f.on_reference();
+        f.on_reference(0);
         assert_eq!(f.on_state(600 * MS, [0.0; 3], 0.0), Some(Step::Hold));
-        assert_eq!(f.on_reference(), Some(Step::Resume));
+        // The reference it had, again, is not the planner coming back.
+        assert_eq!(f.on_reference(0), None);
+        assert!(f.engaged());
+        assert_eq!(f.on_reference(550 * MS), Some(Step::Resume));
         assert_eq!(f.on_state(1_000 * MS, [0.0; 3], 0.0), None);
         assert_eq!(f.on_state(1_101 * MS, [0.0; 3], 0.0), Some(Step::Hold));
     }
@@ -316,7 +377,7 @@ mod tests {
             home_offset: 0.0,
             ..config()
         });
-        f.on_reference();
+        f.on_reference(0);
         f.on_tether(tether);
         f.on_state(600 * MS, [0.0, -3.0, 0.6], 0.0);
         assert_eq!(
@@ -331,5 +392,41 @@ mod tests {
             let r = (p[1] * p[1] + p[2] * p[2]).sqrt();
             assert!(r >= 0.35 + 0.7 - 1e-6, "{p:?} is {r} from the axis");
         }
+    }
+
+    #[test]
+    fn a_restored_failsafe_holds_and_goes_home_as_the_saved_one_would() {
+        let tether = vec![[0.0, -3.0, 0.0], [0.0, 0.55, 0.0], [1.0, 0.0, 0.0]];
+        let mut saved = Failsafe::new(config());
+        saved.on_reference(0);
+        saved.on_tether(tether.clone());
+        saved.on_state(600 * MS, [1.0, 0.0, 0.0], 0.3);
+        let state = saved.state();
+        assert!(state.is_valid());
+        // A restarted controller, with no reference or tether since: it still holds, and
+        // goes home along the tether the saved one had.
+        let mut restored = Failsafe::new(config());
+        restored.restore(state);
+        assert!(restored.engaged());
+        assert_eq!(
+            restored.on_state(3_100 * MS, [1.0, 0.0, 0.0], 0.3),
+            Some(Step::Home)
+        );
+        assert_eq!(
+            saved.on_state(3_100 * MS, [1.0, 0.0, 0.0], 0.3),
+            Some(Step::Home)
+        );
+        assert_eq!(restored.state(), saved.state());
+        // Without the saved state, a new failsafe has nothing to miss and never holds.
+        let mut fresh = Failsafe::new(config());
+        assert_eq!(fresh.on_state(3_100 * MS, [1.0, 0.0, 0.0], 0.3), None);
+    }
+
+    #[test]
+    fn a_saved_state_with_a_position_not_finite_is_refused() {
+        let mut f = Failsafe::new(config());
+        f.on_reference(0);
+        f.on_tether(vec![[0.0, f64::NAN, 0.0]]);
+        assert!(!f.state().is_valid());
     }
 }

@@ -19,7 +19,7 @@ use shared_types::{
 };
 
 use crate::Error;
-use crate::failsafe::{Failsafe, FailsafeConfig, Step};
+use crate::failsafe::{Failsafe, FailsafeConfig, FailsafeState, Step};
 use crate::mpc::{Mpc, MpcConfig, Status, approach};
 use crate::pd::{self, Gains};
 
@@ -94,6 +94,7 @@ pub struct Saved {
     wrench: Vec<u8>,
     warm_start: Vec<[f64; 4]>,
     failures: u64,
+    failsafe: FailsafeState,
 }
 
 impl ControlNode {
@@ -151,7 +152,7 @@ impl ControlNode {
     /// A reference from the planner: the vehicle follows it again if it was on its own.
     pub fn on_reference(&mut self, reference: &PlannerReference) {
         self.reference = Some(*reference);
-        let step = self.failsafe.on_reference();
+        let step = self.failsafe.on_reference(reference.stamp.mission_time_ns);
         self.note(step);
     }
 
@@ -233,16 +234,24 @@ impl ControlNode {
                 Answer::Wait
             };
         }
-        let Some(r) = self.reference else {
+        // On its own the vehicle needs no reference: a controller restarted while the link
+        // is down has none.
+        let engaged = self.failsafe.engaged();
+        if self.reference.is_none() && !engaged {
             return Answer::Wait;
-        };
+        }
         // In lockstep the command must answer this very state; in realtime the newest
         // reference is good enough.
-        if r.stamp.cause_seq != s.stamp.seq && self.clock != ClockMode::Realtime {
+        if let Some(r) = self.reference
+            && !engaged
+            && r.stamp.cause_seq != s.stamp.seq
+            && self.clock != ClockMode::Realtime
+        {
             return Answer::Wait;
         }
         let started = Instant::now();
-        let (force, status) = self.command(&s, &r);
+        let reference = self.reference;
+        let (force, status) = self.command(&s, reference.as_ref());
         self.seq += 1;
         let wrench = Wrench {
             stamp: Stamp::new(self.seq, s.stamp.mission_time_ns, s.stamp.seq),
@@ -256,7 +265,7 @@ impl ControlNode {
     }
 
     /// The force towards reference `r` from state `s`, and the solver's status code.
-    fn command(&mut self, s: &RovState, r: &PlannerReference) -> ([f64; 4], u32) {
+    fn command(&mut self, s: &RovState, r: Option<&PlannerReference>) -> ([f64; 4], u32) {
         let vehicle = VehicleState {
             eta: Vector4::new(s.position[0], s.position[1], s.position[2], s.yaw),
             nu: Vector4::new(s.velocity[0], s.velocity[1], s.velocity[2], s.yaw_rate),
@@ -264,7 +273,8 @@ impl ControlNode {
         let (target, yaw) = self
             .failsafe
             .target(s.position)
-            .unwrap_or((r.position, r.yaw));
+            .or(r.map(|r| (r.position, r.yaw)))
+            .unwrap_or((s.position, s.yaw));
         let target = Vector3::from(target);
         match self.controller {
             Controller::Pd => (
@@ -305,6 +315,7 @@ impl Durable for ControlNode {
             wrench: wrench.as_bytes().to_vec(),
             warm_start: self.mpc.warm_start().to_vec(),
             failures: self.mpc.failures,
+            failsafe: self.failsafe.state(),
         }
     }
 
@@ -314,6 +325,10 @@ impl Durable for ControlNode {
         if !finite || saved.warm_start.len() > self.mpc.config().horizon {
             return Err(Error::BadWarmStart);
         }
+        if !saved.failsafe.is_valid() {
+            return Err(Error::BadFailsafe);
+        }
+        self.failsafe.restore(saved.failsafe);
         self.mpc.set_warm_start(saved.warm_start);
         self.mpc.failures = saved.failures;
         self.last.record(saved.answered, wrench);
