@@ -3,9 +3,9 @@
 //! - [`Export`]: a topic published on this host and read on another; each message goes out
 //!   under its key with its [`Envelope`]. A latched topic's last message is also kept and
 //!   served to late joiners through a queryable on the same key.
-//! - [`Imports`]: topics read on this host and published on another, received on a thread of
-//!   their own (it blocks on Zenoh's channel, the main thread on the iceoryx2 WaitSet) and
-//!   sent on this host's bus as they were sent on theirs, stamp included.
+//! - [`Imports`]: topics read on this host and published on another, sent on this host's bus
+//!   from Zenoh's callbacks as they were sent on theirs, stamp included; a thread of their
+//!   own asks for latched topics, serves their late joiners and measures the clocks.
 
 use std::cell::{Cell, RefCell};
 use std::collections::{HashSet, VecDeque};
@@ -13,7 +13,8 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use shared_types::bus::raw::{AnyTopic, RawPublisher, RawSubscriber, find_topic};
+use shared_types::bus::ThreadSafe;
+use shared_types::bus::raw::{AnyTopic, RawSubscriber, SharedPublisher, find_topic};
 use shared_types::topics::{GRAPH_CLOCK, GRAPH_EVENTS, MAP_SDF};
 use shared_types::{Bus, ClockOffset, Namespace, PlainBytes, Stamp};
 use zenoh::Wait;
@@ -313,23 +314,6 @@ fn serve(
     Ok(())
 }
 
-/// A message received from Zenoh for the topic at `index` of the imports.
-struct Arrival {
-    index: usize,
-    payload: Vec<u8>,
-    attachment: Option<Vec<u8>>,
-}
-
-impl Arrival {
-    fn of(index: usize, sample: &zenoh::sample::Sample) -> Arrival {
-        Arrival {
-            index,
-            payload: sample.payload().to_bytes().into_owned(),
-            attachment: sample.attachment().map(|a| a.to_bytes().into_owned()),
-        }
-    }
-}
-
 /// The topics coming in, received on their own thread.
 pub struct Imports {
     thread: Option<std::thread::JoinHandle<Result<(), Error>>>,
@@ -415,19 +399,13 @@ struct Receiver {
     own: Own,
 }
 
-/// What the receiving thread waits for.
-enum Inbox {
-    Arrival(Arrival),
-    Pong(clock::Pong),
-}
-
 /// One imported topic on this host's bus.
 struct Inbound {
     topic: AnyTopic,
     /// The publisher of the topic; of a topic many publish, one per sender on the other
     /// host, by the sender's id, made as each is first heard.
-    publisher: Box<dyn RawPublisher>,
-    per_sender: Option<std::collections::HashMap<u128, Box<dyn RawPublisher>>>,
+    publisher: SharedPublisher,
+    per_sender: Option<std::collections::HashMap<u128, SharedPublisher>>,
     layout: u64,
     dedup: Dedup,
     /// The event log: the messages delivered already, by sender and content. The other
@@ -442,15 +420,53 @@ struct Inbound {
 /// Events remembered as delivered, at most; far more than a mission's.
 const DELIVERED_LIMIT: usize = 1 << 16;
 
+/// Where arrivals go: this host's bus and the imported topics' publishers. Zenoh's callback
+/// threads deliver into it themselves, each holding the lock: handing each message to a
+/// thread of the bus's own would cost one more wake-up per message, as much as the rest of
+/// the hop on a loaded machine.
+struct Delivery {
+    bus: Bus<ThreadSafe>,
+    inbound: Vec<Inbound>,
+    own: Own,
+    /// The first error a delivery met: the receiving thread stops with it.
+    failed: Option<Error>,
+}
+
+type SharedDelivery = Arc<Mutex<Delivery>>;
+
+/// Delivers one message from Zenoh for the topic at `index` of the imports.
+fn arrive(delivery: &Mutex<Delivery>, index: usize, sample: &zenoh::sample::Sample) {
+    let mut delivery = delivery.lock().expect("never poisoned");
+    if delivery.failed.is_some() {
+        return;
+    }
+    let Delivery {
+        bus,
+        inbound,
+        own,
+        failed,
+    } = &mut *delivery;
+    let attachment = sample.attachment().map(|a| a.to_bytes());
+    let payload = sample.payload().to_bytes();
+    if let Err(e) = deliver(
+        &mut inbound[index],
+        &payload,
+        attachment.as_deref().unwrap_or_default(),
+        bus,
+        own,
+    ) {
+        *failed = Some(e);
+    }
+}
+
 impl Receiver {
     fn run(self, ready: mpsc::Sender<()>) -> Result<(), Error> {
-        // iceoryx2 ports belong to the thread that made them: this thread has its own node.
-        let bus = Bus::open(&self.node_id, &self.namespace)?;
+        let bus = Bus::<ThreadSafe>::open_as(&self.node_id, &self.namespace)?;
         let mut inbound = Vec::with_capacity(self.names.len());
         for name in &self.names {
             let topic = topic(name)?;
             inbound.push(Inbound {
-                publisher: topic.publish(&bus)?,
+                publisher: topic.publish_shared(&bus)?,
                 per_sender: (topic.max_publishers() > MANY_PUBLISHERS || keeps_backlog(&topic))
                     .then(Default::default),
                 layout: layout_digest(&topic),
@@ -464,21 +480,24 @@ impl Receiver {
             .lock()
             .expect("never poisoned")
             .extend(inbound.iter().map(|i| i.publisher.id()));
-        let _ = ready.send(());
-        let (tx, rx) = mpsc::channel::<Inbox>();
-        let subscribers = self.subscribe(&inbound, &tx)?;
         let mut clocks = self.clocks(&bus, &inbound)?;
+        let delivery: SharedDelivery = Arc::new(Mutex::new(Delivery {
+            bus,
+            inbound,
+            own: Arc::clone(&self.own),
+            failed: None,
+        }));
+        let _ = ready.send(());
+        let subscribers = self.subscribe(&delivery)?;
+        let (tx, rx) = mpsc::channel::<clock::Pong>();
         let mut last_serve = Instant::now();
         while !self.stop.load(std::sync::atomic::Ordering::Relaxed) {
-            self.ask_latched(&mut inbound, &tx)?;
+            self.ask_latched(&delivery)?;
             if let Some(clocks) = &mut clocks {
                 clocks.ping_if_due(&self.session, &self.run_id, &tx)?;
             }
             match rx.recv_timeout(SERVE_EVERY) {
-                Ok(Inbox::Arrival(arrival)) => {
-                    deliver(&mut inbound[arrival.index], &arrival, &bus, &self.own)?
-                }
-                Ok(Inbox::Pong(pong)) => {
+                Ok(pong) => {
                     if let Some(clocks) = &mut clocks {
                         clocks.on_pong(&pong)?;
                     }
@@ -487,7 +506,11 @@ impl Receiver {
                 Err(mpsc::RecvTimeoutError::Disconnected) => break,
             }
             if last_serve.elapsed() >= SERVE_EVERY {
-                for port in &inbound {
+                let mut delivery = delivery.lock().expect("never poisoned");
+                if let Some(e) = delivery.failed.take() {
+                    return Err(e);
+                }
+                for port in &delivery.inbound {
                     port.publisher.serve()?;
                 }
                 last_serve = Instant::now();
@@ -497,24 +520,27 @@ impl Receiver {
         Ok(())
     }
 
-    /// Asks the other host for the last message of each latched topic not yet received.
-    /// One Zenoh subscriber per imported topic, each passing what arrives to `tx`.
+    /// One Zenoh subscriber per imported topic, each delivering what arrives.
     fn subscribe(
         &self,
-        inbound: &[Inbound],
-        tx: &mpsc::Sender<Inbox>,
+        delivery: &SharedDelivery,
     ) -> Result<Vec<zenoh::pubsub::Subscriber<()>>, Error> {
-        let mut subscribers = Vec::with_capacity(inbound.len());
-        for (index, port) in inbound.iter().enumerate() {
-            let tx = tx.clone();
-            let key = key(&self.run_id, port.topic.name);
+        let delivery_guard = delivery.lock().expect("never poisoned");
+        let names: Vec<&'static str> = delivery_guard
+            .inbound
+            .iter()
+            .map(|i| i.topic.name)
+            .collect();
+        drop(delivery_guard);
+        let mut subscribers = Vec::with_capacity(names.len());
+        for (index, name) in names.into_iter().enumerate() {
+            let delivery = Arc::clone(delivery);
+            let key = key(&self.run_id, name);
             let subscriber = self
                 .session
                 .declare_subscriber(key.clone())
                 .allowed_origin(Locality::Remote)
-                .callback(move |sample| {
-                    let _ = tx.send(Inbox::Arrival(Arrival::of(index, &sample)));
-                })
+                .callback(move |sample| arrive(&delivery, index, &sample))
                 .wait()
                 .map_err(|e| Error::zenoh(format!("subscriber {key}"), e))?;
             subscribers.push(subscriber);
@@ -523,7 +549,7 @@ impl Receiver {
     }
 
     /// With this host's name: its clock answered to the others, and their offsets measured.
-    fn clocks(&self, bus: &Bus, inbound: &[Inbound]) -> Result<Option<Clocks>, Error> {
+    fn clocks(&self, bus: &Bus<ThreadSafe>, inbound: &[Inbound]) -> Result<Option<Clocks>, Error> {
         let Some(host) = &self.host else {
             return Ok(None);
         };
@@ -540,22 +566,32 @@ impl Receiver {
     }
 
     /// Asks the other host for the last message of each latched topic not yet received.
-    fn ask_latched(&self, inbound: &mut [Inbound], tx: &mpsc::Sender<Inbox>) -> Result<(), Error> {
-        for (index, port) in inbound.iter_mut().enumerate() {
+    fn ask_latched(&self, delivery: &SharedDelivery) -> Result<(), Error> {
+        let mut due = Vec::new();
+        for (index, port) in delivery
+            .lock()
+            .expect("never poisoned")
+            .inbound
+            .iter_mut()
+            .enumerate()
+        {
             let Some(asked) = port.asked else { continue };
-            if asked.elapsed() < LATCHED_RETRY {
-                continue;
+            if asked.elapsed() >= LATCHED_RETRY {
+                port.asked = Some(Instant::now());
+                due.push((index, port.topic.name));
             }
-            port.asked = Some(Instant::now());
-            let tx = tx.clone();
-            let key = key(&self.run_id, port.topic.name);
+        }
+        // Asked with the lock released: the answers are delivered under it.
+        for (index, name) in due {
+            let delivery = Arc::clone(delivery);
+            let key = key(&self.run_id, name);
             self.session
                 .get(key.clone())
                 .allowed_destination(Locality::Remote)
                 .timeout(LATCHED_RETRY)
                 .callback(move |reply| {
                     if let Ok(sample) = reply.result() {
-                        let _ = tx.send(Inbox::Arrival(Arrival::of(index, sample)));
+                        arrive(&delivery, index, sample);
                     }
                 })
                 .wait()
@@ -568,7 +604,7 @@ impl Receiver {
 /// The other hosts' clocks, as this host's bridge measures them.
 struct Clocks {
     host: String,
-    publisher: shared_types::bus::Publisher<ClockOffset>,
+    publisher: shared_types::bus::Publisher<ClockOffset, ThreadSafe>,
     imported: String,
     peers: std::collections::BTreeMap<String, clock::Estimate>,
     next_ping: Instant,
@@ -580,7 +616,7 @@ impl Clocks {
         &mut self,
         session: &zenoh::Session,
         run_id: &str,
-        tx: &mpsc::Sender<Inbox>,
+        tx: &mpsc::Sender<clock::Pong>,
     ) -> Result<(), Error> {
         if Instant::now() < self.next_ping {
             return Ok(());
@@ -594,7 +630,7 @@ impl Clocks {
             };
         let tx = tx.clone();
         clock::ping(session, run_id, &self.host, move |pong| {
-            let _ = tx.send(Inbox::Pong(pong));
+            let _ = tx.send(pong);
         })
     }
 
@@ -627,12 +663,15 @@ impl Clocks {
 const MANY_PUBLISHERS: usize = 8;
 
 /// Checks one arrival and sends it on this host's bus, unless it was delivered already.
-fn deliver(port: &mut Inbound, arrival: &Arrival, bus: &Bus, own: &Own) -> Result<(), Error> {
-    let envelope = Envelope::decode(
-        port.topic.name,
-        arrival.attachment.as_deref().unwrap_or_default(),
-    )?;
-    let bytes = unpack(&port.topic, port.layout, &envelope, &arrival.payload)?;
+fn deliver(
+    port: &mut Inbound,
+    payload: &[u8],
+    attachment: &[u8],
+    bus: &Bus<ThreadSafe>,
+    own: &Own,
+) -> Result<(), Error> {
+    let envelope = Envelope::decode(port.topic.name, attachment)?;
+    let bytes = unpack(&port.topic, port.layout, &envelope, payload)?;
     // The event log is sent again on purpose, and told apart by content instead.
     if port.delivered.is_none() && !port.dedup.is_new(&envelope) {
         return Ok(());
@@ -655,7 +694,7 @@ fn deliver(port: &mut Inbound, arrival: &Arrival, bus: &Bus, own: &Own) -> Resul
         Some(senders) => match senders.entry(envelope.origin) {
             std::collections::hash_map::Entry::Occupied(entry) => entry.into_mut(),
             std::collections::hash_map::Entry::Vacant(entry) => {
-                let publisher = port.topic.publish(bus)?;
+                let publisher = port.topic.publish_shared(bus)?;
                 own.lock().expect("never poisoned").insert(publisher.id());
                 entry.insert(publisher)
             }

@@ -18,8 +18,8 @@ pub trait WakeSource {
 }
 
 /// A latched publisher that delivers its history when a new subscriber asks.
-pub trait ServesHistory {
-    fn connect_listener(&self) -> Option<&Listener<ipc::Service>>;
+pub trait ServesHistory<S: Service = ipc::Service> {
+    fn connect_listener(&self) -> Option<&Listener<S>>;
     fn serve(&self) -> Result<(), BusError>;
 }
 
@@ -35,8 +35,8 @@ impl WakeSource for MapSubscriber {
     }
 }
 
-impl<T: Message> ServesHistory for Publisher<T> {
-    fn connect_listener(&self) -> Option<&Listener<ipc::Service>> {
+impl<T: Message, S: Service> ServesHistory<S> for Publisher<T, S> {
+    fn connect_listener(&self) -> Option<&Listener<S>> {
         Publisher::connect_listener(self)
     }
     fn serve(&self) -> Result<(), BusError> {
@@ -44,8 +44,8 @@ impl<T: Message> ServesHistory for Publisher<T> {
     }
 }
 
-impl ServesHistory for MapPublisher {
-    fn connect_listener(&self) -> Option<&Listener<ipc::Service>> {
+impl<S: Service> ServesHistory<S> for MapPublisher<S> {
+    fn connect_listener(&self) -> Option<&Listener<S>> {
         Some(MapPublisher::connect_listener(self))
     }
     fn serve(&self) -> Result<(), BusError> {

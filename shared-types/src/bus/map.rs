@@ -11,8 +11,8 @@ use crate::namespace::Namespace;
 use crate::stamp::monotonic_ns;
 use crate::topics::MAP_SDF;
 
-type PortFactory =
-    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, [f32], SdfHeader>;
+type PortFactory<S> =
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<S, [f32], SdfHeader>;
 
 /// Samples of the map a publisher keeps: the current map, the previous one still borrowed by a
 /// slow consumer, and the one being written. iceoryx2's worst-case default (subscribers ×
@@ -20,7 +20,7 @@ type PortFactory =
 const MAP_SAMPLES: usize = 4;
 const MAX_MAP_SUBSCRIBERS: usize = 8;
 
-fn open(node: &Node<ipc::Service>, namespace: &Namespace) -> Result<PortFactory, BusError> {
+fn open<S: Service>(node: &Node<S>, namespace: &Namespace) -> Result<PortFactory<S>, BusError> {
     node.service_builder(&service_name(namespace, MAP_SDF.name)?)
         .publish_subscribe::<[f32]>()
         .user_header::<SdfHeader>()
@@ -35,17 +35,17 @@ fn open(node: &Node<ipc::Service>, namespace: &Namespace) -> Result<PortFactory,
 }
 
 /// Publishes SDF grids; a new grid is a new sample.
-pub struct MapPublisher {
-    port: iceoryx2::port::publisher::Publisher<ipc::Service, [f32], SdfHeader>,
-    notifier: iceoryx2::port::notifier::Notifier<ipc::Service>,
-    connect_listener: iceoryx2::port::listener::Listener<ipc::Service>,
+pub struct MapPublisher<S: Service = ipc::Service> {
+    port: iceoryx2::port::publisher::Publisher<S, [f32], SdfHeader>,
+    notifier: iceoryx2::port::notifier::Notifier<S>,
+    connect_listener: iceoryx2::port::listener::Listener<S>,
 }
 
-pub(super) fn create_publisher(
-    node: &Node<ipc::Service>,
+pub(super) fn create_publisher<S: Service>(
+    node: &Node<S>,
     namespace: &Namespace,
     max_voxels: usize,
-) -> Result<MapPublisher, BusError> {
+) -> Result<MapPublisher<S>, BusError> {
     let service = open(node, namespace)?;
     let port = service
         .publisher_builder()
@@ -70,7 +70,7 @@ pub(super) fn create_publisher(
     })
 }
 
-impl MapPublisher {
+impl<S: Service> MapPublisher<S> {
     /// The origin subscribers see on this publisher's grids.
     pub fn id(&self) -> u128 {
         self.port.id().value()
@@ -127,7 +127,7 @@ impl MapPublisher {
         Ok(())
     }
 
-    pub(super) fn connect_listener(&self) -> &iceoryx2::port::listener::Listener<ipc::Service> {
+    pub(super) fn connect_listener(&self) -> &iceoryx2::port::listener::Listener<S> {
         &self.connect_listener
     }
 }

@@ -34,12 +34,19 @@ use crate::topics::{GRAPH_HEARTBEAT, Topic};
 pub trait Message: std::fmt::Debug + ZeroCopySend + PlainBytes + Stamped {}
 impl<T: std::fmt::Debug + ZeroCopySend + PlainBytes + Stamped> Message for T {}
 
-/// One process's connection to the graph.
-pub struct Bus {
-    node: Node<ipc::Service>,
+/// The ports of a bus that may be moved to and shared between threads, each behind a mutex.
+/// They interoperate with the ports of every other process's bus: only the locking differs.
+/// A bridge's imports publish from Zenoh's own callback threads with them, with no hand-off
+/// to the thread that made them.
+pub type ThreadSafe = ipc_threadsafe::Service;
+
+/// One process's connection to the graph. Its ports belong to the thread that made them,
+/// unless it is a `Bus<ThreadSafe>`.
+pub struct Bus<S: Service = ipc::Service> {
+    node: Node<S>,
     namespace: Namespace,
     node_id: String,
-    heartbeat: Publisher<NodeHeartbeat>,
+    heartbeat: Publisher<NodeHeartbeat, S>,
     heartbeat_seq: Cell<u64>,
     ready: Cell<bool>,
 }
@@ -47,22 +54,7 @@ pub struct Bus {
 impl Bus {
     /// Opens a node called `node_id` in `namespace`.
     pub fn open(node_id: &str, namespace: &Namespace) -> Result<Bus, BusError> {
-        let config = namespace.iceoryx_config();
-        let name = NodeName::new(node_id).map_err(|e| BusError::new("node name", node_id, e))?;
-        let node = NodeBuilder::new()
-            .name(&name)
-            .config(&config)
-            .create::<ipc::Service>()
-            .map_err(|e| BusError::new("node", node_id, e))?;
-        let heartbeat = publisher::create(&node, namespace, &GRAPH_HEARTBEAT)?;
-        Ok(Bus {
-            node,
-            namespace: namespace.clone(),
-            node_id: node_id.to_string(),
-            heartbeat,
-            heartbeat_seq: Cell::new(0),
-            ready: Cell::new(false),
-        })
+        Bus::open_as(node_id, namespace)
     }
 
     /// Opens the node a graph process is meant to be: namespace and node id from the
@@ -86,6 +78,43 @@ impl Bus {
         Bus::open(node_id, namespace)
     }
 
+    /// A subscriber on `topic`. On a latched topic it asks the publisher for its history.
+    pub fn subscriber<T: Message>(&self, topic: &Topic<T>) -> Result<Subscriber<T>, BusError> {
+        subscriber::create(&self.node, &self.namespace, topic)
+    }
+
+    /// A subscriber of the SDF map.
+    pub fn map_subscriber(&self) -> Result<MapSubscriber, BusError> {
+        map::create_subscriber(&self.node, &self.namespace)
+    }
+
+    /// An event loop over this bus.
+    pub fn event_loop(&self) -> EventLoop<'_> {
+        EventLoop::new(self)
+    }
+}
+
+impl<S: Service> Bus<S> {
+    /// Opens a node called `node_id` in `namespace`, its ports of kind `S`.
+    pub fn open_as(node_id: &str, namespace: &Namespace) -> Result<Bus<S>, BusError> {
+        let config = namespace.iceoryx_config();
+        let name = NodeName::new(node_id).map_err(|e| BusError::new("node name", node_id, e))?;
+        let node = NodeBuilder::new()
+            .name(&name)
+            .config(&config)
+            .create::<S>()
+            .map_err(|e| BusError::new("node", node_id, e))?;
+        let heartbeat = publisher::create(&node, namespace, &GRAPH_HEARTBEAT)?;
+        Ok(Bus {
+            node,
+            namespace: namespace.clone(),
+            node_id: node_id.to_string(),
+            heartbeat,
+            heartbeat_seq: Cell::new(0),
+            ready: Cell::new(false),
+        })
+    }
+
     pub fn namespace(&self) -> &Namespace {
         &self.namespace
     }
@@ -95,34 +124,19 @@ impl Bus {
     }
 
     /// A publisher on `topic`.
-    pub fn publisher<T: Message>(&self, topic: &Topic<T>) -> Result<Publisher<T>, BusError> {
+    pub fn publisher<T: Message>(&self, topic: &Topic<T>) -> Result<Publisher<T, S>, BusError> {
         publisher::create(&self.node, &self.namespace, topic)
     }
 
-    /// A subscriber on `topic`. On a latched topic it asks the publisher for its history.
-    pub fn subscriber<T: Message>(&self, topic: &Topic<T>) -> Result<Subscriber<T>, BusError> {
-        subscriber::create(&self.node, &self.namespace, topic)
-    }
-
     /// The publisher of the SDF map, able to send grids of up to `max_voxels` voxels.
-    pub fn map_publisher(&self, max_voxels: usize) -> Result<MapPublisher, BusError> {
+    pub fn map_publisher(&self, max_voxels: usize) -> Result<MapPublisher<S>, BusError> {
         map::create_publisher(&self.node, &self.namespace, max_voxels)
-    }
-
-    /// A subscriber of the SDF map.
-    pub fn map_subscriber(&self) -> Result<MapSubscriber, BusError> {
-        map::create_subscriber(&self.node, &self.namespace)
     }
 
     /// Reports this node ready: the orchestrator starts the mission clock once every node is.
     pub fn set_ready(&self) -> Result<(), BusError> {
         self.ready.set(true);
         self.send_heartbeat()
-    }
-
-    /// An event loop over this bus.
-    pub fn event_loop(&self) -> EventLoop<'_> {
-        EventLoop::new(self)
     }
 
     pub(crate) fn send_heartbeat(&self) -> Result<(), BusError> {
@@ -142,7 +156,7 @@ impl Bus {
     }
 
     /// The underlying iceoryx2 node, for what the typed bus does not cover.
-    pub fn node(&self) -> &Node<ipc::Service> {
+    pub fn node(&self) -> &Node<S> {
         &self.node
     }
 }
@@ -165,10 +179,10 @@ pub(crate) fn connect_event_name(
     service_name(namespace, &format!("{topic}.connect"))
 }
 
-pub(crate) fn open_event(
-    node: &Node<ipc::Service>,
+pub(crate) fn open_event<S: Service>(
+    node: &Node<S>,
     name: &ServiceName,
-) -> Result<iceoryx2::service::port_factory::event::PortFactory<ipc::Service>, BusError> {
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<S>, BusError> {
     node.service_builder(name)
         .event()
         .max_notifiers(16)
@@ -180,14 +194,12 @@ pub(crate) fn open_event(
 
 /// A port of the event service `name`, made by `create` (a notifier or a listener, `what`);
 /// errors name `topic`, the topic the service serves.
-pub(crate) fn event_port<P, E: std::fmt::Debug>(
-    node: &Node<ipc::Service>,
+pub(crate) fn event_port<S: Service, P, E: std::fmt::Debug>(
+    node: &Node<S>,
     name: &ServiceName,
     topic: &str,
     what: &'static str,
-    create: impl FnOnce(
-        &iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
-    ) -> Result<P, E>,
+    create: impl FnOnce(&iceoryx2::service::port_factory::event::PortFactory<S>) -> Result<P, E>,
 ) -> Result<P, BusError> {
     create(&open_event(node, name)?).map_err(|e| BusError::new(what, topic, e))
 }

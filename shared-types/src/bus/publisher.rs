@@ -8,22 +8,22 @@ use crate::namespace::Namespace;
 use crate::stamp::monotonic_ns;
 use crate::topics::{Qos, Topic};
 
-type Port<T> = iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>;
+type Port<T, S> = iceoryx2::port::publisher::Publisher<S, T, ()>;
 
 /// A typed publisher. Sending stamps the monotonic send time and wakes the subscribers.
-pub struct Publisher<T: Message> {
-    port: Port<T>,
-    notifier: Option<iceoryx2::port::notifier::Notifier<ipc::Service>>,
+pub struct Publisher<T: Message, S: Service = ipc::Service> {
+    port: Port<T, S>,
+    notifier: Option<iceoryx2::port::notifier::Notifier<S>>,
     /// Latched topics: new subscribers ask for the history here (see [`Publisher::serve`]).
-    connect_listener: Option<iceoryx2::port::listener::Listener<ipc::Service>>,
+    connect_listener: Option<iceoryx2::port::listener::Listener<S>>,
     topic: &'static str,
 }
 
-pub(super) fn create<T: Message>(
-    node: &Node<ipc::Service>,
+pub(super) fn create<T: Message, S: Service>(
+    node: &Node<S>,
     namespace: &Namespace,
     topic: &Topic<T>,
-) -> Result<Publisher<T>, BusError> {
+) -> Result<Publisher<T, S>, BusError> {
     let service = open_pubsub(node, namespace, topic)?;
     let port = service
         .publisher_builder()
@@ -55,14 +55,11 @@ pub(super) fn create<T: Message>(
     })
 }
 
-pub(super) fn open_pubsub<T: Message>(
-    node: &Node<ipc::Service>,
+pub(super) fn open_pubsub<T: Message, S: Service>(
+    node: &Node<S>,
     namespace: &Namespace,
     topic: &Topic<T>,
-) -> Result<
-    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
-    BusError,
-> {
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<S, T, ()>, BusError> {
     let Qos {
         history,
         buffer,
@@ -83,7 +80,7 @@ pub(super) fn open_pubsub<T: Message>(
         .map_err(|e| BusError::new("topic", topic.name, e))
 }
 
-impl<T: Message> Publisher<T> {
+impl<T: Message, S: Service> Publisher<T, S> {
     /// Sends a copy of `value`, with the send time stamped.
     pub fn send(&self, value: &T) -> Result<(), BusError> {
         self.send_with(|slot| *slot = *value)
@@ -115,9 +112,7 @@ impl<T: Message> Publisher<T> {
         self.finish(sample.write_payload(value))
     }
 
-    fn loan_zeroed(
-        &self,
-    ) -> Result<iceoryx2::sample_mut::SampleMut<ipc::Service, T, ()>, BusError> {
+    fn loan_zeroed(&self) -> Result<iceoryx2::sample_mut::SampleMut<S, T, ()>, BusError> {
         let mut sample = self
             .port
             .loan_uninit()
@@ -130,10 +125,7 @@ impl<T: Message> Publisher<T> {
         }
     }
 
-    fn finish(
-        &self,
-        sample: iceoryx2::sample_mut::SampleMut<ipc::Service, T, ()>,
-    ) -> Result<(), BusError> {
+    fn finish(&self, sample: iceoryx2::sample_mut::SampleMut<S, T, ()>) -> Result<(), BusError> {
         sample
             .send()
             .map_err(|e| BusError::new("send", self.topic, e))?;
@@ -168,9 +160,7 @@ impl<T: Message> Publisher<T> {
         Ok(())
     }
 
-    pub(super) fn connect_listener(
-        &self,
-    ) -> Option<&iceoryx2::port::listener::Listener<ipc::Service>> {
+    pub(super) fn connect_listener(&self) -> Option<&iceoryx2::port::listener::Listener<S>> {
         self.connect_listener.as_ref()
     }
 

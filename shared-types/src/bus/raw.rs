@@ -6,8 +6,8 @@ use iceoryx2::prelude::*;
 
 use super::event_loop::{ServesHistory, WakeSource};
 use super::{
-    Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber, decode_map_message,
-    encode_map_message,
+    Bus, BusError, MapPublisher, MapSubscriber, Message, Publisher, Subscriber, ThreadSafe,
+    decode_map_message, encode_map_message,
 };
 use crate::layout::{HasLayout, Scalar, TypeLayout};
 use crate::messages::*;
@@ -21,7 +21,7 @@ pub trait RawSubscriber: WakeSource {
 }
 
 /// Sends exact message bytes on a topic.
-pub trait RawPublisher: ServesHistory {
+pub trait RawPublisher<S: Service = ipc::Service>: ServesHistory<S> {
     fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError>;
     /// The id a subscriber sees as the origin of this publisher's messages
     /// ([`RawSubscriber::drain`]): what lets a bridge tell its own sends from the graph's.
@@ -31,6 +31,10 @@ pub trait RawPublisher: ServesHistory {
 type OpenSubscriber =
     fn(&Bus, &'static str, topics::Qos) -> Result<Box<dyn RawSubscriber>, BusError>;
 type OpenPublisher = fn(&Bus, &'static str, topics::Qos) -> Result<Box<dyn RawPublisher>, BusError>;
+/// A publisher that may be used from any thread.
+pub type SharedPublisher = Box<dyn RawPublisher<ThreadSafe> + Send>;
+type OpenSharedPublisher =
+    fn(&Bus<ThreadSafe>, &'static str, topics::Qos) -> Result<SharedPublisher, BusError>;
 
 /// One topic of the table, with its type erased.
 pub struct AnyTopic {
@@ -39,6 +43,7 @@ pub struct AnyTopic {
     qos: topics::Qos,
     subscribe: OpenSubscriber,
     publish: OpenPublisher,
+    publish_shared: OpenSharedPublisher,
 }
 
 impl AnyTopic {
@@ -59,6 +64,11 @@ impl AnyTopic {
     pub fn publish(&self, bus: &Bus) -> Result<Box<dyn RawPublisher>, BusError> {
         (self.publish)(bus, self.name, self.qos)
     }
+
+    /// A publisher of the topic that any thread may send on.
+    pub fn publish_shared(&self, bus: &Bus<ThreadSafe>) -> Result<SharedPublisher, BusError> {
+        (self.publish_shared)(bus, self.name, self.qos)
+    }
 }
 
 impl<T: Message> RawSubscriber for Subscriber<T> {
@@ -72,7 +82,7 @@ impl<T: Message> RawSubscriber for Subscriber<T> {
     }
 }
 
-impl<T: Message> RawPublisher for Publisher<T> {
+impl<T: Message, S: Service> RawPublisher<S> for Publisher<T, S> {
     fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError> {
         Publisher::send_bytes(self, bytes)
     }
@@ -97,7 +107,7 @@ impl RawSubscriber for MapSubscriber {
     }
 }
 
-impl RawPublisher for MapPublisher {
+impl<S: Service> RawPublisher<S> for MapPublisher<S> {
     fn send_bytes(&self, bytes: &[u8]) -> Result<(), BusError> {
         let (header, values) = decode_map_message(bytes)
             .map_err(|e| BusError::new("message size", topics::MAP_SDF.name, e))?;
@@ -116,6 +126,7 @@ fn fixed<T: Message + HasLayout>(topic: &Topic<T>) -> AnyTopic {
         qos: topic.qos,
         subscribe: |bus, name, qos| Ok(Box::new(bus.subscriber(&Topic::<T>::new(name, qos))?)),
         publish: |bus, name, qos| Ok(Box::new(bus.publisher(&Topic::<T>::new(name, qos))?)),
+        publish_shared: |bus, name, qos| Ok(Box::new(bus.publisher(&Topic::<T>::new(name, qos))?)),
     }
 }
 
@@ -144,6 +155,7 @@ pub fn all_topics() -> Vec<AnyTopic> {
         qos: topics::Qos::LATCHED,
         subscribe: |bus, _, _| Ok(Box::new(bus.map_subscriber()?)),
         publish: |bus, _, _| Ok(Box::new(bus.map_publisher(1)?)),
+        publish_shared: |bus, _, _| Ok(Box::new(bus.map_publisher(1)?)),
     });
     all.0
 }
