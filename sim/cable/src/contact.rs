@@ -28,16 +28,8 @@ impl<F: DistanceField> Obstacles<'_, F> {
             return None;
         }
         let reach = self.radius + RESTING_SLOP;
-        if let Some(field) = self.field
-            && !clear.rules_out(p, reach)
-        {
-            let distance = field.distance(p);
-            *clear = Clear { at: p, distance };
-            if distance < reach
-                && let Some(normal) = field.gradient(p).try_normalize(1e-9)
-            {
-                return Some(normal);
-            }
+        if let Some((_, normal)) = self.scene_within(p, reach, clear) {
+            return Some(normal);
         }
         match self.seabed {
             Some(seabed) if p.z > seabed - reach => Some(-Vector3::z()),
@@ -51,20 +43,12 @@ impl<F: DistanceField> Obstacles<'_, F> {
     /// touched anything.
     pub fn resolve(&self, p: &mut Vector3<f64>, touch: &mut Touch, clear: &mut Clear) -> bool {
         let mut touched = false;
-        if let Some(field) = self.field
-            && !clear.rules_out(*p, self.radius)
-        {
-            let distance = field.distance(*p);
-            *clear = Clear { at: *p, distance };
-            if distance < self.radius
-                && let Some(normal) = field.gradient(*p).try_normalize(1e-9)
-            {
-                let depth = self.radius - distance;
-                *p += normal * depth;
-                touch.pressed += depth;
-                self.rub(p, touch, normal);
-                touched = true;
-            }
+        if let Some((distance, normal)) = self.scene_within(*p, self.radius, clear) {
+            let depth = self.radius - distance;
+            *p += normal * depth;
+            touch.pressed += depth;
+            self.rub(p, touch, normal);
+            touched = true;
         }
         if let Some(seabed) = self.seabed {
             let floor = seabed - self.radius;
@@ -76,6 +60,30 @@ impl<F: DistanceField> Obstacles<'_, F> {
             }
         }
         touched
+    }
+
+    /// The scene's distance at `p` and its outward normal there, if it is nearer than
+    /// `reach`. The field is asked only where `clear` cannot rule that out, and `clear` then
+    /// moves to `p`.
+    fn scene_within(
+        &self,
+        p: Vector3<f64>,
+        reach: f64,
+        clear: &mut Clear,
+    ) -> Option<(f64, Vector3<f64>)> {
+        let field = self.field?;
+        if clear.rules_out(p, reach) {
+            return None;
+        }
+        let distance = field.distance(p);
+        *clear = Clear { at: p, distance };
+        if distance >= reach {
+            return None;
+        }
+        field
+            .gradient(p)
+            .try_normalize(1e-9)
+            .map(|normal| (distance, normal))
     }
 
     /// Coulomb friction on a node pushed out along `normal`: the depths it was pushed out by
