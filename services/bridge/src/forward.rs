@@ -314,7 +314,8 @@ fn serve(
     Ok(())
 }
 
-/// The topics coming in, received on their own thread.
+/// The topics coming in: delivered by Zenoh's callbacks, with a thread for the latched
+/// topics' requests and late joiners and for the clocks.
 pub struct Imports {
     thread: Option<std::thread::JoinHandle<Result<(), Error>>>,
     stop: Arc<std::sync::atomic::AtomicBool>,
@@ -525,13 +526,10 @@ impl Receiver {
         &self,
         delivery: &SharedDelivery,
     ) -> Result<Vec<zenoh::pubsub::Subscriber<()>>, Error> {
-        let delivery_guard = delivery.lock().expect("never poisoned");
-        let names: Vec<&'static str> = delivery_guard
-            .inbound
+        let names: Vec<&'static str> = (delivery.lock().expect("never poisoned").inbound)
             .iter()
             .map(|i| i.topic.name)
             .collect();
-        drop(delivery_guard);
         let mut subscribers = Vec::with_capacity(names.len());
         for (index, name) in names.into_iter().enumerate() {
             let delivery = Arc::clone(delivery);
