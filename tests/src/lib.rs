@@ -129,6 +129,16 @@ pub fn wait_with_limit(mut child: Child, limit: Duration) -> Output {
     );
 }
 
+/// The JSON a command printed, once it has succeeded; `who` names it in the failure.
+pub fn succeeded_json(out: &Output, who: &str) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{who}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{who}: {e}"))
+}
+
 /// Runs `react` with `args` to its end (at most two minutes).
 pub fn run_react(args: &[&str]) -> Output {
     wait_with_limit(spawn_react(args), Duration::from_secs(120))

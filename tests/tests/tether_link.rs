@@ -60,15 +60,6 @@ fn start(namespace: &str, graph: &Path, host: &str, id: &str, extra: &[&str]) ->
         .expect("start react in a namespace")
 }
 
-fn succeeded(out: &std::process::Output, who: &str) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "{who}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{who}: {e}"))
-}
-
 /// One mission over a link at a time: the link's figures are the link's, not the load of
 /// three missions sharing two cores.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -92,11 +83,11 @@ fn fly(tag: &str, during: impl FnOnce(&Link, &str)) -> Option<(Recording, serde_
     let topside = start(&link.topside, &graph, "topside", &id, &record);
     during(&link, &id);
     let limit = Duration::from_secs(300);
-    let topside = succeeded(&wait_with_limit(topside, limit), "topside");
-    let vehicle = succeeded(&wait_with_limit(vehicle, limit), "vehicle");
+    let topside = succeeded_json(&wait_with_limit(topside, limit), "topside");
+    let vehicle = succeeded_json(&wait_with_limit(vehicle, limit), "vehicle");
     assert_eq!(topside["outcome"], "MissionDone", "{topside}");
     assert_eq!(vehicle["outcome"], "MissionDone", "{vehicle}");
-    let profile = succeeded(
+    let profile = succeeded_json(
         &run_react(&["profile", recording.to_str().unwrap(), "--json"]),
         "profile",
     );

@@ -19,15 +19,6 @@ fn example_graph(dir: &TempDir) -> std::path::PathBuf {
     dir.write("graph.toml", &text.replace("17447", &port.to_string()))
 }
 
-fn succeeded(out: &std::process::Output, who: &str) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "{who}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{who}: {e}"))
-}
-
 /// The vehicle's `react` of run `id`, with `extra` arguments.
 fn start_vehicle(graph: &str, id: &str, extra: &[&str]) -> std::process::Child {
     let mut args = vec!["run", graph, "--host", "vehicle", "--run-id", id, "--json"];
@@ -52,7 +43,7 @@ fn start_topside(graph: &str, id: &str, recording: &std::path::Path) -> std::pro
 
 /// Waits for a host's `react` and returns its report; it must have succeeded.
 fn finished(child: std::process::Child, who: &str) -> serde_json::Value {
-    succeeded(&wait_with_limit(child, Duration::from_secs(300)), who)
+    succeeded_json(&wait_with_limit(child, Duration::from_secs(300)), who)
 }
 
 #[test]
@@ -76,7 +67,10 @@ fn the_pipe_mission_split_across_two_hosts_flies_as_on_one() {
         ]),
         limit,
     );
-    assert_eq!(succeeded(&one, "single host")["outcome"], "MissionDone");
+    assert_eq!(
+        succeeded_json(&one, "single host")["outcome"],
+        "MissionDone"
+    );
 
     let id = run_id("2h-split");
     let topside_recording = dir.path().join("topside.mcap");
@@ -122,7 +116,7 @@ fn the_pipe_mission_split_across_two_hosts_flies_as_on_one() {
         );
     }
     let inspect = run_react(&["inspect", topside_recording.to_str().unwrap(), "--json"]);
-    let inspected = succeeded(&inspect, "inspect");
+    let inspected = succeeded_json(&inspect, "inspect");
     let topics = inspected["topics"].as_array().expect("topics");
     for topic in topics {
         assert_eq!(topic["dropped"], 0, "{topic}");
@@ -243,7 +237,7 @@ fn a_clock_offset_between_the_hosts_is_measured_and_taken_out_of_the_profile() {
     assert_eq!(shared_types::decode_node_id(&last.peer), "vehicle");
     assert!(last.imported_topics().contains(&"rov/state".to_string()));
 
-    let profile = succeeded(
+    let profile = succeeded_json(
         &run_react(&["profile", recording.to_str().unwrap(), "--json"]),
         "profile",
     );
