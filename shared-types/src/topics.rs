@@ -21,6 +21,10 @@ pub struct Qos {
     pub max_nodes: usize,
     /// Whether a send wakes subscribers. Topics without it are polled (heartbeats).
     pub notify: bool,
+    /// Whether each message supersedes the one before (a per-tick stream). Between hosts such
+    /// a topic goes best-effort, a lost message being replaced within a tick, and a host
+    /// that joins late is not handed the last one: the next comes soon enough.
+    pub stream: bool,
 }
 
 impl Qos {
@@ -33,6 +37,7 @@ impl Qos {
         max_subscribers: 8,
         max_nodes: 20,
         notify: true,
+        stream: true,
     };
     /// A stream of large samples: shallower queues bound the shared memory they take.
     pub const LARGE_STREAM: Qos = Qos {
@@ -47,6 +52,7 @@ impl Qos {
         max_subscribers: 8,
         max_nodes: 64,
         notify: true,
+        stream: false,
     };
     /// Many publishers, polled by the orchestrator and the recorder.
     pub const HEARTBEAT: Qos = Qos {
@@ -56,6 +62,7 @@ impl Qos {
         max_subscribers: 4,
         max_nodes: 64,
         notify: false,
+        stream: true,
     };
 }
 
@@ -123,6 +130,8 @@ topic_table! {
             history: 16,
             // A bridge sends each sender's events with a publisher of its own.
             max_publishers: 16,
+            // A log: every event must reach the recording.
+            stream: false,
             ..Qos::STREAM
         }
     );

@@ -67,6 +67,7 @@ pub(super) fn open_pubsub<T: Message, S: Service>(
         max_subscribers,
         max_nodes,
         notify: _,
+        stream: _,
     } = topic.qos;
     node.service_builder(&service_name(namespace, topic.name)?)
         .publish_subscribe::<T>()

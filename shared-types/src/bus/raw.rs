@@ -52,6 +52,11 @@ impl AnyTopic {
         self.qos.history > 0
     }
 
+    /// Whether each message supersedes the one before ([`topics::Qos::stream`]).
+    pub fn is_stream(&self) -> bool {
+        self.qos.stream
+    }
+
     /// How many publishers the topic allows at once.
     pub fn max_publishers(&self) -> usize {
         self.qos.max_publishers
@@ -168,5 +173,33 @@ pub fn find_topic(name: &str) -> Option<AnyTopic> {
 impl WakeSource for Box<dyn RawSubscriber> {
     fn wake_listener(&self) -> Option<&Listener<ipc::Service>> {
         (**self).wake_listener()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The per-tick topics are streams, which a bridge may send best effort; what must
+    /// arrive (plans, commands, the map, obstacle points, the event log) is not.
+    #[test]
+    fn the_per_tick_topics_are_streams_and_nothing_else_is() {
+        let streams: Vec<_> = all_topics()
+            .into_iter()
+            .filter(AnyTopic::is_stream)
+            .map(|t| t.name)
+            .collect();
+        assert_eq!(
+            streams,
+            [
+                "rov/state",
+                "tether/path",
+                "planner/reference",
+                "control/wrench",
+                "sim/coverage",
+                "sim/tether_truth",
+                "graph/heartbeat",
+            ]
+        );
     }
 }
