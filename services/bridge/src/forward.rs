@@ -44,11 +44,11 @@ fn is_map(topic: &AnyTopic) -> bool {
     topic.name == MAP_SDF.name
 }
 
-/// A stream's next message soon replaces one lost: over a UDP link, if the graph gives one,
-/// a lost packet costs that message alone. Latched topics and the event log are not
-/// replaced, so they stay reliable.
-fn is_stream(topic: &AnyTopic) -> bool {
-    !topic.latched() && !keeps_backlog(topic)
+/// A topic whose last message a host that joins late is handed: one that keeps a history on
+/// the bus and is not a stream (a stream keeps its last message for a subscriber that
+/// restarts on the same host; across hosts the next one comes within a tick).
+fn is_latched(topic: &AnyTopic) -> bool {
+    topic.latched() && !topic.is_stream()
 }
 
 /// Messages from this size on cross compressed: the map, and the tethers, whose fixed
@@ -114,6 +114,7 @@ impl Export {
         run_id: &str,
         name: &str,
         incarnation: u64,
+        streams_best_effort: bool,
     ) -> Result<Export, Error> {
         let topic = topic(name)?;
         let subscriber = topic.subscribe(bus)?;
@@ -128,7 +129,13 @@ impl Export {
             .congestion_control(CongestionControl::Block)
             .priority(priority)
             .express(!is_map(&topic))
-            .reliability(if is_stream(&topic) {
+            // A stream's next message soon replaces one lost: over a UDP link, if the graph
+            // gives one, a lost packet costs that message alone. Latched topics, commands and
+            // the event log are not replaced, so they stay reliable. Over TCP alone streams
+            // stay reliable too: TCP sends every packet again anyway, and Zenoh drops a
+            // best-effort message its queue has no room for, which a lockstep graph's bursts
+            // would hit.
+            .reliability(if streams_best_effort && topic.is_stream() {
                 Reliability::BestEffort
             } else {
                 Reliability::Reliable
@@ -137,8 +144,7 @@ impl Export {
             .allowed_destination(Locality::Remote)
             .wait()
             .map_err(|e| Error::zenoh(format!("publisher {key}"), e))?;
-        let latest = topic
-            .latched()
+        let latest = is_latched(&topic)
             .then(|| serve_latest(session, key))
             .transpose()?;
         let layout_json =
@@ -473,7 +479,7 @@ impl Receiver {
                 layout: layout_digest(&topic),
                 dedup: Dedup::default(),
                 delivered: keeps_backlog(&topic).then(HashSet::new),
-                asked: topic.latched().then(|| Instant::now() - LATCHED_RETRY),
+                asked: is_latched(&topic).then(|| Instant::now() - LATCHED_RETRY),
                 topic,
             });
         }

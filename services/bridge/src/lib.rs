@@ -70,10 +70,11 @@ impl Bridge {
             args.host.as_deref(),
         )?;
         let incarnation = incarnation();
+        let best_effort = endpoints.has_udp();
         let mut exports: Vec<Export> = args
             .export
             .iter()
-            .map(|name| Export::open(bus, &session, &args.run_id, name, incarnation))
+            .map(|name| Export::open(bus, &session, &args.run_id, name, incarnation, best_effort))
             .collect::<Result<_, _>>()?;
         // Commands last in every pass: the owner's STOP follows the mission's end, and must
         // not overtake it to the other host.

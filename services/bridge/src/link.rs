@@ -18,6 +18,16 @@ pub struct Endpoints {
     pub connect: Vec<String>,
 }
 
+impl Endpoints {
+    /// Whether the streams have a UDP link: an endpoint, listened on or dialled, is one.
+    pub fn has_udp(&self) -> bool {
+        self.listen
+            .iter()
+            .chain(&self.connect)
+            .any(|e| e.starts_with("udp/"))
+    }
+}
+
 /// Opens the session. A peer that dials keeps retrying in the background, so the two hosts
 /// may start in either order.
 pub fn open(endpoints: &Endpoints) -> Result<zenoh::Session, Error> {
