@@ -14,7 +14,7 @@ use std::fs::File;
 use std::io::{Read, Write};
 use std::os::fd::AsRawFd;
 use std::process::Command;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
@@ -47,6 +47,60 @@ pub struct Link {
     pub vehicle_address: &'static str,
     pub topside_address: &'static str,
     cut: Arc<AtomicBool>,
+    /// What crossed each way: from the vehicle, and from the topside.
+    traffic: [Arc<Traffic>; 2],
+}
+
+/// Packets that crossed one way, by IP protocol, counted as they are read (before any loss).
+#[derive(Debug, Default)]
+struct Traffic {
+    udp: AtomicU64,
+    tcp: AtomicU64,
+    /// TCP segments opening a connection (SYN without ACK): one per connection dialled.
+    tcp_opens: AtomicU64,
+}
+
+/// What crossed one way, read at one moment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Counts {
+    pub udp: u64,
+    pub tcp: u64,
+    pub tcp_opens: u64,
+}
+
+impl Traffic {
+    /// The counts so far.
+    fn counts(&self) -> Counts {
+        Counts {
+            udp: self.udp.load(Ordering::Relaxed),
+            tcp: self.tcp.load(Ordering::Relaxed),
+            tcp_opens: self.tcp_opens.load(Ordering::Relaxed),
+        }
+    }
+
+    /// Counts one IPv4 packet.
+    fn count(&self, packet: &[u8]) {
+        const UDP: u8 = 17;
+        const TCP: u8 = 6;
+        let Some(&protocol) = packet.get(9) else {
+            return;
+        };
+        let header = usize::from(packet[0] & 0x0f) * 4;
+        let first_fragment =
+            packet.len() > 7 && u16::from_be_bytes([packet[6], packet[7]]) & 0x1fff == 0;
+        match protocol {
+            UDP => self.udp.fetch_add(1, Ordering::Relaxed),
+            TCP => {
+                // TCP flags: SYN 0x02, ACK 0x10.
+                let flags = packet.get(header + 13).copied().unwrap_or(0);
+                if first_fragment && flags & 0x12 == 0x02 {
+                    self.tcp_opens.fetch_add(1, Ordering::Relaxed);
+                }
+                self.tcp.fetch_add(1, Ordering::Relaxed)
+            }
+            _ => 0,
+        };
+    }
 }
 
 const VEHICLE_ADDRESS: &str = "10.77.0.1";
@@ -82,6 +136,7 @@ impl Link {
             vehicle_address: VEHICLE_ADDRESS,
             topside_address: TOPSIDE_ADDRESS,
             cut: Arc::new(AtomicBool::new(false)),
+            traffic: Default::default(),
         };
         let mut devices = Vec::new();
         for (namespace, me, peer) in [
@@ -120,9 +175,15 @@ impl Link {
             vehicle.try_clone().map_err(|e| e.to_string())?,
             topside.try_clone().map_err(|e| e.to_string())?,
         );
-        pump(v_in, topside, impairment, 1, link.cut.clone());
-        pump(t_in, vehicle, impairment, 2, link.cut.clone());
+        let [from_vehicle, from_topside] = link.traffic.clone();
+        pump(v_in, topside, impairment, 1, link.cut.clone(), from_vehicle);
+        pump(t_in, vehicle, impairment, 2, link.cut.clone(), from_topside);
         Ok(link)
+    }
+
+    /// What has crossed so far: from the vehicle (`[0]`) and from the topside (`[1]`).
+    pub fn counts(&self) -> [Counts; 2] {
+        self.traffic.each_ref().map(|t| t.counts())
     }
 
     /// Cuts the link, or joins it again.
@@ -185,14 +246,23 @@ fn open_tun_in(namespace: &str) -> Result<File, String> {
 
 /// Carries packets read from `from` into `to` after the delay, losing some, from two
 /// threads: one reads and stamps each packet, the other writes each when it is due.
-fn pump(mut from: File, mut to: File, impairment: Impairment, stream: u64, cut: Arc<AtomicBool>) {
+fn pump(
+    mut from: File,
+    mut to: File,
+    impairment: Impairment,
+    stream: u64,
+    cut: Arc<AtomicBool>,
+    traffic: Arc<Traffic>,
+) {
     type Queue = (Mutex<VecDeque<(Instant, Vec<u8>)>>, Condvar);
     let queue: Arc<Queue> = Arc::new((Mutex::new(VecDeque::new()), Condvar::new()));
     let inbox = queue.clone();
     std::thread::spawn(move || {
+        as_a_wire();
         let mut random = SplitMix(impairment.seed.wrapping_mul(31).wrapping_add(stream));
         let mut buffer = vec![0u8; 65536];
         while let Ok(n) = from.read(&mut buffer) {
+            traffic.count(&buffer[..n]);
             if cut.load(Ordering::SeqCst) || random.unit() < impairment.loss {
                 continue;
             }
@@ -206,6 +276,7 @@ fn pump(mut from: File, mut to: File, impairment: Impairment, stream: u64, cut: 
         }
     });
     std::thread::spawn(move || {
+        as_a_wire();
         loop {
             let (due, packet) = {
                 let mut waiting = queue.0.lock().unwrap();
@@ -227,6 +298,16 @@ fn pump(mut from: File, mut to: File, impairment: Impairment, stream: u64, cut: 
             }
         }
     });
+}
+
+/// Runs the calling thread ahead of the graph's processes (real-time FIFO scheduling, which
+/// root may ask for): a wire carries packets whatever the hosts' CPUs do, and on a machine
+/// that runs both hosts the emulated one would otherwise wait its turn behind them. Where
+/// it is refused the thread runs as it is.
+fn as_a_wire() {
+    let param = libc::sched_param { sched_priority: 10 };
+    // SAFETY: sched_setscheduler reads `param`; pid 0 is the calling thread.
+    unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
 }
 
 /// A small seeded generator (SplitMix64): the same losses on every run.

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::Duration;
 
-use react_e2e::link::{Impairment, Link};
+use react_e2e::link::{Counts, Impairment, Link};
 use react_e2e::*;
 use shared_types::{GraphEvent, PlainBytes};
 
@@ -70,8 +70,12 @@ fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
+/// What one flight over the link leaves: the topside's recording, its profile, and the
+/// link's counts of what crossed each way.
+type Flown = (Recording, serde_json::Value, [Counts; 2]);
+
 /// The split mission over the link, with `during` run while it flies.
-fn fly(tag: &str, during: impl FnOnce(&Link, &str)) -> Option<(Recording, serde_json::Value)> {
+fn fly(tag: &str, during: impl FnOnce(&Link, &str)) -> Option<Flown> {
     let _alone = one_at_a_time();
     let link = link(tag)?;
     let dir = TempDir::new(&format!("tether-link-{tag}"));
@@ -91,7 +95,7 @@ fn fly(tag: &str, during: impl FnOnce(&Link, &str)) -> Option<(Recording, serde_
         &run_react(&["profile", recording.to_str().unwrap(), "--json"]),
         "profile",
     );
-    Some((Recording::read(&recording), profile))
+    Some((Recording::read(&recording), profile, link.counts()))
 }
 
 /// The events of `node` of kind `kind`, in the order recorded.
@@ -133,9 +137,24 @@ fn the_split_mission_completes_over_a_tether_like_link() {
         std::thread::sleep(INTO_THE_MISSION);
         grow_the_map(id);
     };
-    let Some((recording, profile)) = fly("ok", during) else {
+    let Some((recording, profile, traffic)) = fly("ok", during) else {
         return;
     };
+    // One TCP link, made once and kept, for what must arrive; the streams beside it on UDP.
+    // (A transport that refuses a second link has the topside dial TCP again every 4 s,
+    // each refusal stalling the streams for a round trip, and sends everything over UDP.)
+    let [from_vehicle, from_topside] = traffic;
+    println!("packets from the vehicle: {from_vehicle:?}; from the topside: {from_topside:?}");
+    assert!(
+        from_topside.tcp_opens <= 3,
+        "the topside dialled TCP {} times",
+        from_topside.tcp_opens
+    );
+    assert_eq!(from_vehicle.tcp_opens, 0, "the vehicle dialled TCP");
+    assert!(
+        from_vehicle.udp > recording.count("rov/state") as u64,
+        "the vehicle's streams did not cross over UDP: {from_vehicle:?}"
+    );
     let maps = recording.on("map/sdf");
     assert_eq!(maps.len(), 2, "the map was not sent again");
     // The network hop: each state from its send on the vehicle to the topside's recorder.
@@ -150,9 +169,9 @@ fn the_split_mission_completes_over_a_tether_like_link() {
     );
     println!("rov/state across the link: p50 {p50:.0} µs, p99 {p99:.0} µs");
     assert!(p50 > 20_000.0 && p50 < 25_000.0, "{state}");
-    // Measured p99 is 22.7-25.6 ms: over the UDP link about one state in 83 (one every
-    // 4.17 s) comes 5-40 ms late, which neither TCP alone nor loopback shows. The bound
-    // leaves room for that and fails on what TCP's retransmission (200 ms or more) would do.
+    // A state lost on UDP is not sent again, so none waits for a retransmission, as one over
+    // TCP would (200 ms or more). Measured alone on two cores the p99 is 21.9-22.9 ms, within
+    // the 25 ms target; a run under CI's load measured 30.6 ms, so the bound leaves room.
     assert!(p99 < 45_000.0, "{state}");
     // Every hop of the chain is a real duration, the ones that cross about 20 ms or more.
     for hop in profile["hops"].as_array().unwrap() {
@@ -166,6 +185,7 @@ fn the_split_mission_completes_over_a_tether_like_link() {
         p50 > 20_000.0 && p50 < 23_000.0,
         "p50 {p50:.0} µs while the map crosses"
     );
+    // Measured 21.5-22.9 ms alone; the bound leaves room for a loaded machine, as above.
     assert!(p99 < 80_000.0, "p99 {p99:.0} µs while the map crosses");
 }
 
@@ -208,7 +228,7 @@ fn a_link_cut_for_five_seconds_holds_station_until_it_returns() {
         std::thread::sleep(Duration::from_secs(5));
         link.set_cut(false);
     };
-    let Some((recording, _)) = fly("cut", cut) else {
+    let Some((recording, _, _)) = fly("cut", cut) else {
         return;
     };
     let holds = events_of(&recording, "control", GraphEvent::KIND_FAILSAFE_HOLD);
