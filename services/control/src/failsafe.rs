@@ -63,10 +63,18 @@ enum Mode {
     },
 }
 
-/// The failsafe's state: the newest reference's arrival, the last tether, and the mode.
+/// The failsafe: its deadlines, and the state a restarted controller carries on from.
 #[derive(Debug, Clone)]
 pub struct Failsafe {
     config: FailsafeConfig,
+    state: FailsafeState,
+}
+
+/// The newest reference's arrival, the last tether, and the mode: what a restarted
+/// controller carries on from, as one restarted while the link is down must still hold
+/// station, and still know the way home, with no topside to ask.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailsafeState {
     now_ns: u64,
     /// Mission time at which the newest reference came; `None` before the first, when
     /// there is nothing to miss yet.
@@ -75,17 +83,6 @@ pub struct Failsafe {
     /// (one a restarted controller gets again from its topic's history) is not news.
     newest_reference_ns: Option<u64>,
     /// The last tether the topside sent, anchor first.
-    tether: Vec<[f64; 3]>,
-    mode: Mode,
-}
-
-/// What a restarted controller carries on from: one restarted while the link is down must
-/// still hold station, and still know the way home, with no topside to ask.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FailsafeState {
-    now_ns: u64,
-    reference_at_ns: Option<u64>,
-    newest_reference_ns: Option<u64>,
     tether: Vec<[f64; 3]>,
     mode: Mode,
 }
@@ -109,11 +106,13 @@ impl Failsafe {
     pub fn new(config: FailsafeConfig) -> Failsafe {
         Failsafe {
             config,
-            now_ns: 0,
-            reference_at_ns: None,
-            newest_reference_ns: None,
-            tether: Vec::new(),
-            mode: Mode::Follow,
+            state: FailsafeState {
+                now_ns: 0,
+                reference_at_ns: None,
+                newest_reference_ns: None,
+                tether: Vec::new(),
+                mode: Mode::Follow,
+            },
         }
     }
 
@@ -121,41 +120,42 @@ impl Failsafe {
     /// than any before, the planner is back, if it was gone.
     pub fn on_reference(&mut self, answers_ns: u64) -> Option<Step> {
         if self
+            .state
             .newest_reference_ns
             .is_some_and(|newest| answers_ns <= newest)
         {
             return None;
         }
-        self.newest_reference_ns = Some(answers_ns);
-        self.reference_at_ns = Some(self.now_ns);
-        if self.mode == Mode::Follow {
+        self.state.newest_reference_ns = Some(answers_ns);
+        self.state.reference_at_ns = Some(self.state.now_ns);
+        if self.state.mode == Mode::Follow {
             return None;
         }
-        self.mode = Mode::Follow;
+        self.state.mode = Mode::Follow;
         Some(Step::Resume)
     }
 
     /// The topside's newest tether, anchor first: the way home if the link is lost.
     pub fn on_tether(&mut self, nodes: impl IntoIterator<Item = [f64; 3]>) {
-        self.tether.clear();
-        self.tether.extend(nodes);
+        self.state.tether.clear();
+        self.state.tether.extend(nodes);
     }
 
     /// A new vehicle state at `mission_time_ns`: escalates if the reference is too old.
     pub fn on_state(&mut self, mission_time_ns: u64, position: [f64; 3], yaw: f64) -> Option<Step> {
-        self.now_ns = self.now_ns.max(mission_time_ns);
-        let age = self.now_ns - self.reference_at_ns?;
-        match self.mode {
+        self.state.now_ns = self.state.now_ns.max(mission_time_ns);
+        let age = self.state.now_ns - self.state.reference_at_ns?;
+        match self.state.mode {
             Mode::Follow if age > self.config.hold_after_ns => {
-                self.mode = Mode::Hold {
+                self.state.mode = Mode::Hold {
                     station: position,
                     yaw,
                 };
                 Some(Step::Hold)
             }
             Mode::Hold { yaw, .. } if age > self.config.home_after_ns => {
-                let way = way_home(&self.tether, position, self.config.home_offset);
-                self.mode = Mode::Home {
+                let way = way_home(&self.state.tether, position, self.config.home_offset);
+                self.state.mode = Mode::Home {
                     way,
                     next: 0,
                     yaw,
@@ -170,7 +170,7 @@ impl Failsafe {
     /// Where to go instead of the planner's reference, and facing where; `None` while
     /// following the planner.
     pub fn target(&mut self, position: [f64; 3]) -> Option<([f64; 3], f64)> {
-        match &mut self.mode {
+        match &mut self.state.mode {
             Mode::Follow => None,
             Mode::Hold { station, yaw } => Some((*station, *yaw)),
             Mode::Home { way, next, yaw, .. } => {
@@ -188,7 +188,7 @@ impl Failsafe {
     /// Moves each point of the way home out to `clearance` from the map's surfaces, once:
     /// the tether rests closer to the structure than the vehicle may fly.
     pub fn clear_way_home(&mut self, field: &impl DistanceField, clearance: f64) {
-        if let Mode::Home { way, cleared, .. } = &mut self.mode
+        if let Mode::Home { way, cleared, .. } = &mut self.state.mode
             && !*cleared
         {
             for p in way.iter_mut() {
@@ -200,27 +200,17 @@ impl Failsafe {
     }
 
     pub fn state(&self) -> FailsafeState {
-        FailsafeState {
-            now_ns: self.now_ns,
-            reference_at_ns: self.reference_at_ns,
-            newest_reference_ns: self.newest_reference_ns,
-            tether: self.tether.clone(),
-            mode: self.mode.clone(),
-        }
+        self.state.clone()
     }
 
     /// Carries on from a saved state, under this failsafe's own deadlines.
     pub fn restore(&mut self, state: FailsafeState) {
-        self.now_ns = state.now_ns;
-        self.reference_at_ns = state.reference_at_ns;
-        self.newest_reference_ns = state.newest_reference_ns;
-        self.tether = state.tether;
-        self.mode = state.mode;
+        self.state = state;
     }
 
     /// Whether the vehicle is on its own.
     pub fn engaged(&self) -> bool {
-        self.mode != Mode::Follow
+        self.state.mode != Mode::Follow
     }
 }
 
@@ -385,7 +375,7 @@ mod tests {
             Some(Step::Home)
         );
         f.clear_way_home(&pipe, 0.7);
-        let Mode::Home { way, .. } = &f.mode else {
+        let Mode::Home { way, .. } = &f.state.mode else {
             panic!("not going home");
         };
         for p in way {
