@@ -24,6 +24,7 @@ use zenoh::sample::Locality;
 use crate::clock;
 use crate::envelope::{ENVELOPE_BYTES, Envelope, layout_digest, pack, unpack};
 use crate::link::{key, layout_key};
+use crate::senders::Senders;
 use crate::{Dedup, Error};
 
 /// The ids of the publishers the receiving thread sends on: their messages are not
@@ -412,7 +413,7 @@ struct Inbound {
     /// The publisher of the topic; of a topic many publish, one per sender on the other
     /// host, by the sender's id, made as each is first heard.
     publisher: SharedPublisher,
-    per_sender: Option<std::collections::HashMap<u128, SharedPublisher>>,
+    per_sender: Option<Senders<SharedPublisher>>,
     layout: u64,
     dedup: Dedup,
     /// The event log: the messages delivered already, by sender and content. The other
@@ -474,8 +475,9 @@ impl Receiver {
             let topic = topic(name)?;
             inbound.push(Inbound {
                 publisher: topic.publish_shared(&bus)?,
+                // Half the topic's places, the rest being this host's own publishers'.
                 per_sender: (topic.max_publishers() > MANY_PUBLISHERS || keeps_backlog(&topic))
-                    .then(Default::default),
+                    .then(|| Senders::new(topic.max_publishers() / 2)),
                 layout: layout_digest(&topic),
                 dedup: Dedup::default(),
                 delivered: keeps_backlog(&topic).then(HashSet::new),
@@ -695,14 +697,18 @@ fn deliver(
     port.asked = None;
     let publisher = match &mut port.per_sender {
         None => &port.publisher,
-        Some(senders) => match senders.entry(envelope.origin) {
-            std::collections::hash_map::Entry::Occupied(entry) => entry.into_mut(),
-            std::collections::hash_map::Entry::Vacant(entry) => {
+        Some(senders) => senders.publisher(
+            envelope.origin,
+            Instant::now(),
+            || {
                 let publisher = port.topic.publish_shared(bus)?;
                 own.lock().expect("never poisoned").insert(publisher.id());
-                entry.insert(publisher)
-            }
-        },
+                Ok::<_, Error>(publisher)
+            },
+            |retired| {
+                own.lock().expect("never poisoned").remove(&retired.id());
+            },
+        )?,
     };
     publisher.send_bytes(&bytes)?;
     Ok(())

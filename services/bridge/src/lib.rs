@@ -12,6 +12,7 @@ mod envelope;
 mod error;
 mod forward;
 pub mod link;
+mod senders;
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
