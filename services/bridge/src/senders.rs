@@ -63,6 +63,7 @@ mod tests {
     use super::*;
 
     /// Opens publishers numbered in order, and keeps the retired ones.
+    #[derive(Default)]
     struct Bus {
         opened: u32,
         retired: Vec<u32>,
@@ -87,10 +88,7 @@ mod tests {
     #[test]
     fn a_sender_keeps_its_publisher() {
         let mut senders = Senders::new(4);
-        let mut bus = Bus {
-            opened: 0,
-            retired: vec![],
-        };
+        let mut bus = Bus::default();
         let t = Instant::now();
         assert_eq!(send(&mut senders, &mut bus, 7, t), 1);
         assert_eq!(send(&mut senders, &mut bus, 8, t), 2);
@@ -104,10 +102,7 @@ mod tests {
     #[test]
     fn a_sender_restarted_many_times_takes_no_more_than_the_limit() {
         let mut senders = Senders::new(4);
-        let mut bus = Bus {
-            opened: 0,
-            retired: vec![],
-        };
+        let mut bus = Bus::default();
         let t = Instant::now();
         // Three senders that stay.
         for s in 0..3 {
@@ -131,10 +126,7 @@ mod tests {
     #[test]
     fn a_recent_sender_is_not_retired() {
         let mut senders = Senders::new(2);
-        let mut bus = Bus {
-            opened: 0,
-            retired: vec![],
-        };
+        let mut bus = Bus::default();
         let t = Instant::now();
         send(&mut senders, &mut bus, 1, t);
         send(&mut senders, &mut bus, 2, t);
