@@ -191,10 +191,13 @@ fixed_layout! {
 }
 
 fixed_layout! {
-    #[layout(type_name = "react::Coverage", size = 56, align = 8)]
-    /// `sim/coverage`: unique scene triangles seen by the camera so far.
+    #[layout(type_name = "react::Coverage", size = 80, align = 8)]
+    /// `sim/coverage`: unique scene triangles seen by the camera so far, by two metrics.
+    /// The paper's counts a triangle whose centroid is in range and in the field of view,
+    /// facing the camera; the occluded one also needs nothing of the scene in between.
     pub struct Coverage {
         pub stamp: Stamp,
+        /// Triangles seen by the occluded metric (by the paper's when `occlusion` is 0).
         pub seen_triangles: u32,
         pub total_triangles: u32,
         /// `seen_triangles / total_triangles`, in [0, 1]: it depends on how the surface is
@@ -203,6 +206,15 @@ fixed_layout! {
         /// The share of the surface's area seen, in [0, 1]: the same for any tessellation
         /// fine enough for the camera.
         pub area_fraction: f64,
+        /// Triangles seen by the paper's metric.
+        pub paper_seen_triangles: u32,
+        /// 1 when the first three figures count with occlusion; 0 when the sim was run
+        /// without it, and they are the paper's.
+        pub occlusion: u32,
+        /// `paper_seen_triangles / total_triangles`.
+        pub paper_fraction: f64,
+        /// The share of the area seen by the paper's metric.
+        pub paper_area_fraction: f64,
     }
 }
 

@@ -12,7 +12,7 @@
 use std::time::Duration;
 
 use nalgebra::Vector3;
-use react_camera::{Camera, CoverageModel, CoverageTally};
+use react_camera::{Camera, CoverageModel};
 use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain_from};
 use react_tether_model::taut::TetherParams;
 use react_vehicle::{Params, VehicleState};
@@ -26,7 +26,7 @@ use shared_types::{
 
 use crate::Error;
 use crate::snapshot::WorldSnapshot;
-use crate::world::{CableTether, Disturbance, PhysicalTether, World};
+use crate::world::{CableTether, CameraCoverage, Disturbance, PhysicalTether, World};
 
 /// How long lockstep waits for the wrench of a tick before sending the state again.
 pub const RESEND_AFTER: Duration = Duration::from_millis(500);
@@ -100,7 +100,8 @@ pub struct Args {
     pub mismatch: f64,
     #[command(flatten)]
     pub camera: Camera,
-    /// Count what lies behind surfaces as seen too: no occlusion ray casts (faster, optimistic).
+    /// Coverage by the paper's metric alone, which counts what lies behind surfaces as seen
+    /// too: no occlusion ray casts (faster, optimistic). Otherwise both metrics are sent.
     #[arg(long)]
     pub no_occlusion: bool,
     /// Edge length the scene's surface is refined to for coverage (m).
@@ -181,13 +182,20 @@ impl Sim {
 
     /// The camera's coverage so far, with a scene.
     pub fn coverage(&self) -> Option<Coverage> {
-        let (seen, total) = self.world.coverage_counts();
+        let coverage = self.world.coverage.as_ref()?;
+        let total = coverage.model.triangle_count();
+        let share = |seen: usize| seen as f64 / total as f64;
+        let paper = coverage.paper_tally();
         (total > 0).then(|| Coverage {
             stamp: Stamp::new(self.tick, self.message().stamp.mission_time_ns, self.tick),
-            seen_triangles: seen as u32,
+            seen_triangles: coverage.tally.count() as u32,
             total_triangles: total as u32,
-            fraction: seen as f64 / total as f64,
-            area_fraction: self.world.coverage_area_fraction(),
+            fraction: share(coverage.tally.count()),
+            area_fraction: coverage.tally.area_fraction(&coverage.model),
+            paper_seen_triangles: paper.count() as u32,
+            occlusion: u32::from(coverage.model.occludes()),
+            paper_fraction: share(paper.count()),
+            paper_area_fraction: paper.area_fraction(&coverage.model),
         })
     }
 }
@@ -449,8 +457,7 @@ pub fn world(args: &Args) -> Result<World, Error> {
         }
     };
     let model = CoverageModel::new(&surface, args.camera, !args.no_occlusion)?;
-    let tally = CoverageTally::new(&model);
-    world.coverage = Some((model, tally));
+    world.coverage = Some(CameraCoverage::new(model));
     if let Some(length) = args.tether_length {
         shared_types::service::require_positive("--tether-length", length)?;
         let anchor = Vector3::from(args.anchor.unwrap_or(args.start));

@@ -8,7 +8,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::Error;
 use crate::world::{StepReport, World};
-use react_camera::CoverageTally;
 use react_vehicle::VehicleState;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -20,6 +19,9 @@ pub struct WorldSnapshot {
     /// The triangles seen, one bit each, as hex (a few kB where a JSON list of booleans
     /// would take ten times that).
     pub seen: Option<String>,
+    /// The same by the paper's metric, when the sim's own is the occluded one.
+    #[serde(default)]
+    pub seen_paper: Option<String>,
     /// The physical tether's vertices, anchor first.
     pub tether: Option<Vec<Vector3<f64>>>,
     /// The physical cable, when the sim has one.
@@ -38,7 +40,12 @@ impl WorldSnapshot {
             seen: world
                 .coverage
                 .as_ref()
-                .map(|(_, tally)| tally.seen_hex().to_owned()),
+                .map(|c| c.tally.seen_hex().to_owned()),
+            seen_paper: world
+                .coverage
+                .as_ref()
+                .and_then(|c| c.paper.as_ref())
+                .map(|paper| paper.seen_hex().to_owned()),
             tether: world.tether.as_ref().map(|t| t.model.vertices().to_vec()),
             cable: world.cable.as_ref().map(|c| c.cable.state()),
             disturbance_rng: world.disturbance.as_ref().map(|d| d.rng_state()),
@@ -54,9 +61,18 @@ impl WorldSnapshot {
             return Err(Error::NonFiniteVehicle);
         }
         match (&mut world.coverage, &self.seen) {
-            (Some((model, tally)), Some(hex)) => {
-                let seen = unpack_bits(hex, model.triangle_count())?;
-                *tally = CoverageTally::from_seen(model, seen)?;
+            (Some(coverage), Some(hex)) => {
+                let triangles = coverage.model.triangle_count();
+                coverage
+                    .tally
+                    .restore(&coverage.model, unpack_bits(hex, triangles)?)?;
+                match (&mut coverage.paper, &self.seen_paper) {
+                    (Some(paper), Some(hex)) => {
+                        paper.restore(&coverage.model, unpack_bits(hex, triangles)?)?
+                    }
+                    (None, None) => {}
+                    _ => return Err(Error::OtherScene),
+                }
             }
             (None, None) => {}
             _ => return Err(Error::OtherScene),
@@ -217,6 +233,46 @@ mod tests {
         // A world without the cable refuses it, and the other way round.
         assert!(snapshot.restore(&mut world()).is_err());
         assert!(WorldSnapshot::of(&world()).restore(&mut cabled()).is_err());
+    }
+
+    /// A plate facing −x at `x`, `half` wide each way round (y, z) = (0, 1).
+    fn plate(x: f64, half: f64) -> react_sdf::mesh::TriangleMesh {
+        react_sdf::mesh::TriangleMesh {
+            vertices: vec![
+                [x, -half, 1.0 - half],
+                [x, half, 1.0 - half],
+                [x, half, 1.0 + half],
+                [x, -half, 1.0 + half],
+            ],
+            triangles: vec![[0, 3, 2], [0, 2, 1]],
+        }
+        .refined(0.05)
+    }
+
+    /// A world whose camera looks at a wall with a smaller plate in front of it, counting
+    /// by both metrics.
+    fn watching() -> World {
+        let mut world = world();
+        let mut scene = plate(3.0, 2.0);
+        scene.append(&plate(2.0, 0.3));
+        let model = react_camera::CoverageModel::new(&scene, react_camera::Camera::default(), true)
+            .unwrap();
+        world.coverage = Some(crate::world::CameraCoverage::new(model));
+        world
+    }
+
+    #[test]
+    fn a_restored_world_goes_on_counting_coverage_by_both_metrics() {
+        let (original, restored, snapshot) = restored_alike(watching);
+        let (a, b) = (original.coverage.unwrap(), restored.coverage.unwrap());
+        assert_eq!(a.tally.seen(), b.tally.seen());
+        assert_eq!(a.paper_tally().seen(), b.paper_tally().seen());
+        // The plate hides part of the wall from the occluded count alone.
+        assert!(a.tally.count() > 0 && a.paper_tally().count() > a.tally.count());
+        // A snapshot without the paper's tally does not fit a world that keeps one.
+        let mut partial = snapshot.clone();
+        partial.seen_paper = None;
+        assert!(partial.restore(&mut watching()).is_err());
     }
 
     #[test]

@@ -201,7 +201,7 @@ pub struct World {
     /// The physical cable; when it is there the spring is not.
     pub cable: Option<CableTether>,
     pub contact: Contact,
-    pub coverage: Option<(CoverageModel, CoverageTally)>,
+    pub coverage: Option<CameraCoverage>,
     pub disturbance: Option<Disturbance>,
     /// Steps in which the vehicle touched the scene.
     pub collisions: u64,
@@ -282,13 +282,13 @@ impl World {
         if let (Some(tether), Some(map)) = (&mut self.tether, &self.map) {
             tether.model.update(&map.view(), self.state.position());
         }
-        if let Some((model, tally)) = &mut self.coverage {
+        if let Some(coverage) = &mut self.coverage {
             let pose = Pose {
                 position: self.state.position(),
                 yaw: self.state.eta[3],
                 pitch: camera_pitch,
             };
-            report.newly_seen = tally.add(model, &pose);
+            report.newly_seen = coverage.add(&pose);
         }
         self.last = report;
         report
@@ -329,18 +329,45 @@ impl World {
         report.tether_taut = cable.cable.end_tension() > CableTether::TAUT_N;
     }
 
-    /// Triangles seen so far and in all (0, 0 without a coverage model).
+    /// Triangles seen so far, by the sim's metric, and in all (0, 0 without a coverage
+    /// model).
     pub fn coverage_counts(&self) -> (usize, usize) {
         self.coverage
             .as_ref()
-            .map_or((0, 0), |(m, t)| (t.count(), m.triangle_count()))
+            .map_or((0, 0), |c| (c.tally.count(), c.model.triangle_count()))
+    }
+}
+
+/// What the camera has seen of the scene, by the sim's metric (occluded, unless the sim
+/// runs without occlusion) and by the paper's.
+pub struct CameraCoverage {
+    pub model: CoverageModel,
+    /// By the model's own metric.
+    pub tally: CoverageTally,
+    /// By the paper's metric, when the model's is the occluded one.
+    pub paper: Option<CoverageTally>,
+}
+
+impl CameraCoverage {
+    pub fn new(model: CoverageModel) -> Self {
+        CameraCoverage {
+            tally: CoverageTally::new(&model),
+            paper: model.occludes().then(|| CoverageTally::paper(&model)),
+            model,
+        }
     }
 
-    /// The share of the surface's area seen so far (0 without a scene).
-    pub fn coverage_area_fraction(&self) -> f64 {
-        self.coverage
-            .as_ref()
-            .map_or(0.0, |(m, t)| t.area_fraction(m))
+    /// Adds what `pose` sees; returns how many triangles were new by the sim's metric.
+    pub fn add(&mut self, pose: &Pose) -> usize {
+        if let Some(paper) = &mut self.paper {
+            paper.add(&self.model, pose);
+        }
+        self.tally.add(&self.model, pose)
+    }
+
+    /// The tally by the paper's metric.
+    pub fn paper_tally(&self) -> &CoverageTally {
+        self.paper.as_ref().unwrap_or(&self.tally)
     }
 }
 

@@ -94,8 +94,24 @@ fn pipe_sim_on_a_shortened_plan_keeps_reacts_tether_within_l_max_and_not_the_bas
             run["coverage_percent"]
         );
     }
+    // Both metrics: the paper's counts what lies behind the pipe too, so it sees at least
+    // what the occluded one does, and on this scene from these distances something more.
+    for run in [react, baseline] {
+        let (paper, occluded) = (
+            value(run, "coverage_paper"),
+            value(run, "coverage_occluded"),
+        );
+        assert!(
+            occluded > 0.0 && paper > occluded && paper <= 100.0,
+            "paper {paper} %, occluded {occluded} %"
+        );
+    }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("| max tether (m) |"), "{report}");
+    assert!(
+        report.contains("| coverage, of the triangles: paper / occluded (%) |"),
+        "{report}"
+    );
     for png in ["coverage.png", "tether.png", "top.png", "side.png"] {
         let bytes = std::fs::read(out.join(png)).unwrap();
         assert!(

@@ -21,7 +21,8 @@ pub enum CoverageCommand {
         #[arg(long)]
         json: bool,
     },
-    /// The share of a scene's triangles a sequence of camera poses sees.
+    /// The share of a scene's triangles a sequence of camera poses sees, by the paper's
+    /// metric and with occlusion.
     Eval {
         /// The scene: `scene:NAME`, a mesh, or a scan (its surface extracted from its SDF).
         #[arg(long)]
@@ -31,9 +32,9 @@ pub enum CoverageCommand {
         poses: PathBuf,
         #[command(flatten)]
         camera: Camera,
-        /// Let surfaces hide what lies behind them (ray casts).
+        /// The paper's metric alone: no ray casts, so nothing hides what lies behind it.
         #[arg(long)]
-        occlusion: bool,
+        no_occlusion: bool,
         /// Edge length the surface is refined to (m).
         #[arg(long, default_value_t = 0.1)]
         resolution: f64,
@@ -56,13 +57,13 @@ pub fn run(command: CoverageCommand) -> anyhow::Result<()> {
             mesh,
             poses,
             camera,
-            occlusion,
+            no_occlusion,
             resolution,
             scale,
             offset,
             json,
         } => {
-            let model = scene_model(&mesh, camera, occlusion, resolution, scale, offset)?;
+            let model = scene_model(&mesh, camera, !no_occlusion, resolution, scale, offset)?;
             eval(&model, &poses, json)
         }
     }
@@ -123,33 +124,48 @@ fn scene_model(
     Ok(CoverageModel::new(&surface, camera, occlusion)?)
 }
 
-/// `react coverage eval`: reports the share of `model` the poses in `poses` see.
+/// `react coverage eval`: reports the share of `model` the poses in `poses` see, by the
+/// paper's metric and, when the model casts rays, with occlusion.
 fn eval(model: &CoverageModel, poses: &Path, json: bool) -> anyhow::Result<()> {
     let plan = read_csv(poses)?;
-    let mut tally = CoverageTally::new(model);
+    let mut paper = CoverageTally::paper(model);
+    let mut occluded = model.occludes().then(|| CoverageTally::new(model));
     for w in &plan {
-        tally.add(model, &pose_of(w));
+        let pose = pose_of(w);
+        paper.add(model, &pose);
+        if let Some(occluded) = &mut occluded {
+            occluded.add(model, &pose);
+        }
     }
     if json {
         println!(
             "{}",
             serde_json::json!({
                 "triangles": model.triangle_count(),
-                "seen": tally.count(),
-                "coverage": tally.fraction(),
-                "area_coverage": tally.area_fraction(model),
                 "poses": plan.len(),
+                "seen_paper": paper.count(),
+                "coverage_paper": paper.fraction(),
+                "area_coverage_paper": paper.area_fraction(model),
+                "seen_occluded": occluded.as_ref().map(CoverageTally::count),
+                "coverage_occluded": occluded.as_ref().map(CoverageTally::fraction),
+                "area_coverage_occluded": occluded.as_ref().map(|t| t.area_fraction(model)),
             })
         );
     } else {
-        println!(
-            "{} of {} triangles seen ({:.2} %, {:.2} % of the area) from {} poses",
-            tally.count(),
-            model.triangle_count(),
-            tally.fraction() * 100.0,
-            tally.area_fraction(model) * 100.0,
-            plan.len()
-        );
+        let line = |name: &str, tally: &CoverageTally| {
+            println!(
+                "{name}: {} of {} triangles seen ({:.2} %, {:.2} % of the area) from {} poses",
+                tally.count(),
+                model.triangle_count(),
+                tally.fraction() * 100.0,
+                tally.area_fraction(model) * 100.0,
+                plan.len()
+            )
+        };
+        line("paper's metric", &paper);
+        if let Some(occluded) = &occluded {
+            line("with occlusion", occluded);
+        }
     }
     Ok(())
 }

@@ -16,10 +16,11 @@ pub struct MetricsArgs {
 pub fn run(args: &MetricsArgs) -> anyhow::Result<()> {
     if !args.json {
         println!(
-            "{:<10} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>13}",
+            "{:<10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>9} {:>13}",
             "planner",
             "total s",
-            "coverage",
+            "area seen",
+            "paper's",
             "max m",
             "L_max m",
             "over s",
@@ -37,10 +38,11 @@ pub fn run(args: &MetricsArgs) -> anyhow::Result<()> {
             continue;
         }
         println!(
-            "{:<10} {:>9.1} {:>8.2}% {:>9.2} {:>9.2} {:>10.1} {:>9} {:>9.2} {:>13}   {}",
+            "{:<10} {:>9.1} {:>8.2}% {:>8.2}% {:>9.2} {:>9.2} {:>10.1} {:>9} {:>9.2} {:>13}   {}",
             m.planner,
             m.total_s,
             m.coverage_percent,
+            m.coverage_paper,
             m.max_tether_m,
             m.l_max_m,
             m.time_over_l_max_s,

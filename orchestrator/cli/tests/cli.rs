@@ -458,3 +458,44 @@ fn cable_settle_reports_the_equilibrium_and_refuses_what_has_none() {
         "no equilibrium: the ends are 5.000 m apart, more than the 3.000 m cable",
     );
 }
+
+/// `react coverage eval` counts by both metrics: from the middle of the pipe network, some
+/// pipes stand behind others, which the paper's metric counts as seen and the occluded one
+/// does not; without occlusion only the paper's is given, and it is the same.
+#[test]
+fn coverage_eval_reports_the_papers_metric_and_the_occluded_one() {
+    let dir = std::env::temp_dir().join(format!("react-cli-coverage-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let poses = dir.join("ring.csv");
+    let mut text = String::from("x,y,z,yaw,pitch\n");
+    for k in 0..8 {
+        text.push_str(&format!(
+            "0,0.5,3.5,{},0.3\n",
+            k as f64 * std::f64::consts::FRAC_PI_4
+        ));
+    }
+    std::fs::write(&poses, text).unwrap();
+    let eval = |extra: &[&str]| {
+        let mut args = vec![
+            "coverage",
+            "eval",
+            "--mesh",
+            "scene:pipe-network",
+            "--poses",
+            poses.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        json_report(&react(&args))
+    };
+    let both = eval(&[]);
+    let paper = both["seen_paper"].as_u64().unwrap();
+    let occluded = both["seen_occluded"].as_u64().unwrap();
+    assert!(occluded > 0 && paper > occluded, "{both}");
+    assert!(both["coverage_paper"].as_f64() > both["coverage_occluded"].as_f64());
+    let open = eval(&["--no-occlusion"]);
+    assert_eq!(open["seen_paper"], both["seen_paper"], "{open}");
+    assert_eq!(open["area_coverage_paper"], both["area_coverage_paper"]);
+    assert!(open["seen_occluded"].is_null() && open["coverage_occluded"].is_null());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -5,10 +5,10 @@
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use react_camera::{Camera, CoverageModel, CoverageTally};
+use react_camera::{Camera, CoverageModel};
 use react_control::mpc::{Mpc, MpcConfig, approach};
 use react_sdf::map::{BuildOptions, MapSource, coverage_surface, obtain};
-use react_sim::world::{PhysicalTether, World};
+use react_sim::world::{CameraCoverage, PhysicalTether, World};
 use react_tether_model::taut::TetherParams;
 use react_vehicle::{Params, VehicleState};
 use shared_types::topics::ROV_STATE;
@@ -67,8 +67,7 @@ pub fn run(json: bool) -> Result<(), Error> {
 
     let mut full = World::new(Params::BLUEROV2, start, 0.05);
     let model = CoverageModel::new(&surface, Camera::default(), true)?;
-    let tally = CoverageTally::new(&model);
-    full.coverage = Some((model, tally));
+    full.coverage = Some(CameraCoverage::new(model));
     full.tether = Some(PhysicalTether::new(
         Vector3::new(0.0, -2.5, 1.5),
         50.0,
@@ -112,7 +111,7 @@ pub fn run(json: bool) -> Result<(), Error> {
         bare_step.p50, bare_step.p99
     );
     println!(
-        "  sim step with coverage ({total} triangles, occlusion) and physical tether: p50 {:.0} µs, p99 {:.0} µs",
+        "  sim step with coverage ({total} triangles, both metrics) and physical tether: p50 {:.0} µs, p99 {:.0} µs",
         full_step.p50, full_step.p99
     );
     println!(

@@ -23,12 +23,16 @@ pub struct Metrics {
     /// From the last waypoint home, unwinding the tether (s); `None` if not got home.
     pub recovery_s: Option<f64>,
     pub total_s: f64,
-    /// Share of the scene's surface area the camera saw (%): the same for any tessellation
-    /// fine enough for the camera.
+    /// Share of the scene's surface area the camera saw (%), occlusion counted: the same
+    /// for any tessellation fine enough for the camera.
     pub coverage_percent: f64,
-    /// Share of the coverage surface's triangles the camera saw (%): depends on how the
-    /// surface is tessellated.
-    pub coverage_triangles_percent: f64,
+    /// Share of the coverage surface's triangles the camera saw by the paper's metric (%):
+    /// the centroid in range and in view, the triangle facing the camera, whatever lies in
+    /// between. It depends on how the surface is tessellated, as the paper's figures do.
+    pub coverage_paper: f64,
+    /// The same share with occlusion: nothing of the scene between the camera and the
+    /// centroid (%). `None` when the sim ran without occlusion.
+    pub coverage_occluded: Option<f64>,
     /// Longest the tether model (`tether/path`, what the planner sees) got (m).
     pub max_tether_m: f64,
     /// Longest the sim's physical tether (`sim/tether_truth`) got, when it has one (m).
@@ -146,7 +150,13 @@ pub fn of_run(loaded: &Loaded, planner: &str, l_max: f64) -> Result<(Metrics, Se
         recovery_s: inspection_end.zip(done).map(|(start, end)| end - start),
         total_s: done.unwrap_or(last),
         coverage_percent: coverage.last().map_or(0.0, |c| c.1),
-        coverage_triangles_percent: coverage_messages.last().map_or(0.0, |c| c.fraction * 100.0),
+        coverage_paper: coverage_messages
+            .last()
+            .map_or(0.0, |c| c.paper_fraction * 100.0),
+        coverage_occluded: coverage_messages
+            .last()
+            .filter(|c| c.occlusion == 1)
+            .map(|c| c.fraction * 100.0),
         max_tether_m: references
             .iter()
             .map(|r| r.tether_length)

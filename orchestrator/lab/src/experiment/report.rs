@@ -71,7 +71,7 @@ fn table_rows(runs: &[Metrics]) -> Vec<(&'static str, Vec<String>)> {
         ("recovery, home and unwound (s)", vec![]),
         ("total (s)", vec![]),
         ("coverage, of the area (%)", vec![]),
-        ("coverage, of the triangles (%)", vec![]),
+        ("coverage, of the triangles: paper / occluded (%)", vec![]),
         ("max tether (m)", vec![]),
         ("max physical tether (m)", vec![]),
         ("model − cable length p50 / p95 / max (m)", vec![]),
@@ -89,7 +89,12 @@ fn table_rows(runs: &[Metrics]) -> Vec<(&'static str, Vec<String>)> {
             seconds(m.recovery_s),
             format!("{:.1}", m.total_s),
             format!("{:.2}", m.coverage_percent),
-            format!("{:.2}", m.coverage_triangles_percent),
+            format!(
+                "{:.2} / {}",
+                m.coverage_paper,
+                m.coverage_occluded
+                    .map_or("—".into(), |c| format!("{c:.2}"))
+            ),
             format!("{:.2}", m.max_tether_m),
             m.max_physical_tether_m
                 .map_or("—".into(), |l| format!("{l:.2}")),

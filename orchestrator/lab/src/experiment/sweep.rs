@@ -43,14 +43,15 @@ pub struct Row {
 }
 
 /// The figures `sweep.csv` takes from each run's metrics, in its column order.
-pub const COLUMNS: [&str; 9] = [
+pub const COLUMNS: [&str; 10] = [
     "total_s",
     "inspection_s",
     "recovery_s",
     "max_tether_m",
     "time_over_l_max_s",
     "coverage_percent",
-    "coverage_triangles_percent",
+    "coverage_paper",
+    "coverage_occluded",
     "completed",
     "stuck",
 ];

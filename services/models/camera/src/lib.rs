@@ -4,6 +4,8 @@
 //! A triangle counts as seen when its centroid is within range, the triangle faces the
 //! camera, the centroid projects inside the field of view, and (with occlusion on) no other
 //! surface lies between the camera and the centroid (a ray cast against the scene's BVH).
+//! The first three are the paper's whole test ([`Metric::Paper`]); with the fourth, a pipe
+//! no longer counts as seen through another ([`Metric::Occluded`]).
 
 mod cull;
 mod error;
@@ -206,13 +208,28 @@ impl CoverageModel {
         self.areas[triangle]
     }
 
-    /// Whether `pose` sees triangle `t`.
-    pub fn sees(&self, pose: &Pose, t: usize) -> bool {
-        self.sees_from(&View::of(pose, &self.camera), t)
+    /// Whether ray casts let other surfaces hide what lies behind them.
+    pub fn occludes(&self) -> bool {
+        self.occluders.is_some()
     }
 
-    /// Whether the camera at `view` sees triangle `t`.
-    fn sees_from(&self, view: &View, t: usize) -> bool {
+    /// The metric a tally of this model counts by unless told otherwise: the strict one
+    /// when the model can cast rays.
+    pub fn metric(&self) -> Metric {
+        if self.occludes() {
+            Metric::Occluded
+        } else {
+            Metric::Paper
+        }
+    }
+
+    /// Whether `pose` sees triangle `t`.
+    pub fn sees(&self, pose: &Pose, t: usize) -> bool {
+        self.sees_from(&View::of(pose, &self.camera), t, self.occludes())
+    }
+
+    /// Whether the camera at `view` sees triangle `t`, with `occlusion` if the model can.
+    fn sees_from(&self, view: &View, t: usize, occlusion: bool) -> bool {
         let View {
             position,
             axes: [forward, right, down],
@@ -232,7 +249,7 @@ impl CoverageModel {
         {
             return false;
         }
-        match &self.occluders {
+        match self.occluders.as_ref().filter(|_| occlusion) {
             None => true,
             Some(mesh) => {
                 let direction = v / distance;
@@ -251,20 +268,27 @@ impl CoverageModel {
     /// The triangles `pose` sees.
     pub fn seen_by(&self, pose: &Pose) -> Vec<u32> {
         let mut seen = Vec::new();
-        self.visit(pose, |_| false, |t| seen.push(t as u32));
+        self.visit(pose, self.occludes(), |_| false, |t| seen.push(t as u32));
         seen.sort_unstable();
         seen
     }
 
-    /// Calls `hit` for every triangle `pose` sees, except those `skip` rules out; only the
-    /// clusters that the view volume may reach are visited.
-    fn visit(&self, pose: &Pose, skip: impl Fn(usize) -> bool, mut hit: impl FnMut(usize)) {
+    /// Calls `hit` for every triangle `pose` sees (with `occlusion` if the model can),
+    /// except those `skip` rules out; only the clusters that the view volume may reach are
+    /// visited.
+    fn visit(
+        &self,
+        pose: &Pose,
+        occlusion: bool,
+        skip: impl Fn(usize) -> bool,
+        mut hit: impl FnMut(usize),
+    ) {
         // The pose's axes and the field of view's tangents once per pose, not per triangle.
         let view = View::of(pose, &self.camera);
         self.cluster_tree.visit(&self.frustum(&view), |c| {
             for &t in &self.clusters[c].triangles {
                 let t = t as usize;
-                if !skip(t) && self.sees_from(&view, t) {
+                if !skip(t) && self.sees_from(&view, t, occlusion) {
                     hit(t);
                 }
             }
@@ -318,9 +342,20 @@ fn clusters(centroids: &[Vector3<f64>]) -> Vec<Cluster> {
         .collect()
 }
 
+/// Which triangles a tally counts as seen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// The paper's: the centroid within range and inside the field of view, the triangle
+    /// facing the camera. What lies behind another surface counts too.
+    Paper,
+    /// The paper's, and nothing of the scene between the camera and the centroid.
+    Occluded,
+}
+
 /// Triangles seen so far by a sequence of poses.
 #[derive(Debug, Clone)]
 pub struct CoverageTally {
+    metric: Metric,
     seen: Vec<bool>,
     /// `seen` four flags to a hex digit ([`hex_of`]), kept up to date as triangles are seen,
     /// so that a checkpoint every tick copies it instead of packing every triangle again.
@@ -347,9 +382,20 @@ pub fn hex_of(flags: &[bool]) -> String {
 }
 
 impl CoverageTally {
+    /// A tally by the model's own metric ([`CoverageModel::metric`]).
     pub fn new(model: &CoverageModel) -> Self {
+        CoverageTally::by(model, model.metric())
+    }
+
+    /// A tally by the paper's metric, whatever the model can do.
+    pub fn paper(model: &CoverageModel) -> Self {
+        CoverageTally::by(model, Metric::Paper)
+    }
+
+    fn by(model: &CoverageModel, metric: Metric) -> Self {
         let seen = vec![false; model.triangle_count()];
         CoverageTally {
+            metric,
             hex: hex_of(&seen).into_bytes(),
             seen,
             count: 0,
@@ -357,8 +403,21 @@ impl CoverageTally {
         }
     }
 
-    /// A tally of the triangles flagged in `seen` (as a checkpoint holds them).
+    /// The metric this tally counts by.
+    pub fn metric(&self) -> Metric {
+        self.metric
+    }
+
+    /// A tally by the model's own metric of the triangles flagged in `seen` (as a
+    /// checkpoint holds them).
     pub fn from_seen(model: &CoverageModel, seen: Vec<bool>) -> Result<Self, Error> {
+        let mut tally = CoverageTally::new(model);
+        tally.restore(model, seen)?;
+        Ok(tally)
+    }
+
+    /// Takes the triangles flagged in `seen` as the ones seen, by this tally's metric.
+    pub fn restore(&mut self, model: &CoverageModel, seen: Vec<bool>) -> Result<(), Error> {
         if seen.len() != model.triangle_count() {
             return Err(Error::SeenCount {
                 seen: seen.len(),
@@ -370,19 +429,22 @@ impl CoverageTally {
             .filter(|&t| seen[t])
             .map(|t| model.area(t))
             .sum();
-        Ok(CoverageTally {
+        *self = CoverageTally {
+            metric: self.metric,
             hex: hex_of(&seen).into_bytes(),
             seen,
             count,
             area,
-        })
+        };
+        Ok(())
     }
 
     /// Adds what `pose` sees; returns how many triangles were new.
     pub fn add(&mut self, model: &CoverageModel, pose: &Pose) -> usize {
         let mut hits = Vec::new();
         let seen = &self.seen;
-        model.visit(pose, |t| seen[t], |t| hits.push(t));
+        let occlusion = self.metric == Metric::Occluded;
+        model.visit(pose, occlusion, |t| seen[t], |t| hits.push(t));
         for &t in &hits {
             self.seen[t] = true;
             self.area += model.area(t);

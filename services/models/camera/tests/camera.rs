@@ -2,7 +2,7 @@
 //! wall, range, facing, and the shadow of an occluder.
 
 use nalgebra::Vector3;
-use react_camera::{Camera, CoverageModel, CoverageTally, Pose};
+use react_camera::{Camera, CoverageModel, CoverageTally, Metric, Pose};
 use react_sdf::mesh::TriangleMesh;
 use react_sdf::scene::primitives::cuboid;
 
@@ -115,6 +115,20 @@ fn an_occluder_casts_its_shadow_only_with_occlusion_on() {
     let mut tally = CoverageTally::new(&occluded);
     tally.add(&occluded, &AHEAD);
     assert!(tally.count() > 0 && tally.fraction() < 1.0);
+    // The paper's metric on the occluding model counts the shadow as seen, as the model
+    // without occlusion does, triangle for triangle.
+    let mut paper = CoverageTally::paper(&occluded);
+    paper.add(&occluded, &AHEAD);
+    let mut open_tally = CoverageTally::new(&open);
+    open_tally.add(&open, &AHEAD);
+    assert_eq!(paper.metric(), Metric::Paper);
+    assert_eq!(tally.metric(), Metric::Occluded);
+    assert_eq!(paper.seen(), open_tally.seen());
+    let shadow_area =
+        (paper.area_fraction(&occluded) - tally.area_fraction(&occluded)) * occluded.total_area();
+    assert!((shadow_area - shadow).abs() < 1e-9, "{shadow_area} m²");
+    // What the strict metric sees, the paper's sees too.
+    assert!(tally.seen().iter().zip(paper.seen()).all(|(o, p)| !o || *p));
 }
 
 /// Worked by hand: a 2 x 2 m plate at x = 1 in 4 x 4 squares of 0.5 m, each split into two
