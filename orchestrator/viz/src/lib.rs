@@ -51,7 +51,8 @@ pub struct VizMessage {
 
 const METRICS_SCHEMA: &str = r#"{"type":"object","properties":{
 "mission_time_s":{"type":"number"},"tether_length_m":{"type":"number"},
-"coverage_percent":{"type":"number"},"mode":{"type":"integer"},
+"coverage_percent":{"type":"number"},"coverage_paper_percent":{"type":"number"},
+"mode":{"type":"integer"},
 "waypoint_index":{"type":"integer"},"planning_ms":{"type":"number"},
 "recovery_events":{"type":"integer"}}}"#;
 
@@ -101,7 +102,10 @@ pub struct Visualiser {
     last_rov_ns: Option<u64>,
     last_tether_ns: Option<u64>,
     last_metrics_ns: Option<u64>,
+    /// Of the area, with occlusion.
     coverage_percent: f64,
+    /// Of the triangles, by the paper's metric.
+    coverage_paper_percent: f64,
 }
 
 impl Visualiser {
@@ -157,6 +161,7 @@ impl Visualiser {
             t if t == topics::SIM_COVERAGE.name => {
                 if let Some(c) = Coverage::from_bytes(bytes) {
                     self.coverage_percent = c.area_fraction * 100.0;
+                    self.coverage_paper_percent = c.paper_fraction * 100.0;
                 }
             }
             t if t == topics::PLANNER_REFERENCE.name => {
@@ -201,6 +206,7 @@ impl Visualiser {
             "mission_time_s": r.stamp.mission_time_ns as f64 * 1e-9,
             "tether_length_m": r.tether_length,
             "coverage_percent": self.coverage_percent,
+            "coverage_paper_percent": self.coverage_paper_percent,
             "mode": r.mode,
             "waypoint_index": r.waypoint_index,
             "planning_ms": r.planning_time_ns as f64 * 1e-6,
@@ -283,5 +289,28 @@ mod tests {
         }
         // 40 states 50 ms apart span 1.95 s: 20 updates.
         assert_eq!(sent, 20);
+    }
+
+    #[test]
+    fn the_metrics_carry_the_coverage_by_both_metrics() {
+        let mut viz = Visualiser::default();
+        let coverage = Coverage {
+            area_fraction: 0.25,
+            paper_fraction: 0.75,
+            ..Coverage::default()
+        };
+        viz.on_message(topics::SIM_COVERAGE.name, coverage.as_bytes());
+        let reference = PlannerReference {
+            stamp: Stamp::new(1, 1_000_000_000, 1),
+            ..PlannerReference::default()
+        };
+        let out = viz.on_message(topics::PLANNER_REFERENCE.name, reference.as_bytes());
+        let metrics = out
+            .iter()
+            .find(|m| m.topic == METRICS)
+            .expect("metrics sent");
+        let json: serde_json::Value = serde_json::from_slice(&metrics.bytes).unwrap();
+        assert_eq!(json["coverage_percent"], 25.0);
+        assert_eq!(json["coverage_paper_percent"], 75.0);
     }
 }
