@@ -359,10 +359,10 @@ impl CameraCoverage {
 
     /// Adds what `pose` sees; returns how many triangles were new by the sim's metric.
     pub fn add(&mut self, pose: &Pose) -> usize {
-        if let Some(paper) = &mut self.paper {
-            paper.add(&self.model, pose);
+        match &mut self.paper {
+            Some(paper) => CoverageTally::add_to_both(&self.model, pose, paper, &mut self.tally),
+            None => self.tally.add(&self.model, pose),
         }
-        self.tally.add(&self.model, pose)
     }
 
     /// The tally by the paper's metric.

@@ -132,9 +132,13 @@ fn eval(model: &CoverageModel, poses: &Path, json: bool) -> anyhow::Result<()> {
     let mut occluded = model.occludes().then(|| CoverageTally::new(model));
     for w in &plan {
         let pose = pose_of(w);
-        paper.add(model, &pose);
-        if let Some(occluded) = &mut occluded {
-            occluded.add(model, &pose);
+        match &mut occluded {
+            Some(occluded) => {
+                CoverageTally::add_to_both(model, &pose, &mut paper, occluded);
+            }
+            None => {
+                paper.add(model, &pose);
+            }
         }
     }
     if json {

@@ -230,6 +230,15 @@ impl CoverageModel {
 
     /// Whether the camera at `view` sees triangle `t`, with `occlusion` if the model can.
     fn sees_from(&self, view: &View, t: usize, occlusion: bool) -> bool {
+        self.in_view(view, t).is_some_and(|(towards, distance)| {
+            !occlusion || self.unhidden(view.position, towards, distance)
+        })
+    }
+
+    /// The paper's test of triangle `t` from `view`: its centroid within range and inside
+    /// the field of view, the triangle facing the camera. Gives the way to the centroid and
+    /// its length when it passes.
+    fn in_view(&self, view: &View, t: usize) -> Option<(Vector3<f64>, f64)> {
         let View {
             position,
             axes: [forward, right, down],
@@ -239,30 +248,33 @@ impl CoverageModel {
         let v = self.centroids[t] - position;
         let distance = v.norm();
         if distance > self.camera.range || distance < 1e-9 {
-            return false;
+            return None;
         }
         if self.normals[t].dot(&v) >= 0.0 {
-            return false; // Facing away (or seen edge-on).
+            return None; // Facing away (or seen edge-on).
         }
         let ahead = v.dot(&forward);
         if ahead <= 0.0 || v.dot(&right).abs() > tan_h * ahead || v.dot(&down).abs() > tan_v * ahead
         {
-            return false;
+            return None;
         }
-        match self.occluders.as_ref().filter(|_| occlusion) {
-            None => true,
-            Some(mesh) => {
-                let direction = v / distance;
-                let origin = position;
-                let ray = Ray::new(
-                    Vector::new(origin.x as f32, origin.y as f32, origin.z as f32),
-                    Vector::new(direction.x as f32, direction.y as f32, direction.z as f32),
-                );
-                // Anything hit clearly before the centroid hides it.
-                let before = (distance - 1e-3 - distance * 1e-4) as f32;
-                mesh.cast_local_ray(&ray, before, false).is_none()
-            }
-        }
+        Some((v, distance))
+    }
+
+    /// Whether nothing of the scene lies between `origin` and the point `towards` it at
+    /// `distance` (always, for a model that casts no rays).
+    fn unhidden(&self, origin: Vector3<f64>, towards: Vector3<f64>, distance: f64) -> bool {
+        let Some(mesh) = &self.occluders else {
+            return true;
+        };
+        let direction = towards / distance;
+        let ray = Ray::new(
+            Vector::new(origin.x as f32, origin.y as f32, origin.z as f32),
+            Vector::new(direction.x as f32, direction.y as f32, direction.z as f32),
+        );
+        // Anything hit clearly before the centroid hides it.
+        let before = (distance - 1e-3 - distance * 1e-4) as f32;
+        mesh.cast_local_ray(&ray, before, false).is_none()
     }
 
     /// The triangles `pose` sees.
@@ -445,7 +457,46 @@ impl CoverageTally {
         let seen = &self.seen;
         let occlusion = self.metric == Metric::Occluded;
         model.visit(pose, occlusion, |t| seen[t], |t| hits.push(t));
-        for &t in &hits {
+        self.mark(model, &hits)
+    }
+
+    /// Adds what `pose` sees to `paper`, a tally by the paper's metric, and to `occluded`,
+    /// one by the model's, in one visit of the view's clusters: each tally ends as if it
+    /// were added to alone, and a triangle seen by both is not tested again. Returns how
+    /// many triangles were new to `occluded`.
+    pub fn add_to_both(
+        model: &CoverageModel,
+        pose: &Pose,
+        paper: &mut CoverageTally,
+        occluded: &mut CoverageTally,
+    ) -> usize {
+        let (mut new_paper, mut new_occluded) = (Vec::new(), Vec::new());
+        let (seen_paper, seen_occluded) = (&paper.seen, &occluded.seen);
+        let view = View::of(pose, &model.camera);
+        model.cluster_tree.visit(&model.frustum(&view), |c| {
+            for &t in &model.clusters[c].triangles {
+                let t = t as usize;
+                if seen_paper[t] && seen_occluded[t] {
+                    continue;
+                }
+                let Some((towards, distance)) = model.in_view(&view, t) else {
+                    continue;
+                };
+                if !seen_paper[t] {
+                    new_paper.push(t);
+                }
+                if !seen_occluded[t] && model.unhidden(view.position, towards, distance) {
+                    new_occluded.push(t);
+                }
+            }
+        });
+        paper.mark(model, &new_paper);
+        occluded.mark(model, &new_occluded)
+    }
+
+    /// Flags `hits` as seen (none seen before); returns how many they are.
+    fn mark(&mut self, model: &CoverageModel, hits: &[usize]) -> usize {
+        for &t in hits {
             self.seen[t] = true;
             self.area += model.area(t);
             let digit = &mut self.hex[t / 4];

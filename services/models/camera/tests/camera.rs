@@ -211,3 +211,33 @@ fn culling_by_the_view_volume_drops_no_triangle_a_pose_sees() {
     }
     assert!(checked > 40, "most poses see something: {checked}");
 }
+
+/// One visit for both metrics leaves each tally as adding to it alone does, pose after
+/// pose, seen flags, counts and areas alike.
+#[test]
+fn both_tallies_in_one_visit_are_each_as_if_added_alone() {
+    let mut scene = wall(1.0);
+    let cube = cuboid(Vector3::new(0.4, -0.1, -0.1), Vector3::new(0.6, 0.1, 0.1));
+    scene.append(&cube.refined(0.02));
+    let model = CoverageModel::new(&scene, Camera::default(), true).unwrap();
+    let (mut paper, mut occluded) = (CoverageTally::paper(&model), CoverageTally::new(&model));
+    let (mut paper_alone, mut occluded_alone) = (paper.clone(), occluded.clone());
+    for k in 0..12 {
+        let pose = Pose {
+            position: Vector3::new(-0.05 * k as f64, 0.1 * (k % 5) as f64 - 0.2, 0.0),
+            yaw: 0.08 * (k % 4) as f64 - 0.12,
+            pitch: 0.05 * (k % 3) as f64,
+        };
+        let new = CoverageTally::add_to_both(&model, &pose, &mut paper, &mut occluded);
+        paper_alone.add(&model, &pose);
+        assert_eq!(new, occluded_alone.add(&model, &pose), "pose {k}");
+        assert_eq!(paper.seen(), paper_alone.seen(), "pose {k}");
+        assert_eq!(occluded.seen(), occluded_alone.seen(), "pose {k}");
+        assert_eq!(
+            paper.area_fraction(&model),
+            paper_alone.area_fraction(&model)
+        );
+        assert_eq!(occluded.seen_hex(), occluded_alone.seen_hex());
+    }
+    assert!(paper.count() > occluded.count() && occluded.count() > 0);
+}
