@@ -80,8 +80,10 @@ fn a_recorder_killed_mid_run_leaves_a_file_readable_up_to_its_last_chunk() {
     let run = TestGraph::pipe("rec-killed", "realtime");
     let react = run.spawn(&[]);
     run.wait_until_up();
-    // Long enough for at least two chunks (a chunk closes every second).
-    std::thread::sleep(Duration::from_millis(2500));
+    // 30 states sent, however long the start-up took on a loaded machine, and then long
+    // enough for a chunk to close after the first 15 of them (a chunk closes every second).
+    run.wait_until_sim_tick(30, Duration::from_secs(60));
+    std::thread::sleep(Duration::from_millis(1500));
     send_signal(run.pid_of("recorder").unwrap(), libc::SIGKILL);
     // The recorder is required: losing it stops the graph with an error.
     let out = wait_with_limit(react, Duration::from_secs(30));
