@@ -705,9 +705,9 @@ fn deliver(
                 own.lock().expect("never poisoned").insert(publisher.id());
                 Ok::<_, Error>(publisher)
             },
-            |retired| {
-                own.lock().expect("never poisoned").remove(&retired.id());
-            },
+            // Its id stays among this bridge's own: what it sent may still be read back
+            // by the exports, and must not cross again.
+            drop,
         )?,
     };
     publisher.send_bytes(&bytes)?;
