@@ -148,11 +148,11 @@ fn eval(model: &CoverageModel, poses: &Path, json: bool) -> anyhow::Result<()> {
                 "triangles": model.triangle_count(),
                 "poses": plan.len(),
                 "seen_paper": paper.count(),
-                "coverage_paper": paper.fraction(),
-                "area_coverage_paper": paper.area_fraction(model),
+                "fraction_paper": paper.fraction(),
+                "area_fraction_paper": paper.area_fraction(model),
                 "seen_occluded": occluded.as_ref().map(CoverageTally::count),
-                "coverage_occluded": occluded.as_ref().map(CoverageTally::fraction),
-                "area_coverage_occluded": occluded.as_ref().map(|t| t.area_fraction(model)),
+                "fraction_occluded": occluded.as_ref().map(CoverageTally::fraction),
+                "area_fraction_occluded": occluded.as_ref().map(|t| t.area_fraction(model)),
             })
         );
     } else {

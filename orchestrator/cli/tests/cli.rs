@@ -492,10 +492,10 @@ fn coverage_eval_reports_the_papers_metric_and_the_occluded_one() {
     let paper = both["seen_paper"].as_u64().unwrap();
     let occluded = both["seen_occluded"].as_u64().unwrap();
     assert!(occluded > 0 && paper > occluded, "{both}");
-    assert!(both["coverage_paper"].as_f64() > both["coverage_occluded"].as_f64());
+    assert!(both["fraction_paper"].as_f64() > both["fraction_occluded"].as_f64());
     let open = eval(&["--no-occlusion"]);
     assert_eq!(open["seen_paper"], both["seen_paper"], "{open}");
-    assert_eq!(open["area_coverage_paper"], both["area_coverage_paper"]);
-    assert!(open["seen_occluded"].is_null() && open["coverage_occluded"].is_null());
+    assert_eq!(open["area_fraction_paper"], both["area_fraction_paper"]);
+    assert!(open["seen_occluded"].is_null() && open["fraction_occluded"].is_null());
     std::fs::remove_dir_all(&dir).unwrap();
 }
