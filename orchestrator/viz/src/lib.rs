@@ -102,7 +102,7 @@ pub struct Visualiser {
     last_rov_ns: Option<u64>,
     last_tether_ns: Option<u64>,
     last_metrics_ns: Option<u64>,
-    /// Of the area, with occlusion.
+    /// Of the area, by the sim's metric (with occlusion unless the sim runs without it).
     coverage_percent: f64,
     /// Of the triangles, by the paper's metric.
     coverage_paper_percent: f64,

@@ -23,8 +23,9 @@ pub struct Metrics {
     /// From the last waypoint home, unwinding the tether (s); `None` if not got home.
     pub recovery_s: Option<f64>,
     pub total_s: f64,
-    /// Share of the scene's surface area the camera saw (%), occlusion counted: the same
-    /// for any tessellation fine enough for the camera.
+    /// Share of the scene's surface area the camera saw (%), by the sim's metric (with
+    /// occlusion unless the sim ran without it): the same for any tessellation fine enough
+    /// for the camera.
     pub coverage_percent: f64,
     /// Share of the coverage surface's triangles the camera saw by the paper's metric (%):
     /// the centroid in range and in view, the triangle facing the camera, whatever lies in

@@ -357,8 +357,8 @@ fn the_transform_scales_then_offsets() {
 }
 
 /// Random damage to valid files of every format — cuts, flipped bytes, inserted bytes —
-/// gives an error or a result, never a panic. (The bounded-time fuzzing of issue 9 goes
-/// further; this runs in every test pass.)
+/// gives an error or a result, never a panic. (The bounded-time fuzzing of `tests/tests/fuzz.rs`
+/// goes further; this runs in every test pass.)
 #[test]
 fn damaged_files_never_panic_a_parser() {
     let want = block();
